@@ -1,0 +1,223 @@
+#include "rimp/geometry/polygon.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace rimp::geometry {
+namespace {
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Orientation of the triple (a, b, c) with a tolerance scaled to the segment lengths, so that
+// nearly collinear vertices of metre-scale scenes are treated as collinear.
+int orientation(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double value = cross(b - a, c - a);
+  const double scale = std::max({1.0, (b - a).squaredNorm(), (c - a).squaredNorm()});
+  if (std::abs(value) <= 1e-12 * scale) return 0;
+  return value > 0.0 ? 1 : -1;
+}
+
+bool onSegment(const Vec2& a, const Vec2& b, const Vec2& p) {
+  return std::min(a.x(), b.x()) - 1e-12 <= p.x() && p.x() <= std::max(a.x(), b.x()) + 1e-12 &&
+         std::min(a.y(), b.y()) - 1e-12 <= p.y() && p.y() <= std::max(a.y(), b.y()) + 1e-12;
+}
+
+}  // namespace
+
+double signedArea(const Polygon& polygon) {
+  double area = 0.0;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) area += cross(polygon[i], polygon[(i + 1) % n]);
+  return 0.5 * area;
+}
+
+Polygon counterClockwise(Polygon polygon) {
+  if (signedArea(polygon) < 0.0) std::reverse(polygon.begin(), polygon.end());
+  return polygon;
+}
+
+Vec2 centroid(const Polygon& polygon) {
+  const double area = signedArea(polygon);
+  if (polygon.empty()) return Vec2::Zero();
+  if (std::abs(area) < 1e-15) {
+    Vec2 mean = Vec2::Zero();
+    for (const auto& v : polygon) mean += v;
+    return mean / static_cast<double>(polygon.size());
+  }
+  Vec2 c = Vec2::Zero();
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& p = polygon[i];
+    const Vec2& q = polygon[(i + 1) % n];
+    c += (p + q) * cross(p, q);
+  }
+  return c / (6.0 * area);
+}
+
+bool segmentsIntersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const int o1 = orientation(a, b, c);
+  const int o2 = orientation(a, b, d);
+  const int o3 = orientation(c, d, a);
+  const int o4 = orientation(c, d, b);
+  if (o1 != o2 && o3 != o4) return true;
+  if (o1 == 0 && onSegment(a, b, c)) return true;
+  if (o2 == 0 && onSegment(a, b, d)) return true;
+  if (o3 == 0 && onSegment(c, d, a)) return true;
+  if (o4 == 0 && onSegment(c, d, b)) return true;
+  return false;
+}
+
+bool isSimple(const Polygon& polygon) {
+  const std::size_t n = polygon.size();
+  if (n < 3) return false;
+  if (std::abs(signedArea(polygon)) < 1e-12) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((polygon[i] - polygon[(i + 1) % n]).norm() < 1e-12) return false;  // repeated vertex
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& a = polygon[i];
+    const Vec2& b = polygon[(i + 1) % n];
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const bool adjacent = (j == i + 1) || (i == 0 && j == n - 1);
+      const Vec2& c = polygon[j];
+      const Vec2& d = polygon[(j + 1) % n];
+      if (adjacent) {
+        // Adjacent edges may only share their common vertex: reject folding back onto itself.
+        const Vec2& shared = (j == i + 1) ? b : a;
+        const Vec2& e1 = (j == i + 1) ? a : b;
+        const Vec2& e2 = (j == i + 1) ? d : c;
+        if (orientation(e1, shared, e2) == 0 && (e1 - shared).dot(e2 - shared) > 0.0) return false;
+        continue;
+      }
+      if (segmentsIntersect(a, b, c, d)) return false;
+    }
+  }
+  return true;
+}
+
+bool isStrictlyConvex(const Polygon& polygon) {
+  const std::size_t n = polygon.size();
+  if (n < 3 || !isSimple(polygon)) return false;
+  int sign = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int o = orientation(polygon[i], polygon[(i + 1) % n], polygon[(i + 2) % n]);
+    if (o == 0) return false;
+    if (sign == 0) sign = o;
+    if (o != sign) return false;
+  }
+  return true;
+}
+
+bool contains(const Polygon& polygon, const Vec2& point) {
+  const std::size_t n = polygon.size();
+  if (n < 3) return false;
+  bool inside = false;
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const Vec2& a = polygon[i];
+    const Vec2& b = polygon[j];
+    if (distanceToSegment(a, b, point) < 1e-12) return true;
+    if ((a.y() > point.y()) != (b.y() > point.y())) {
+      const double x = (b.x() - a.x()) * (point.y() - a.y()) / (b.y() - a.y()) + a.x();
+      if (point.x() < x) inside = !inside;
+    }
+  }
+  return inside;
+}
+
+Vec2 closestPointOnSegment(const Vec2& a, const Vec2& b, const Vec2& p) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  if (len2 <= 0.0) return a;
+  const double t = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
+  return a + t * ab;
+}
+
+double distanceToSegment(const Vec2& a, const Vec2& b, const Vec2& p) {
+  return (p - closestPointOnSegment(a, b, p)).norm();
+}
+
+double distanceToBoundary(const Polygon& polygon, const Vec2& point) {
+  double best = std::numeric_limits<double>::infinity();
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i)
+    best = std::min(best, distanceToSegment(polygon[i], polygon[(i + 1) % n], point));
+  return best;
+}
+
+double signedDistance(const Polygon& polygon, const Vec2& point) {
+  const double d = distanceToBoundary(polygon, point);
+  return contains(polygon, point) ? -d : d;
+}
+
+double segmentDistance(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  if (segmentsIntersect(a, b, c, d)) return 0.0;
+  return std::min({distanceToSegment(c, d, a), distanceToSegment(c, d, b),
+                   distanceToSegment(a, b, c), distanceToSegment(a, b, d)});
+}
+
+double segmentPolygonDistance(const Vec2& a, const Vec2& b, const Polygon& polygon) {
+  if (contains(polygon, a) || contains(polygon, b)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i)
+    best = std::min(best, segmentDistance(a, b, polygon[i], polygon[(i + 1) % n]));
+  return best;
+}
+
+std::optional<double> rayPolygonIntersection(const Vec2& origin, const Vec2& direction,
+                                             const Polygon& polygon) {
+  std::optional<double> best;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& a = polygon[i];
+    const Vec2 e = polygon[(i + 1) % n] - a;
+    const double denom = cross(direction, e);
+    if (std::abs(denom) < 1e-15) continue;  // parallel: grazing rays are treated as misses
+    const Vec2 w = a - origin;
+    const double t = cross(w, e) / denom;
+    const double s = cross(w, direction) / denom;
+    if (t >= 0.0 && s >= 0.0 && s <= 1.0 && (!best || t < *best)) best = t;
+  }
+  return best;
+}
+
+std::optional<double> rayDiskIntersection(const Vec2& origin, const Vec2& direction,
+                                          const Disk& disk) {
+  const Vec2 f = origin - disk.center;
+  const double a = direction.squaredNorm();
+  if (a <= 0.0) return std::nullopt;
+  const double b = 2.0 * f.dot(direction);
+  const double c = f.squaredNorm() - disk.radius * disk.radius;
+  if (c <= 0.0) return 0.0;  // origin inside the disk
+  const double disc = b * b - 4.0 * a * c;
+  if (disc < 0.0) return std::nullopt;
+  const double t = (-b - std::sqrt(disc)) / (2.0 * a);
+  if (t < 0.0) return std::nullopt;
+  return t;
+}
+
+std::pair<Vec2, Vec2> boundingBox(const Polygon& polygon) {
+  Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity());
+  Vec2 hi = -lo;
+  for (const auto& v : polygon) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return {lo, hi};
+}
+
+double wrapAngle(double angle) {
+  angle = std::fmod(angle + M_PI, 2.0 * M_PI);
+  if (angle <= 0.0) angle += 2.0 * M_PI;
+  return angle - M_PI;
+}
+
+std::string toString(const Vec2& point) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "(%.3f, %.3f)", point.x(), point.y());
+  return buffer;
+}
+
+}  // namespace rimp::geometry

@@ -1,0 +1,3 @@
+add_executable(test_geometry test_polygon.cpp)
+target_link_libraries(test_geometry PRIVATE rimp::geometry GTest::gtest_main rimp_warnings)
+gtest_discover_tests(test_geometry DISCOVERY_TIMEOUT 30)

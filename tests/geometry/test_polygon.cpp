@@ -1,0 +1,70 @@
+#include "rimp/geometry/polygon.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace rimp::geometry;
+
+namespace {
+Polygon square(double s) { return {{0, 0}, {s, 0}, {s, s}, {0, s}}; }
+Polygon lShape() { return {{0, 0}, {3, 0}, {3, 1}, {1, 1}, {1, 3}, {0, 3}}; }
+}  // namespace
+
+TEST(Polygon, SignedAreaIsPositiveForCounterClockwise) {
+  EXPECT_DOUBLE_EQ(signedArea(square(2)), 4.0);
+  Polygon cw = square(2);
+  std::reverse(cw.begin(), cw.end());
+  EXPECT_DOUBLE_EQ(signedArea(cw), -4.0);
+  EXPECT_DOUBLE_EQ(signedArea(counterClockwise(cw)), 4.0);
+}
+
+TEST(Polygon, CentroidOfLShapeIsAreaWeighted) {
+  const Vec2 c = centroid(lShape());
+  // Two rectangles: [0,3]x[0,1] (area 3, centre (1.5,0.5)) and [0,1]x[1,3] (area 2, centre (0.5,2)).
+  EXPECT_NEAR(c.x(), (3 * 1.5 + 2 * 0.5) / 5.0, 1e-12);
+  EXPECT_NEAR(c.y(), (3 * 0.5 + 2 * 2.0) / 5.0, 1e-12);
+}
+
+TEST(Polygon, SelfIntersectingBowTieIsNotSimple) {
+  EXPECT_TRUE(isSimple(square(1)));
+  EXPECT_TRUE(isSimple(lShape()));
+  EXPECT_FALSE(isSimple({{0, 0}, {1, 1}, {1, 0}, {0, 1}}));
+  EXPECT_FALSE(isSimple({{0, 0}, {1, 0}}));
+  EXPECT_FALSE(isSimple({{0, 0}, {1, 0}, {2, 0}}));  // zero area
+}
+
+TEST(Polygon, StrictConvexityRejectsCollinearAndReflexVertices) {
+  EXPECT_TRUE(isStrictlyConvex(square(1)));
+  EXPECT_FALSE(isStrictlyConvex(lShape()));
+  EXPECT_FALSE(isStrictlyConvex({{0, 0}, {1, 0}, {2, 0}, {2, 2}, {0, 2}}));
+}
+
+TEST(Polygon, ContainsCountsBoundaryAsInside) {
+  EXPECT_TRUE(contains(lShape(), {0.5, 2.5}));
+  EXPECT_FALSE(contains(lShape(), {2.0, 2.0}));
+  EXPECT_TRUE(contains(lShape(), {3.0, 0.5}));
+  EXPECT_NEAR(signedDistance(lShape(), {2.0, 2.0}), 1.0, 1e-12);  // to the edge x = 1
+  EXPECT_NEAR(signedDistance(lShape(), {0.5, 0.25}), -0.25, 1e-12);
+}
+
+TEST(Polygon, RayHitsNearestEdge) {
+  auto t = rayPolygonIntersection({-1, 0.5}, {1, 0}, square(1));
+  ASSERT_TRUE(t.has_value());
+  EXPECT_NEAR(*t, 1.0, 1e-12);
+  EXPECT_FALSE(rayPolygonIntersection({-1, 0.5}, {-1, 0}, square(1)).has_value());
+  auto d = rayDiskIntersection({0, 0}, {1, 0}, Disk{{3, 0}, 1});
+  ASSERT_TRUE(d.has_value());
+  EXPECT_NEAR(*d, 2.0, 1e-12);
+}
+
+TEST(Polygon, SegmentDistances) {
+  EXPECT_DOUBLE_EQ(segmentDistance({0, 0}, {2, 2}, {0, 2}, {2, 0}), 0.0);
+  EXPECT_NEAR(segmentDistance({0, 0}, {1, 0}, {0, 1}, {1, 1}), 1.0, 1e-12);
+  EXPECT_NEAR(segmentPolygonDistance({-2, 0.5}, {-1, 0.5}, square(1)), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(segmentPolygonDistance({-2, 0.5}, {2, 0.5}, square(1)), 0.0);
+}
+
+TEST(Angles, WrapToHalfOpenInterval) {
+  EXPECT_NEAR(wrapAngle(3 * M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(wrapAngle(-M_PI), M_PI, 1e-12);
+  EXPECT_NEAR(wrapAngle(0.5), 0.5, 1e-12);
+}
