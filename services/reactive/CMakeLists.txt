@@ -1,0 +1,9 @@
+# Reactive controller library (reactive.md): local free space, the purging diffeomorphism h,
+# the control step. No DDS here; main.cpp (the process) wires DDS to ReactiveController.
+add_library(rimp_reactive
+  src/local_free_space.cpp)
+add_library(rimp::reactive ALIAS rimp_reactive)
+target_include_directories(rimp_reactive PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR}/common/scenario/include)
+target_link_libraries(rimp_reactive PUBLIC rimp::geometry Eigen3::Eigen PRIVATE Boost::boost rimp_warnings)
