@@ -52,9 +52,9 @@ function(rimp_add_subdirs parent)
   endforeach()
 endfunction()
 
-rimp_add_subdirs(common geometry scenario estimation logging dds)
+rimp_add_subdirs(common geometry scenario estimation logging)
 rimp_add_subdirs(. idl)
-rimp_add_subdirs(common ddsio)
+rimp_add_subdirs(common dds)
 rimp_add_subdirs(. sim)
 rimp_add_subdirs(services symbolic informative reactive cli)
 

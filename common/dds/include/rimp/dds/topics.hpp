@@ -1,0 +1,81 @@
+// The topic table of ARCHITECTURE.md in one place: name, message type and QoS kind.
+#pragma once
+
+#include "Common.h"
+#include "CommonPubSubTypes.h"
+#include "Plan.h"
+#include "PlanPubSubTypes.h"
+#include "Robot.h"
+#include "RobotPubSubTypes.h"
+#include "Sensors.h"
+#include "SensorsPubSubTypes.h"
+#include "Task.h"
+#include "TaskPubSubTypes.h"
+
+#include <string>
+
+namespace rimp::dds {
+
+/// QoS kinds, each a pair of named profiles in deploy/dds/qos.xml.
+enum class QosKind { Command, State, Belief, Status };
+
+const char* toString(QosKind kind);
+
+/// Message type -> generated TypeSupport, for the typed publish/subscribe templates.
+template <class T>
+struct MessageTraits;
+
+#define RIMP_DDS_MESSAGE(Name)                               \
+  template <>                                                \
+  struct MessageTraits<::rimp::msg::Name> {                  \
+    using PubSubType = ::rimp::msg::Name##PubSubType;        \
+    static constexpr const char* kName = #Name;              \
+  };
+
+RIMP_DDS_MESSAGE(RobotState)
+RIMP_DDS_MESSAGE(VelocityCommand)
+RIMP_DDS_MESSAGE(GripperCommand)
+RIMP_DDS_MESSAGE(GripperResult)
+RIMP_DDS_MESSAGE(LaserScan)
+RIMP_DDS_MESSAGE(ObjectMeasurements)
+RIMP_DDS_MESSAGE(ObstacleDetections)
+RIMP_DDS_MESSAGE(SimClock)
+RIMP_DDS_MESSAGE(SymbolicAction)
+RIMP_DDS_MESSAGE(ActionResult)
+RIMP_DDS_MESSAGE(TaskStatus)
+RIMP_DDS_MESSAGE(PlanRequest)
+RIMP_DDS_MESSAGE(WaypointBundle)
+RIMP_DDS_MESSAGE(ObjectBelief)
+RIMP_DDS_MESSAGE(MapUpdate)
+RIMP_DDS_MESSAGE(NodeStatus)
+#undef RIMP_DDS_MESSAGE
+
+/// A topic of the contract: its name and QoS kind, tied to its message type.
+template <class T>
+struct Topic {
+  const char* name;
+  QosKind kind;
+};
+
+namespace topics {
+inline constexpr Topic<msg::RobotState> kRobotState{"rt/rimp/robot/state", QosKind::State};
+inline constexpr Topic<msg::VelocityCommand> kCmdVel{"rt/rimp/robot/cmd_vel", QosKind::State};
+inline constexpr Topic<msg::GripperCommand> kGripper{"rt/rimp/robot/gripper", QosKind::Command};
+inline constexpr Topic<msg::GripperResult> kGripperResult{"rt/rimp/robot/gripper_result",
+                                                          QosKind::Command};
+inline constexpr Topic<msg::LaserScan> kScan{"rt/rimp/sensor/scan", QosKind::State};
+inline constexpr Topic<msg::ObjectMeasurements> kObjects{"rt/rimp/sensor/objects", QosKind::State};
+inline constexpr Topic<msg::ObstacleDetections> kObstacles{"rt/rimp/sensor/obstacles",
+                                                           QosKind::State};
+inline constexpr Topic<msg::SimClock> kClock{"rt/rimp/sim/clock", QosKind::State};
+inline constexpr Topic<msg::SymbolicAction> kAction{"rt/rimp/task/action", QosKind::Command};
+inline constexpr Topic<msg::ActionResult> kResult{"rt/rimp/task/result", QosKind::Command};
+inline constexpr Topic<msg::TaskStatus> kTaskStatus{"rt/rimp/task/status", QosKind::Command};
+inline constexpr Topic<msg::PlanRequest> kPlanRequest{"rt/rimp/plan/request", QosKind::Command};
+inline constexpr Topic<msg::WaypointBundle> kWaypoints{"rt/rimp/plan/waypoints", QosKind::Command};
+inline constexpr Topic<msg::ObjectBelief> kBelief{"rt/rimp/belief", QosKind::Belief};
+inline constexpr Topic<msg::MapUpdate> kMap{"rt/rimp/map", QosKind::Command};
+inline constexpr Topic<msg::NodeStatus> kNodeStatus{"rt/rimp/node/status", QosKind::Status};
+}  // namespace topics
+
+}  // namespace rimp::dds

@@ -1,0 +1,409 @@
+#include "rimp/dds/node.hpp"
+
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <spdlog/spdlog.h>
+
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <thread>
+
+#ifndef RIMP_DEFAULT_DDS_DIR
+#define RIMP_DEFAULT_DDS_DIR "deploy/dds"
+#endif
+
+namespace rimp::dds {
+namespace {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+constexpr auto kOk = ReturnCode_t::RETCODE_OK;
+
+std::string envOr(const char* name, const std::string& fallback) {
+  const char* value = std::getenv(name);
+  return (value != nullptr && *value != '\0') ? std::string(value) : fallback;
+}
+
+fdds::StatusMask readerEvents() {
+  fdds::StatusMask mask = fdds::StatusMask::data_available();
+  mask << fdds::StatusMask::requested_deadline_missed() << fdds::StatusMask::liveliness_changed()
+       << fdds::StatusMask::requested_incompatible_qos() << fdds::StatusMask::sample_lost();
+  return mask;
+}
+
+fdds::StatusMask writerEvents() {
+  fdds::StatusMask mask = fdds::StatusMask::offered_deadline_missed();
+  mask << fdds::StatusMask::liveliness_lost() << fdds::StatusMask::offered_incompatible_qos();
+  return mask;
+}
+
+const char* policyName(fdds::QosPolicyId_t id) {
+  switch (id) {
+    case fdds::RELIABILITY_QOS_POLICY_ID: return "reliability";
+    case fdds::DURABILITY_QOS_POLICY_ID: return "durability";
+    case fdds::DEADLINE_QOS_POLICY_ID: return "deadline";
+    case fdds::LIVELINESS_QOS_POLICY_ID: return "liveliness";
+    case fdds::OWNERSHIP_QOS_POLICY_ID: return "ownership";
+    case fdds::DATAREPRESENTATION_QOS_POLICY_ID: return "data representation";
+    default: return "another policy";
+  }
+}
+
+}  // namespace
+
+const char* toString(QosKind kind) {
+  switch (kind) {
+    case QosKind::Command: return "command";
+    case QosKind::State: return "state";
+    case QosKind::Belief: return "belief";
+    case QosKind::Status: return "status";
+  }
+  return "?";
+}
+
+DdsSettings DdsSettings::fromEnvironment() {
+  DdsSettings s;
+  const std::string domain = envOr("RIMP_DOMAIN_ID", "0");
+  char* end = nullptr;
+  const long id = std::strtol(domain.c_str(), &end, 10);
+  if (end == domain.c_str() || *end != '\0' || id < 0 || id > 232) {
+    throw DdsError("RIMP_DOMAIN_ID='" + domain + "' is not a DDS domain id (an integer 0..232)");
+  }
+  s.domain_id = static_cast<int>(id);
+  s.profile = envOr("RIMP_DDS_PROFILE", "loopback");
+  if (s.profile != "loopback" && s.profile != "lan" && s.profile != "discovery_server") {
+    throw DdsError("RIMP_DDS_PROFILE='" + s.profile +
+                   "' is not a rimp profile (loopback, lan or discovery_server)");
+  }
+  s.profile_dir = envOr("RIMP_DDS_DIR", RIMP_DEFAULT_DDS_DIR);
+  s.discovery_server = envOr("RIMP_DISCOVERY_SERVER", "");
+  if (!s.discovery_server.empty() && s.discovery_server.find(':') == std::string::npos) {
+    throw DdsError("RIMP_DISCOVERY_SERVER='" + s.discovery_server + "' must be IP:PORT");
+  }
+  const std::string mode = envOr("RIMP_CLOCK_MODE", "lockstep");
+  if (mode != "lockstep" && mode != "realtime") {
+    throw DdsError("RIMP_CLOCK_MODE='" + mode + "' must be lockstep or realtime");
+  }
+  s.lockstep = (mode == "lockstep");
+  return s;
+}
+
+Node::Node(std::string name, DdsSettings settings)
+    : name_(std::move(name)), settings_(std::move(settings)) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  // Fast DDS 2.9 ignores XML profiles unless they are loaded before any default QoS is read.
+  if (factory->load_profiles() != kOk) throw DdsError("Fast DDS could not load its default profiles");
+  for (const std::string& file : {std::string("qos.xml"), settings_.profile + ".xml"}) {
+    const std::string path = settings_.profile_dir + "/" + file;
+    if (factory->load_XML_profiles_file(path) != kOk) {
+      throw DdsError("cannot load DDS profile file " + path +
+                     " (set RIMP_DDS_DIR to the folder holding rimp's deploy/dds/*.xml)");
+    }
+  }
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile("rimp_participant", qos) != kOk) {
+    throw DdsError("profile rimp_participant missing in " + settings_.profile_dir + "/" +
+                   settings_.profile + ".xml");
+  }
+  qos.name(name_);
+  if (settings_.profile == "discovery_server" && !settings_.discovery_server.empty()) {
+    const auto colon = settings_.discovery_server.rfind(':');
+    const std::string ip = settings_.discovery_server.substr(0, colon);
+    const int port = std::atoi(settings_.discovery_server.substr(colon + 1).c_str());
+    if (port <= 0 || port > 65535) throw DdsError("RIMP_DISCOVERY_SERVER has no valid port");
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    eprosima::fastdds::rtps::get_server_client_default_guidPrefix(0, server.guidPrefix);
+    eprosima::fastrtps::rtps::Locator_t locator;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, ip);
+    locator.port = static_cast<uint32_t>(port);
+    server.metatrafficUnicastLocatorList.push_back(locator);
+    auto& servers = qos.wire_protocol().builtin.discovery_config.m_DiscoveryServers;
+    servers.clear();
+    servers.push_back(server);
+  }
+  participant_ = factory->create_participant(settings_.domain_id, qos, nullptr,
+                                             fdds::StatusMask::none());
+  if (participant_ == nullptr) {
+    throw DdsError("cannot create DDS participant '" + name_ + "' on domain " +
+                   std::to_string(settings_.domain_id));
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT, nullptr);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT, nullptr);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    throw DdsError("cannot create publisher/subscriber for '" + name_ + "'");
+  }
+  waitset_.attach_condition(stop_guard_);
+  spdlog::info("{}: DDS participant on domain {} (profile {}, {} state QoS)", name_,
+               settings_.domain_id, settings_.profile, settings_.lockstep ? "lockstep" : "realtime");
+}
+
+Node::~Node() {
+  if (status_writer_) {
+    setState(msg::NODE_STOPPING, "shutting down");
+  }
+  // Reverse tear-down: conditions, then every contained entity, then the participant.
+  fdds::ConditionSeq attached;
+  waitset_.get_conditions(attached);
+  for (auto* c : attached) waitset_.detach_condition(*c);
+  handlers_.clear();
+  status_writer_.reset();
+  if (participant_ != nullptr) {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    participant_ = nullptr;
+  }
+}
+
+fdds::TypeSupport Node::registerType(fdds::TypeSupport type) {
+  const std::string type_name = type.get_type_name();
+  auto it = types_.find(type_name);
+  if (it != types_.end()) return it->second;
+  // Announcing TypeObjects of types holding sequences of structs crashes peers that lack the
+  // type (Fast-DDS issue 3296): never announce them.
+  type->auto_fill_type_object(false);
+  type->auto_fill_type_information(false);
+  if (type.register_type(participant_) != kOk) throw DdsError("cannot register type " + type_name);
+  types_.emplace(type_name, type);
+  return type;
+}
+
+fdds::Topic* Node::topicFor(const std::string& name, fdds::TypeSupport type) {
+  auto it = topics_.find(name);
+  if (it != topics_.end()) return it->second;
+  type = registerType(type);
+  fdds::Topic* topic = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw DdsError("cannot create topic " + name);
+  topics_.emplace(name, topic);
+  return topic;
+}
+
+std::string Node::profileName(QosKind kind, bool writer) const {
+  std::string base = std::string("rimp_") + toString(kind);
+  if (kind == QosKind::State && settings_.lockstep) base += "_lockstep";
+  return base + (writer ? "_writer" : "_reader");
+}
+
+fdds::DataWriter* Node::makeWriter(const std::string& topic_name, QosKind kind,
+                                   fdds::TypeSupport type) {
+  fdds::Topic* topic = topicFor(topic_name, type);
+  fdds::DataWriterQos qos;
+  const std::string profile = profileName(kind, true);
+  if (publisher_->get_datawriter_qos_from_profile(profile, qos) != kOk) {
+    throw DdsError("QoS profile " + profile + " missing from " + settings_.profile_dir + "/qos.xml");
+  }
+  fdds::DataWriter* writer = publisher_->create_datawriter(topic, qos, nullptr, fdds::StatusMask::none());
+  if (writer == nullptr) throw DdsError("cannot create writer on " + topic_name);
+  attach(writer, nullptr, topic_name);
+  return writer;
+}
+
+fdds::DataReader* Node::makeReader(const std::string& topic_name, QosKind kind,
+                                   fdds::TypeSupport type) {
+  fdds::Topic* topic = topicFor(topic_name, type);
+  fdds::DataReaderQos qos;
+  const std::string profile = profileName(kind, false);
+  if (subscriber_->get_datareader_qos_from_profile(profile, qos) != kOk) {
+    throw DdsError("QoS profile " + profile + " missing from " + settings_.profile_dir + "/qos.xml");
+  }
+  fdds::DataReader* reader = subscriber_->create_datareader(topic, qos, nullptr, fdds::StatusMask::none());
+  if (reader == nullptr) throw DdsError("cannot create reader on " + topic_name);
+  return reader;
+}
+
+void Node::attach(fdds::Entity* entity, std::function<void()> on_data, const std::string& what) {
+  fdds::StatusCondition& condition = entity->get_statuscondition();
+  const bool is_reader = static_cast<bool>(on_data);
+  condition.set_enabled_statuses(is_reader ? readerEvents() : writerEvents());
+  waitset_.attach_condition(condition);
+  handlers_[entity] = std::make_unique<Handler>(Handler{std::move(on_data), what});
+}
+
+void Node::handleEvents(fdds::Entity* entity, const std::string& what) {
+  const fdds::StatusMask changes = entity->get_status_changes();
+  if (auto* reader = dynamic_cast<fdds::DataReader*>(entity)) {
+    if (changes.is_active(fdds::StatusMask::requested_deadline_missed())) {
+      fdds::RequestedDeadlineMissedStatus s;
+      reader->get_requested_deadline_missed_status(s);
+      spdlog::warn("{}: no sample on {} within its deadline ({} missed so far)", name_, what, s.total_count);
+    }
+    if (changes.is_active(fdds::StatusMask::liveliness_changed())) {
+      fdds::LivelinessChangedStatus s;
+      reader->get_liveliness_changed_status(s);
+      if (s.not_alive_count_change > 0) {
+        spdlog::warn("{}: a writer of {} lost liveliness ({} alive, {} not alive)", name_, what,
+                     s.alive_count, s.not_alive_count);
+      }
+    }
+    if (changes.is_active(fdds::StatusMask::requested_incompatible_qos())) {
+      fdds::RequestedIncompatibleQosStatus s;
+      reader->get_requested_incompatible_qos_status(s);
+      spdlog::error("{}: reader of {} is incompatible with a writer ({})", name_, what,
+                    policyName(s.last_policy_id));
+    }
+    if (changes.is_active(fdds::StatusMask::sample_lost())) {
+      fdds::SampleLostStatus s;
+      reader->get_sample_lost_status(s);
+      spdlog::debug("{}: {} samples lost on {}", name_, s.total_count, what);
+    }
+  } else if (auto* writer = dynamic_cast<fdds::DataWriter*>(entity)) {
+    if (changes.is_active(fdds::StatusMask::offered_deadline_missed())) {
+      fdds::OfferedDeadlineMissedStatus s;
+      writer->get_offered_deadline_missed_status(s);
+      spdlog::warn("{}: {} not published within its deadline ({} missed)", name_, what, s.total_count);
+    }
+    if (changes.is_active(fdds::StatusMask::liveliness_lost())) {
+      fdds::LivelinessLostStatus s;
+      writer->get_liveliness_lost_status(s);
+      spdlog::warn("{}: liveliness of {} lost ({} times)", name_, what, s.total_count);
+    }
+    if (changes.is_active(fdds::StatusMask::offered_incompatible_qos())) {
+      fdds::OfferedIncompatibleQosStatus s;
+      writer->get_offered_incompatible_qos_status(s);
+      spdlog::error("{}: writer of {} is incompatible with a reader ({})", name_, what,
+                    policyName(s.last_policy_id));
+    }
+  }
+}
+
+void Node::addTimer(std::chrono::nanoseconds period, std::function<void()> callback) {
+  timers_.push_back(Timer{period, std::chrono::steady_clock::now() + period, std::move(callback)});
+}
+
+void Node::requestStop() {
+  stop_.store(true);
+  stop_guard_.set_trigger_value(true);
+}
+
+bool Node::spinOnce(std::chrono::nanoseconds timeout) {
+  if (stop_.load()) return false;
+  auto now = std::chrono::steady_clock::now();
+  auto wake = now + timeout;
+  for (const auto& t : timers_) wake = std::min(wake, t.next);
+  const auto wait = std::max<std::chrono::nanoseconds>(wake - now, std::chrono::nanoseconds(0));
+  fdds::ConditionSeq active;
+  const auto secs = std::chrono::duration_cast<std::chrono::seconds>(wait);
+  const eprosima::fastrtps::Duration_t dds_wait(static_cast<int32_t>(secs.count()),
+                                                static_cast<uint32_t>((wait - secs).count()));
+  waitset_.wait(active, dds_wait);
+  if (stop_.load()) return false;
+  for (fdds::Condition* condition : active) {
+    auto* status = dynamic_cast<fdds::StatusCondition*>(condition);
+    if (status == nullptr) continue;
+    fdds::Entity* entity = status->get_entity();
+    auto it = handlers_.find(entity);
+    if (it == handlers_.end()) continue;
+    const fdds::StatusMask changes = entity->get_status_changes();
+    if (it->second->on_data && changes.is_active(fdds::StatusMask::data_available())) {
+      it->second->on_data();
+    }
+    handleEvents(entity, it->second->what);
+  }
+  now = std::chrono::steady_clock::now();
+  for (auto& t : timers_) {
+    if (t.next <= now) {
+      t.next = now + t.period;
+      t.callback();
+      if (stop_.load()) return false;
+    }
+  }
+  return !stop_.load();
+}
+
+void Node::spin() {
+  while (spinOnce(std::chrono::milliseconds(100))) {
+  }
+}
+
+void Node::enableStatus(std::chrono::milliseconds period) {
+  if (status_writer_) return;
+  status_writer_ = createWriter(topics::kNodeStatus);
+  // The heartbeat is published from this process's own loop, so a hung loop stops asserting
+  // manual-by-topic liveliness while the participant (and its automatic liveliness) lives on.
+  addTimer(period, [this]() { publishStatus(); });
+  publishStatus();
+}
+
+void Node::setState(msg::NodeState state, const std::string& message) {
+  state_ = state;
+  state_message_ = message;
+  if (status_writer_) publishStatus();
+  spdlog::info("{}: {}{}{}", name_,
+               state == msg::NODE_READY      ? "ready"
+               : state == msg::NODE_ACTIVE   ? "active"
+               : state == msg::NODE_STOPPING ? "stopping"
+               : state == msg::NODE_ERROR    ? "error"
+                                             : "starting",
+               message.empty() ? "" : ": ", message);
+}
+
+void Node::publishStatus() {
+  msg::NodeStatus status;
+  status.node(name_);
+  status.state(state_);
+  status.heartbeat(++heartbeat_);
+  status.pid(static_cast<int32_t>(::getpid()));
+  status.message(state_message_);
+  status_writer_->publish(status);
+}
+
+int Node::matchedReaders(fdds::DataWriter* writer) {
+  fdds::PublicationMatchedStatus s;
+  writer->get_publication_matched_status(s);
+  return s.current_count;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct SignalGuard::Impl {
+  sigset_t set{};
+  std::thread thread;
+  std::mutex mutex;
+  std::function<void(int)> handler;
+  std::atomic<bool> closing{false};
+};
+
+SignalGuard::SignalGuard() : impl_(std::make_unique<Impl>()) {
+  sigemptyset(&impl_->set);
+  sigaddset(&impl_->set, SIGINT);
+  sigaddset(&impl_->set, SIGTERM);
+  // Blocked here, before Fast DDS starts its threads, so every thread inherits the mask and
+  // only sigwait below ever sees the signals: no async-signal-unsafe work in a handler.
+  pthread_sigmask(SIG_BLOCK, &impl_->set, nullptr);
+  impl_->thread = std::thread([this]() {
+    for (;;) {
+      int sig = 0;
+      if (sigwait(&impl_->set, &sig) != 0) continue;
+      if (impl_->closing.load()) return;
+      const int previous = received_.exchange(sig);
+      if (previous != 0) {
+        // A second Ctrl-C while a clean stop hangs: leave now.
+        std::_Exit(128 + sig);
+      }
+      std::function<void(int)> handler;
+      {
+        std::lock_guard<std::mutex> lock(impl_->mutex);
+        handler = impl_->handler;
+      }
+      if (handler) handler(sig);
+    }
+  });
+}
+
+SignalGuard::~SignalGuard() {
+  impl_->closing.store(true);
+  pthread_kill(impl_->thread.native_handle(), SIGTERM);
+  impl_->thread.join();
+}
+
+void SignalGuard::onSignal(std::function<void(int)> handler) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->handler = std::move(handler);
+}
+
+}  // namespace rimp::dds

@@ -1,0 +1,182 @@
+// The DDS layer on the loopback profile: typed pub/sub, QoS kinds, executor, events.
+#include "rimp/dds/convert.hpp"
+#include "rimp/dds/node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <thread>
+
+namespace rd = rimp::dds;
+namespace msg = rimp::msg;
+namespace geometry = rimp::geometry;
+using namespace std::chrono_literals;
+
+namespace {
+
+// A domain per test, away from the process-level tests' range.
+rd::DdsSettings settingsFor(int offset, bool lockstep = true) {
+  rd::DdsSettings s;
+  s.domain_id = 150 + offset;
+  s.profile = "loopback";
+  s.profile_dir = RIMP_SOURCE_DIR "/deploy/dds";
+  s.lockstep = lockstep;
+  return s;
+}
+
+// Spins both nodes until pred() or the timeout.
+template <class Pred>
+bool spinUntil(rd::Node& a, rd::Node& b, Pred pred, std::chrono::milliseconds timeout = 5000ms) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    a.spinOnce(5ms);
+    b.spinOnce(5ms);
+    if (pred()) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(DdsNode, PublishedCommandArrivesWithHeaderFilled) {
+  rd::Node sender("test-sender", settingsFor(0));
+  rd::Node receiver("test-receiver", settingsFor(0));
+  std::vector<msg::VelocityCommand> got;
+  receiver.subscribe(rd::topics::kCmdVel, std::function<void(const msg::VelocityCommand&)>(
+                                               [&](const msg::VelocityCommand& m) { got.push_back(m); }));
+  auto writer = sender.createWriter(rd::topics::kCmdVel);
+  sender.setSimTime(1.25);
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
+  msg::VelocityCommand cmd;
+  cmd.step(7);
+  cmd.v(0.3);
+  cmd.omega(-0.2);
+  ASSERT_TRUE(writer->publish(cmd));
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return !got.empty(); }));
+  EXPECT_EQ(got[0].step(), 7u);
+  EXPECT_DOUBLE_EQ(got[0].v(), 0.3);
+  EXPECT_DOUBLE_EQ(got[0].omega(), -0.2);
+  EXPECT_EQ(got[0].header().seq(), 1u);
+  EXPECT_DOUBLE_EQ(got[0].header().stamp(), 1.25);
+}
+
+TEST(DdsNode, LateJoinerGetsTransientLocalCommand) {
+  rd::Node sender("test-sender", settingsFor(1));
+  auto writer = sender.createWriter(rd::topics::kAction);
+  msg::SymbolicAction action;
+  action.action_id(42);
+  action.kind(msg::ACTION_RELEASE_OBJECT);
+  action.object_id(2);
+  action.region("r3");
+  ASSERT_TRUE(writer->publish(action));
+  // The receiver exists only after the action was published.
+  rd::Node receiver("test-receiver", settingsFor(1));
+  std::vector<msg::SymbolicAction> got;
+  receiver.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
+                                               [&](const msg::SymbolicAction& m) { got.push_back(m); }));
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return !got.empty(); }));
+  EXPECT_EQ(got[0].action_id(), 42u);
+  EXPECT_EQ(got[0].region(), "r3");
+}
+
+TEST(DdsNode, BeliefKeepsOneInstancePerObject) {
+  rd::Node sender("test-sender", settingsFor(2));
+  auto writer = sender.createWriter(rd::topics::kBelief);
+  for (int round = 0; round < 3; ++round) {
+    for (int id = 1; id <= 2; ++id) {
+      msg::ObjectBelief b;
+      b.object_id(id);
+      b.det_covariance(round);
+      writer->publish(b);
+    }
+  }
+  rd::Node receiver("test-receiver", settingsFor(2));
+  std::map<int, std::vector<double>> got;
+  receiver.subscribe(rd::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(
+                                               [&](const msg::ObjectBelief& m) {
+                                                 got[m.object_id()].push_back(m.det_covariance());
+                                               }));
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return got.size() == 2; }));
+  spinUntil(sender, receiver, [] { return false; }, 300ms);
+  // Keep-last 1 per instance: a late joiner sees the latest belief of each object only.
+  ASSERT_EQ(got[1].size(), 1u);
+  ASSERT_EQ(got[2].size(), 1u);
+  EXPECT_EQ(got[1][0], 2.0);
+  EXPECT_EQ(got[2][0], 2.0);
+}
+
+TEST(DdsNode, TimersRunOnTheSpinThreadAndStopEndsSpin) {
+  rd::Node node("test-timer", settingsFor(3));
+  int ticks = 0;
+  node.addTimer(10ms, [&] {
+    if (++ticks == 5) node.requestStop();
+  });
+  const auto start = std::chrono::steady_clock::now();
+  node.spin();
+  EXPECT_EQ(ticks, 5);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 2s);
+  EXPECT_FALSE(node.spinOnce(1ms));
+}
+
+TEST(DdsNode, NodeStatusReportsReadyWithHeartbeats) {
+  rd::Node worker("test-worker", settingsFor(4));
+  rd::Node monitor("test-monitor", settingsFor(4));
+  std::vector<msg::NodeStatus> got;
+  monitor.subscribe(rd::topics::kNodeStatus, std::function<void(const msg::NodeStatus&)>(
+                                                  [&](const msg::NodeStatus& m) { got.push_back(m); }));
+  worker.enableStatus(50ms);
+  worker.setState(msg::NODE_READY, "up");
+  ASSERT_TRUE(spinUntil(worker, monitor, [&] {
+    return got.size() >= 3 && got.back().state() == msg::NODE_READY;
+  }));
+  EXPECT_EQ(got.back().node(), "test-worker");
+  EXPECT_GT(got.back().heartbeat(), got.front().heartbeat());
+}
+
+TEST(DdsSettings, MalformedEnvironmentIsReportedByName) {
+  setenv("RIMP_DOMAIN_ID", "abc", 1);
+  try {
+    rd::DdsSettings::fromEnvironment();
+    FAIL() << "accepted a non-numeric domain";
+  } catch (const rd::DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("RIMP_DOMAIN_ID"), std::string::npos);
+  }
+  setenv("RIMP_DOMAIN_ID", "233", 1);
+  EXPECT_THROW(rd::DdsSettings::fromEnvironment(), rd::DdsError);
+  setenv("RIMP_DOMAIN_ID", "7", 1);
+  setenv("RIMP_DDS_PROFILE", "wifi", 1);
+  EXPECT_THROW(rd::DdsSettings::fromEnvironment(), rd::DdsError);
+  unsetenv("RIMP_DDS_PROFILE");
+  setenv("RIMP_CLOCK_MODE", "fast", 1);
+  EXPECT_THROW(rd::DdsSettings::fromEnvironment(), rd::DdsError);
+  unsetenv("RIMP_CLOCK_MODE");
+  const auto s = rd::DdsSettings::fromEnvironment();
+  EXPECT_EQ(s.domain_id, 7);
+  EXPECT_EQ(s.profile, "loopback");
+  EXPECT_TRUE(s.lockstep);
+  unsetenv("RIMP_DOMAIN_ID");
+}
+
+TEST(DdsSettings, MissingProfileFolderIsAClearError) {
+  auto s = settingsFor(5);
+  s.profile_dir = "/nonexistent/rimp-dds";
+  try {
+    rd::Node node("test-bad", s);
+    FAIL() << "created a node without profiles";
+  } catch (const rd::DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/rimp-dds/qos.xml"), std::string::npos);
+  }
+}
+
+TEST(Convert, CovarianceIsRowMajorAndRoundTrips) {
+  Eigen::Matrix2d m;
+  m << 1.0, 0.2, 0.3, 4.0;
+  const auto a = rd::toRowMajor(m);
+  EXPECT_EQ(a[1], 0.2);
+  EXPECT_EQ(a[2], 0.3);
+  EXPECT_EQ(rd::fromRowMajor(a), m);
+  const geometry::Polygon poly{{0, 0}, {1, 0}, {0, 1}};
+  EXPECT_EQ(rd::fromMsg(rd::toMsg(poly, "tri")), poly);
+  EXPECT_EQ(rd::toMsg(poly, "tri").name(), "tri");
+}
