@@ -44,8 +44,13 @@ target_include_directories(rimp_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(rimp_ompl INTERFACE ${OMPL_LIBRARIES} Boost::filesystem Boost::system Boost::serialization)
 
 # Each area adds itself when present (libraries first, then processes, then tests).
+# RIMP_EXCLUDE skips areas by folder name (e.g. -DRIMP_EXCLUDE="reactive;sim") for partial builds.
+set(RIMP_EXCLUDE "" CACHE STRING "Areas (folder names) to leave out of the build")
 function(rimp_add_subdirs parent)
   foreach(sub ${ARGN})
+    if(sub IN_LIST RIMP_EXCLUDE)
+      continue()
+    endif()
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${parent}/${sub}/CMakeLists.txt)
       add_subdirectory(${parent}/${sub})
     endif()

@@ -94,7 +94,7 @@ DdsSettings DdsSettings::fromEnvironment() {
   return s;
 }
 
-Node::Node(std::string name, DdsSettings settings)
+Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListener* listener)
     : name_(std::move(name)), settings_(std::move(settings)) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Fast DDS 2.9 ignores XML profiles unless they are loaded before any default QoS is read.
@@ -127,7 +127,7 @@ Node::Node(std::string name, DdsSettings settings)
     servers.clear();
     servers.push_back(server);
   }
-  participant_ = factory->create_participant(settings_.domain_id, qos, nullptr,
+  participant_ = factory->create_participant(settings_.domain_id, qos, listener,
                                              fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw DdsError("cannot create DDS participant '" + name_ + "' on domain " +
@@ -210,6 +210,10 @@ fdds::DataReader* Node::makeReader(const std::string& topic_name, QosKind kind,
   const std::string profile = profileName(kind, false);
   if (subscriber_->get_datareader_qos_from_profile(profile, qos) != kOk) {
     throw DdsError("QoS profile " + profile + " missing from " + settings_.profile_dir + "/qos.xml");
+  }
+  if (settings_.monitor && kind == QosKind::State) {
+    qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+    qos.deadline().period = eprosima::fastrtps::c_TimeInfinite;
   }
   fdds::DataReader* reader = subscriber_->create_datareader(topic, qos, nullptr, fdds::StatusMask::none());
   if (reader == nullptr) throw DdsError("cannot create reader on " + topic_name);

@@ -11,6 +11,7 @@
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -52,6 +53,9 @@ struct DdsSettings {
   std::string profile_dir;
   std::string discovery_server;  // "IP:PORT", empty = the profile's default
   bool lockstep{true};
+  /// Monitoring tools (rimp echo, rimp topics, recorders): state readers become best-effort
+  /// without a deadline so they match every writer in either clock mode.
+  bool monitor{false};
 
   /// Throws DdsError naming the variable and the accepted values when one is malformed.
   static DdsSettings fromEnvironment();
@@ -79,7 +83,9 @@ class Writer {
 /// SignalGuard (so Fast DDS's threads inherit the blocked signal mask).
 class Node {
  public:
-  Node(std::string name, DdsSettings settings);
+  /// `listener` (optional, e.g. for discovery in `rimp topics`) must outlive the node and only
+  /// record what it is told: no application work on Fast DDS threads.
+  Node(std::string name, DdsSettings settings, fdds::DomainParticipantListener* listener = nullptr);
   ~Node();
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;

@@ -53,6 +53,7 @@ RIMP_DDS_MESSAGE(NodeStatus)
 /// A topic of the contract: its name and QoS kind, tied to its message type.
 template <class T>
 struct Topic {
+  using Message = T;
   const char* name;
   QosKind kind;
 };
@@ -77,5 +78,26 @@ inline constexpr Topic<msg::ObjectBelief> kBelief{"rt/rimp/belief", QosKind::Bel
 inline constexpr Topic<msg::MapUpdate> kMap{"rt/rimp/map", QosKind::Command};
 inline constexpr Topic<msg::NodeStatus> kNodeStatus{"rt/rimp/node/status", QosKind::Status};
 }  // namespace topics
+
+/// Calls f(topic) for every topic of the contract (tools that handle all of them: echo, record).
+template <class F>
+void forEachTopic(F&& f) {
+  f(topics::kRobotState);
+  f(topics::kCmdVel);
+  f(topics::kGripper);
+  f(topics::kGripperResult);
+  f(topics::kScan);
+  f(topics::kObjects);
+  f(topics::kObstacles);
+  f(topics::kClock);
+  f(topics::kAction);
+  f(topics::kResult);
+  f(topics::kTaskStatus);
+  f(topics::kPlanRequest);
+  f(topics::kWaypoints);
+  f(topics::kBelief);
+  f(topics::kMap);
+  f(topics::kNodeStatus);
+}
 
 }  // namespace rimp::dds

@@ -1,0 +1,12 @@
+# rimp: the command for people.
+set(rimp_cli_sources src/main.cpp src/parse.cpp src/topics.cpp src/echo.cpp src/pub.cpp src/scenario.cpp)
+if(TARGET rimp_symbolic)
+  list(APPEND rimp_cli_sources src/ltl2ba.cpp)
+else()
+  list(APPEND rimp_cli_sources src/ltl2ba_stub.cpp)
+endif()
+add_executable(rimp ${rimp_cli_sources})
+target_link_libraries(rimp PRIVATE rimp::dds rimp::scenario rimp_warnings)
+if(TARGET rimp_symbolic)
+  target_link_libraries(rimp PRIVATE rimp::symbolic)
+endif()

@@ -1,0 +1,24 @@
+// The `rimp` command for people: one function per subcommand, each returning an exit code
+// (0 success, 1 runtime failure, 2 bad usage or input).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace rimp::cli {
+
+using Args = std::vector<std::string>;
+
+int topics(const Args& args);
+int echo(const Args& args);
+int pub(const Args& args);
+int scenario(const Args& args);
+int ltl2ba(const Args& args);
+
+/// Parses a number option value, printing "rimp <cmd>: <option> expects ..." on failure.
+bool parseDouble(const std::string& command, const std::string& option, const std::string& text,
+                 double& out);
+bool parseInt(const std::string& command, const std::string& option, const std::string& text,
+              long& out);
+
+}  // namespace rimp::cli

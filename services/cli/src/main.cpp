@@ -1,0 +1,59 @@
+// rimp: the command for people. Thin dispatch to one function per subcommand.
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+#include "rimp/dds/node.hpp"
+
+namespace {
+
+void usage(std::ostream& out) {
+  out << "usage: rimp <command> [options]\n\n"
+         "commands:\n"
+         "  topics [--timeout S]                   what is on the domain: topic, type, writers, readers, QoS\n"
+         "  echo TOPIC [--count N] [--timeout S]   messages as JSON lines (TOPIC: rt/rimp/robot/state or robot/state)\n"
+         "  pub cmd_vel V OMEGA [--duration S]     drive the robot: answer every RobotState with (V, OMEGA)\n"
+         "  pub gripper grasp|release ID           one gripper command; prints the simulator's answer\n"
+         "  scenario check FILE...                 validate scenario files (exit 2 on the first invalid one)\n"
+         "  ltl2ba [--hoa|--spin|--dot] [--task] FORMULA\n"
+         "                                         translate an LTL formula to a Buchi automaton\n\n"
+         "environment: RIMP_DOMAIN_ID (0..232, default 0), RIMP_DDS_PROFILE (loopback|lan|discovery_server),\n"
+         "             RIMP_DISCOVERY_SERVER (IP:PORT), RIMP_CLOCK_MODE (lockstep|realtime)\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  spdlog::set_level(spdlog::level::warn);
+  if (argc < 2) {
+    usage(std::cerr);
+    return 2;
+  }
+  const std::string command = argv[1];
+  if (command == "-h" || command == "--help" || command == "help") {
+    usage(std::cout);
+    return 0;
+  }
+  const rimp::cli::Args args(argv + 2, argv + argc);
+  const std::map<std::string, int (*)(const rimp::cli::Args&)> commands{
+      {"topics", rimp::cli::topics}, {"echo", rimp::cli::echo}, {"pub", rimp::cli::pub},
+      {"scenario", rimp::cli::scenario}, {"ltl2ba", rimp::cli::ltl2ba}};
+  auto it = commands.find(command);
+  if (it == commands.end()) {
+    std::cerr << "rimp: unknown command '" << command << "'\n\n";
+    usage(std::cerr);
+    return 2;
+  }
+  try {
+    return it->second(args);
+  } catch (const rimp::dds::DdsError& e) {
+    // A malformed environment or profile is the user's input: exit 2 like any bad argument.
+    std::cerr << "rimp " << command << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "rimp " << command << ": " << e.what() << "\n";
+    return 1;
+  }
+}
