@@ -181,4 +181,11 @@ ScenarioWithTruth loadScenarioWithTruth(const std::string& path);
 Knowledge parseKnowledge(const std::string& yaml_text, const std::string& file_name);
 ScenarioWithTruth parseScenarioWithTruth(const std::string& yaml_text, const std::string& file_name);
 
+/// Checks a scenario file without throwing (for `rimp scenario check`): every problem found, in
+/// file order; empty when the file is valid. An unreadable file is one diagnostic.
+std::vector<Diagnostic> validateFile(const std::string& path);
+
+/// Same, from YAML text (file name used in messages).
+std::vector<Diagnostic> validateText(const std::string& yaml_text, const std::string& file_name);
+
 }  // namespace rimp::scenario

@@ -1,0 +1,5 @@
+add_executable(test_scenario test_scenario.cpp)
+target_link_libraries(test_scenario PRIVATE rimp::scenario GTest::gtest_main rimp_warnings)
+# The shipped scenarios are found from the source tree.
+target_compile_definitions(test_scenario PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(test_scenario DISCOVERY_TIMEOUT 60)
