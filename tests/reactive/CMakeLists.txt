@@ -2,12 +2,13 @@
 # as RIMP_SHARED_DATA (override with -DRIMP_SHARED_DATA=...).
 set(RIMP_SHARED_DATA "/work/shared/data" CACHE PATH "Folder with the shared golden data")
 
-add_library(rimp_reactive_test_support STATIC support/kinematic_world.cpp)
+add_library(rimp_reactive_test_support STATIC support/kinematic_world.cpp support/random_worlds.cpp)
 target_include_directories(rimp_reactive_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(rimp_reactive_test_support PUBLIC rimp::reactive PRIVATE rimp_warnings)
 
 add_executable(test_reactive
-  test_local_free_space.cpp)
+  test_local_free_space.cpp
+  test_diffeomorphism.cpp)
 target_link_libraries(test_reactive PRIVATE rimp_reactive_test_support rimp::reactive
   nlohmann_json::nlohmann_json GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_reactive PRIVATE RIMP_SHARED_DATA="${RIMP_SHARED_DATA}")

@@ -1,0 +1,143 @@
+#include "rimp/reactive/convex_decomposition.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace rimp::reactive {
+namespace {
+
+using geometry::Polygon;
+using geometry::Vec2;
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+double turn(const Vec2& a, const Vec2& b, const Vec2& c) { return cross(b - a, c - b); }
+
+bool inTriangleClosed(const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c, double tol) {
+  return turn(a, b, p) >= -tol && turn(b, c, p) >= -tol && turn(c, a, p) >= -tol;
+}
+
+double scaleOf(const Polygon& poly) {
+  const auto [lo, hi] = geometry::boundingBox(poly);
+  return std::max(1e-12, (hi - lo).norm());
+}
+
+}  // namespace
+
+Polygon removeCollinearVertices(const Polygon& polygon, double tolerance) {
+  Polygon p = polygon;
+  bool changed = true;
+  while (changed && p.size() >= 3) {
+    changed = false;
+    for (std::size_t i = 0; i < p.size() && p.size() >= 3; ++i) {
+      const Vec2& a = p[(i + p.size() - 1) % p.size()];
+      const Vec2& b = p[i];
+      const Vec2& c = p[(i + 1) % p.size()];
+      const double len = std::max((b - a).norm(), (c - b).norm());
+      if ((b - a).norm() <= tolerance || std::abs(turn(a, b, c)) <= tolerance * len) {
+        p.erase(p.begin() + static_cast<long>(i));
+        changed = true;
+        break;
+      }
+    }
+  }
+  return p;
+}
+
+std::vector<std::array<int, 3>> earClippingTriangulation(const Polygon& polygon) {
+  const int n = static_cast<int>(polygon.size());
+  if (n < 3) throw std::invalid_argument("earClippingTriangulation: fewer than 3 vertices");
+  if (geometry::signedArea(polygon) <= 0.0) {
+    throw std::invalid_argument("earClippingTriangulation: polygon is not counter-clockwise");
+  }
+  const double tol = 1e-12 * scaleOf(polygon) * scaleOf(polygon);
+  std::vector<int> idx(n);
+  for (int i = 0; i < n; ++i) idx[i] = i;
+  std::vector<std::array<int, 3>> tris;
+  tris.reserve(n - 2);
+  while (idx.size() > 3) {
+    const int m = static_cast<int>(idx.size());
+    // Prefer the ear with the largest smallest angle proxy (fatter triangles decompose
+    // better); a full scan per ear keeps it O(n^3), fine for obstacle polygons.
+    int best = -1;
+    double best_quality = -1.0;
+    for (int k = 0; k < m; ++k) {
+      const Vec2& a = polygon[idx[(k + m - 1) % m]];
+      const Vec2& b = polygon[idx[k]];
+      const Vec2& c = polygon[idx[(k + 1) % m]];
+      const double t = turn(a, b, c);
+      if (t <= tol) continue;  // reflex or flat: not an ear tip
+      bool empty = true;
+      for (int q = 0; q < m && empty; ++q) {
+        if (q == k || q == (k + m - 1) % m || q == (k + 1) % m) continue;
+        const Vec2& p = polygon[idx[q]];
+        if (p == a || p == b || p == c) continue;
+        if (inTriangleClosed(p, a, b, c, tol)) empty = false;
+      }
+      if (!empty) continue;
+      const double quality = t / ((b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm());
+      if (quality > best_quality) { best_quality = quality; best = k; }
+    }
+    if (best < 0) {
+      throw std::invalid_argument("earClippingTriangulation: no ear found; the polygon is not simple");
+    }
+    tris.push_back({idx[(best + m - 1) % m], idx[best], idx[(best + 1) % m]});
+    idx.erase(idx.begin() + best);
+  }
+  tris.push_back({idx[0], idx[1], idx[2]});
+  return tris;
+}
+
+std::vector<std::vector<int>> hertelMehlhorn(const Polygon& polygon) {
+  const int n = static_cast<int>(polygon.size());
+  const double tol = 1e-9 * scaleOf(polygon) * scaleOf(polygon);
+  std::vector<std::vector<int>> pieces;
+  for (const auto& t : earClippingTriangulation(polygon)) pieces.push_back({t[0], t[1], t[2]});
+  auto isPolygonEdge = [n](int i, int j) { return (j - i + n) % n == 1 || (i - j + n) % n == 1; };
+  auto findEdge = [](const std::vector<int>& piece, int i, int j) -> int {
+    const int m = static_cast<int>(piece.size());
+    for (int k = 0; k < m; ++k) {
+      if (piece[k] == i && piece[(k + 1) % m] == j) return k;
+    }
+    return -1;
+  };
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (std::size_t a = 0; a < pieces.size() && !merged; ++a) {
+      const int ma = static_cast<int>(pieces[a].size());
+      for (int k = 0; k < ma && !merged; ++k) {
+        const int i = pieces[a][k];
+        const int j = pieces[a][(k + 1) % ma];
+        if (isPolygonEdge(i, j)) continue;  // a diagonal shared with exactly one other piece
+        for (std::size_t b = 0; b < pieces.size(); ++b) {
+          if (b == a) continue;
+          const int kb = findEdge(pieces[b], j, i);
+          if (kb < 0) continue;
+          // Splice: piece a from j around to i, then piece b from i around to j (exclusive).
+          std::vector<int> m;
+          const int mb = static_cast<int>(pieces[b].size());
+          for (int s = 0; s < ma; ++s) m.push_back(pieces[a][(k + 1 + s) % ma]);  // j ... i
+          for (int s = 2; s < mb; ++s) m.push_back(pieces[b][(kb + s) % mb]);     // after i ... before j
+          const int mm = static_cast<int>(m.size());
+          bool convex = true;
+          for (int s = 0; s < mm && convex; ++s) {
+            const Vec2& p0 = polygon[m[(s + mm - 1) % mm]];
+            const Vec2& p1 = polygon[m[s]];
+            const Vec2& p2 = polygon[m[(s + 1) % mm]];
+            if (turn(p0, p1, p2) <= tol) convex = false;  // no reflex and no flat vertex
+          }
+          if (convex) {
+            pieces[a] = std::move(m);
+            pieces.erase(pieces.begin() + static_cast<long>(b));
+            merged = true;
+          }
+          break;
+        }
+      }
+    }
+  }
+  return pieces;
+}
+
+}  // namespace rimp::reactive
