@@ -1,0 +1,18 @@
+# Simulator library: ground truth, unicycle, FCL collision, range scanner, camera, gripper.
+# No DDS here; rimp-sim wraps it.
+add_library(rimp_sim
+  src/simulator.cpp
+  src/triangulation.cpp
+  src/unicycle.cpp
+  src/world.cpp)
+add_library(rimp::sim ALIAS rimp_sim)
+target_include_directories(rimp_sim PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_SOURCE_DIR}/common/scenario/include)
+target_link_libraries(rimp_sim
+  PUBLIC rimp::geometry Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE fcl rimp_warnings)
+
+# rimp-sim executable: the DDS edge around the library.
+add_executable(rimp-sim main.cpp)
+target_link_libraries(rimp-sim PRIVATE rimp::sim rimp::scenario rimp::dds rimp_warnings)

@@ -1,0 +1,338 @@
+// rimp-sim: the simulator process. Owns the ground truth; publishes the robot state and the
+// sensors, applies velocity and gripper commands, and writes a JSON summary at the end.
+//
+// Lockstep (default, RIMP_CLOCK_MODE=lockstep): publish the sensors of step k, wait (bounded by
+// sim.lockstep_timeout) for the VelocityCommand stamped k, then step. While no controller is
+// matched on cmd_vel, time does not advance: the run starts when the controller is there.
+// Real time (--realtime): step every dt of wall time with the latest command; a command older
+// than kStaleCommand is replaced by zero velocity.
+#include "rimp/dds/convert.hpp"
+#include "rimp/dds/node.hpp"
+#include "rimp/scenario/scenario.hpp"
+#include "rimp/sim/simulator.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+
+namespace {
+
+namespace rd = rimp::dds;
+namespace msg = rimp::msg;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kStaleCommand = 0.5;  // [s] real-time mode: older commands count as zero
+constexpr auto kRepublishPeriod = std::chrono::milliseconds(200);  // lockstep: repeat step k
+
+struct Options {
+  std::string scenario;
+  std::optional<std::uint64_t> seed;
+  bool realtime{false};
+  std::string summary_path;
+  std::optional<double> time_limit;
+};
+
+void usage(std::ostream& out) {
+  out << "usage: rimp-sim SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--summary FILE]\n";
+}
+
+// Returns 0 to go on, or the exit code.
+int parse(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name) -> const char* {
+      if (i + 1 >= argc) {
+        std::cerr << "rimp-sim: " << name << " needs a value\n";
+        return nullptr;
+      }
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      usage(std::cout);
+      return -1;
+    } else if (a == "--seed") {
+      const char* v = value("--seed");
+      char* end = nullptr;
+      if (v == nullptr) return 2;
+      const unsigned long long s = std::strtoull(v, &end, 10);
+      if (*v == '\0' || *end != '\0' || *v == '-') {
+        std::cerr << "rimp-sim: --seed expects a non-negative integer, got '" << v << "'\n";
+        return 2;
+      }
+      o.seed = s;
+    } else if (a == "--realtime") {
+      o.realtime = true;
+    } else if (a == "--summary") {
+      const char* v = value("--summary");
+      if (v == nullptr) return 2;
+      o.summary_path = v;
+    } else if (a == "--time-limit") {
+      const char* v = value("--time-limit");
+      char* end = nullptr;
+      if (v == nullptr) return 2;
+      const double t = std::strtod(v, &end);
+      if (*end != '\0' || !(t > 0.0) || !std::isfinite(t)) {
+        std::cerr << "rimp-sim: --time-limit expects a positive number of seconds, got '" << v << "'\n";
+        return 2;
+      }
+      o.time_limit = t;
+    } else if (!a.empty() && a[0] == '-') {
+      std::cerr << "rimp-sim: unknown option '" << a << "'\n";
+      usage(std::cerr);
+      return 2;
+    } else if (o.scenario.empty()) {
+      o.scenario = a;
+    } else {
+      std::cerr << "rimp-sim: one scenario only (got '" << o.scenario << "' and '" << a << "')\n";
+      return 2;
+    }
+  }
+  if (o.scenario.empty()) {
+    usage(std::cerr);
+    return 2;
+  }
+  return 0;
+}
+
+// The DDS edge of the simulator: converts library results to messages.
+class SimProcess {
+ public:
+  SimProcess(rimp::sim::Simulator& sim, rd::Node& node) : sim_(sim), node_(node) {
+    state_ = node_.createWriter(rd::topics::kRobotState);
+    clock_ = node_.createWriter(rd::topics::kClock);
+    scan_ = node_.createWriter(rd::topics::kScan);
+    objects_ = node_.createWriter(rd::topics::kObjects);
+    obstacles_ = node_.createWriter(rd::topics::kObstacles);
+    gripper_result_ = node_.createWriter(rd::topics::kGripperResult);
+    cmd_reader_ = node_.subscribe(rd::topics::kCmdVel, std::function<void(const msg::VelocityCommand&)>(
+                                             [this](const msg::VelocityCommand& c) { onCommand(c); }));
+    node_.subscribe(rd::topics::kGripper, std::function<void(const msg::GripperCommand&)>(
+                                              [this](const msg::GripperCommand& c) { onGripper(c); }));
+  }
+
+  void publishSensors() {
+    const auto s = sim_.robotState();
+    node_.setSimTime(s.time);
+
+    msg::SimClock clock;
+    clock.step(s.step);
+    clock.time(s.time);
+    clock.dt(sim_.knowledge().sim.dt);
+    clock.mode(node_.settings().lockstep ? msg::CLOCK_MODE_LOCKSTEP : msg::CLOCK_MODE_REALTIME);
+    clock_->publish(clock);
+
+    msg::RobotState state;
+    state.step(s.step);
+    state.pose(rd::toMsg(s.pose));
+    state.v(s.v);
+    state.omega(s.omega);
+    state.gripper(s.gripper == rimp::sim::GripperState::Holding ? msg::GRIPPER_CLOSED : msg::GRIPPER_OPEN);
+    state.held_object(s.held_object);
+    state.collisions(static_cast<uint32_t>(sim_.summary().collisions));
+    state_->publish(state);
+
+    const auto scan = sim_.scan();
+    msg::LaserScan m;
+    m.step(scan.step);
+    m.pose(rd::toMsg(scan.pose));
+    m.angle_min(static_cast<float>(scan.angle_min));
+    m.angle_increment(static_cast<float>(scan.angle_increment));
+    m.range_max(static_cast<float>(scan.range_max));
+    m.ranges().assign(scan.ranges.begin(), scan.ranges.end());
+    scan_->publish(m);
+
+    msg::ObjectMeasurements objects;
+    objects.step(s.step);
+    objects.pose(rd::toMsg(s.pose));
+    for (const auto& y : sim_.cameraMeasurements()) {
+      msg::ObjectMeasurement om;
+      om.object_id(y.object_id);
+      om.y(rd::toMsg(y.y));
+      om.covariance(rd::toRowMajor(y.covariance));
+      objects.measurements().push_back(om);
+    }
+    objects_->publish(objects);
+
+    msg::ObstacleDetections obstacles;
+    obstacles.step(s.step);
+    for (const auto& p : sim_.recognizedPolygons()) obstacles.polygons().push_back(rd::toMsg(p.vertices, p.name));
+    obstacles_->publish(obstacles);
+  }
+
+  /// A controller is up when someone writes cmd_vel (matched writer on our reader).
+  bool controllerPresent() const { return rd::Node::matchedWriters(cmd_reader_) > 0; }
+
+  std::optional<msg::VelocityCommand> takeCommandFor(std::uint64_t step) {
+    if (pending_ && pending_->step() == step) {
+      auto c = pending_;
+      pending_.reset();
+      return c;
+    }
+    return std::nullopt;
+  }
+
+  const std::optional<msg::VelocityCommand>& latest() const { return latest_; }
+  Clock::time_point latestAt() const { return latest_at_; }
+  std::uint64_t missed{0};
+
+ private:
+  void onCommand(const msg::VelocityCommand& c) {
+    latest_ = c;
+    latest_at_ = Clock::now();
+    if (c.step() == sim_.robotState().step) pending_ = c;
+    // Commands for other steps are late or early answers: lockstep ignores them.
+  }
+
+  void onGripper(const msg::GripperCommand& c) {
+    if (c.command_id() == 0) {
+      reply(c.command_id(), false, "command_id 0 is invalid");
+      return;
+    }
+    if (!handled_.insert(c.command_id()).second) return;  // a transient-local resend
+    rimp::sim::GripperRequest request;
+    request.action = c.action() == msg::GRIPPER_GRASP ? rimp::sim::GripperAction::Grasp
+                                                      : rimp::sim::GripperAction::Release;
+    request.object_id = c.object_id();
+    const auto result = sim_.grip(request);
+    if (!result.success) spdlog::warn("rimp-sim: gripper refused: {}", result.reason);
+    reply(c.command_id(), result.success, result.reason);
+  }
+
+  void reply(std::uint64_t id, bool accepted, const std::string& reason) {
+    msg::GripperResult r;
+    r.command_id(id);
+    r.accepted(accepted);
+    r.reason(reason);
+    gripper_result_->publish(r);
+  }
+
+  rimp::sim::Simulator& sim_;
+  rd::Node& node_;
+  std::shared_ptr<rd::Writer<msg::RobotState>> state_;
+  std::shared_ptr<rd::Writer<msg::SimClock>> clock_;
+  std::shared_ptr<rd::Writer<msg::LaserScan>> scan_;
+  std::shared_ptr<rd::Writer<msg::ObjectMeasurements>> objects_;
+  std::shared_ptr<rd::Writer<msg::ObstacleDetections>> obstacles_;
+  std::shared_ptr<rd::Writer<msg::GripperResult>> gripper_result_;
+  eprosima::fastdds::dds::DataReader* cmd_reader_{nullptr};
+  std::optional<msg::VelocityCommand> pending_;
+  std::optional<msg::VelocityCommand> latest_;
+  Clock::time_point latest_at_{};
+  std::set<std::uint64_t> handled_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  rd::SignalGuard signals;  // first: before any thread exists
+  Options options;
+  if (const int rc = parse(argc, argv, options); rc != 0) return rc < 0 ? 0 : rc;
+
+  rimp::scenario::ScenarioWithTruth scenario;
+  try {
+    scenario = rimp::scenario::loadScenarioWithTruth(options.scenario);
+  } catch (const rimp::scenario::ScenarioError& e) {
+    std::cerr << e.what();
+    return 2;
+  }
+  if (options.time_limit) scenario.knowledge.sim.time_limit = *options.time_limit;
+
+  try {
+    rimp::sim::Simulator sim(scenario, options.seed.value_or(scenario.knowledge.sim.seed));
+    auto settings = rd::DdsSettings::fromEnvironment();
+    if (options.realtime) settings.lockstep = false;
+    rd::Node node("rimp-sim", settings);
+    signals.onSignal([&node](int) { node.requestStop(); });
+    SimProcess process(sim, node);
+    node.enableStatus();
+    node.setState(msg::NODE_READY, "scenario " + scenario.knowledge.name + ", " +
+                                       (settings.lockstep ? "lockstep" : "real time"));
+
+    const double dt = scenario.knowledge.sim.dt;
+    const auto timeout = std::chrono::duration<double>(scenario.knowledge.sim.lockstep_timeout);
+    bool active = false;
+    bool limit_logged = false;
+    auto next_tick = Clock::now();
+    while (!node.stopRequested()) {
+      if (sim.timeLimitReached()) {
+        if (!limit_logged) {
+          spdlog::info("rimp-sim: time limit {} s reached; holding", scenario.knowledge.sim.time_limit);
+          node.setState(msg::NODE_READY, "time limit reached");
+          limit_logged = true;
+        }
+        node.spinOnce(std::chrono::milliseconds(100));
+        continue;
+      }
+      process.publishSensors();
+      if (settings.lockstep) {
+        // Wait for the command of this step; without a controller, hold time still.
+        const auto k = sim.robotState().step;
+        const auto start = Clock::now();
+        auto last_publish = start;
+        std::optional<msg::VelocityCommand> command;
+        while (!node.stopRequested()) {
+          node.spinOnce(std::chrono::milliseconds(2));
+          if ((command = process.takeCommandFor(k))) break;
+          // Repeat step k's sensors now and then: a controller whose reader matched after the
+          // first publication (volatile QoS) would otherwise never answer this step.
+          if (Clock::now() - last_publish > kRepublishPeriod) {
+            process.publishSensors();
+            last_publish = Clock::now();
+          }
+          if (!process.controllerPresent()) continue;
+          if (Clock::now() - start > timeout) {
+            ++process.missed;
+            spdlog::warn("rimp-sim: no command for step {} within {} s; applying zero velocity", k,
+                         timeout.count());
+            break;
+          }
+        }
+        if (node.stopRequested()) break;
+        if (!active) {
+          node.setState(msg::NODE_ACTIVE, "stepping");
+          active = true;
+        }
+        sim.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0);
+      } else {
+        const auto& latest = process.latest();
+        const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand);
+        sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0);
+        next_tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
+        while (!node.stopRequested() && Clock::now() < next_tick) {
+          node.spinOnce(std::chrono::duration_cast<std::chrono::nanoseconds>(next_tick - Clock::now()));
+        }
+        if (!active) {
+          node.setState(msg::NODE_ACTIVE, "stepping");
+          active = true;
+        }
+      }
+      const auto report = sim.step();
+      if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
+    }
+
+    auto summary = sim.summaryJson();
+    summary["scenario"] = scenario.knowledge.name;
+    summary["missed_commands"] = process.missed;
+    summary["mode"] = settings.lockstep ? "lockstep" : "realtime";
+    if (!options.summary_path.empty()) {
+      std::ofstream out(options.summary_path);
+      out << summary.dump(2) << "\n";
+      if (!out) spdlog::error("rimp-sim: cannot write summary to {}", options.summary_path);
+    }
+    std::cout << summary.dump() << std::endl;
+  } catch (const rd::DdsError& e) {
+    std::cerr << "rimp-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "rimp-sim: " << options.scenario << ": " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
