@@ -6,11 +6,13 @@
 # obstacle on the map and gets valid waypoints around it.
 #
 # Why this geometry: two known walls make a 4 m wide corridor from the start (west) towards the
-# object (east); the shortest informative path runs along its centre line y = 5. An unknown convex
-# octagon of radius 1 m sits on that line at x = 4, 2.5 m from the start, so waypoints at lattice
-# step 0.5 m fall inside it, and 1 m gaps on either side leave a way around. The object is 4.5 m
-# beyond it, out of the 3 m range until the robot is past, so the obstacle does not hide it from
-# the planned viewpoints (condition (i)); the prior mean is 0.14 m off (below eps_mu, so not (ii)).
+# object (east); the shortest informative path runs along its centre line y = 5 until it enters
+# the object's sensing region (3 m around the prior mean, x >= 5.4). An unknown convex octagon of
+# radius 1 m sits on that line at x = 5, so waypoints at lattice step 0.5 m fall inside it, and
+# 1 m gaps on either side leave a way around. Its west face is 3.5 m from the start, beyond the
+# 3 m range, so the first plan is made before it is sensed; the robot meets it (and the waypoint
+# inside it) before reaching any viewpoint, so (iii) fires ahead of (i). The prior mean is 0.14 m
+# off (below eps_mu, so not (ii)).
 name: replan_waypoint
 description: >-
   Section VI-B (iii): an unknown octagon covers the corridor where the planner puts its
@@ -20,7 +22,7 @@ robot:
   radius: 0.25
   v_max: 0.4
   omega_max: 1.0
-  initial_pose: [1.5, 5.0, 0.0]
+  initial_pose: [0.5, 5.0, 0.0]
 
 sensor:
   range: 3.0
@@ -60,7 +62,7 @@ truth:
     - id: 1
       position: [8.5, 5.0]
   unknown_obstacles:
-    # Regular octagon, centre (4, 5), circumradius 1.0.
+    # Regular octagon, centre (5, 5), circumradius 1.0.
     - name: octagon
-      polygon: [[5.0, 5.0], [4.707, 5.707], [4.0, 6.0], [3.293, 5.707], [3.0, 5.0],
-                [3.293, 4.293], [4.0, 4.0], [4.707, 4.293]]
+      polygon: [[6.0, 5.0], [5.707, 5.707], [5.0, 6.0], [4.293, 5.707], [4.0, 5.0],
+                [4.293, 4.293], [5.0, 4.0], [5.707, 4.293]]

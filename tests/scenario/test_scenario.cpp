@@ -206,6 +206,30 @@ TEST(ShippedScenarios, ReplanHiddenObstacleBlocksTheLineOfSightFromTheStartSide)
   EXPECT_EQ(geometry::segmentPolygonDistance(object, object + 2.5 * toward_start, slab), 0.0);
 }
 
+TEST(ShippedScenarios, ReplanWaypointObstacleIsUnsensedAtStartAndCoversTheStraightPath) {
+  const ScenarioWithTruth s = shipped("replan_waypoint");
+  ASSERT_EQ(s.truth.unknown_obstacles.size(), 1u);
+  const Polygon& octagon = s.truth.unknown_obstacles[0].polygon;
+  const Vec2 start = s.knowledge.robot.initial_pose.position;
+  EXPECT_GT(geometry::distanceToBoundary(octagon, start), s.knowledge.sensor.range);
+  // The lattice points on the way to the sensing region along y = start.y fall inside it.
+  int inside = 0;
+  for (double x = start.x(); x < s.knowledge.object(1)->mean.x(); x += s.knowledge.planner.step)
+    inside += geometry::contains(octagon, Vec2(x, start.y())) ? 1 : 0;
+  EXPECT_GE(inside, 3);
+}
+
+TEST(ShippedScenarios, FailureSmallRangeNeverComesWithinRangeOnTheDirectRoute) {
+  const ScenarioWithTruth s = shipped("failure_small_range");
+  const Vec2 truth = truePosition(s.truth, 1);
+  const Vec2 mean = s.knowledge.object(1)->mean;
+  const double range = s.knowledge.sensor.range;
+  EXPECT_GT(geometry::distanceToSegment(s.knowledge.robot.initial_pose.position, mean, truth),
+            range);
+  // Nor from anywhere within range of the prior mean (where the viewpoints go).
+  EXPECT_GT((truth - mean).norm() - range, range);
+}
+
 TEST(ShippedScenarios, FailurePairDiffersOnlyInSensingRange) {
   const ScenarioWithTruth small = shipped("failure_small_range");
   const ScenarioWithTruth large = shipped("failure_large_range");
@@ -331,6 +355,19 @@ TEST(Loading, MissingFileIsOneDiagnosticNamingTheFile) {
 TEST(Diagnostics, FormatIsFileLineColumnKeyReason) {
   const Diagnostic d{"a.yaml", 3, 7, "robot.radius", "must be positive (> 0), got -1"};
   EXPECT_EQ(d.format(), "a.yaml:3:7: robot.radius: must be positive (> 0), got -1");
+}
+
+TEST(Robustness, EveryTruncationOfAValidFileIsReportedNeverThrown) {
+  // A file cut anywhere (editor crash, partial copy) must give diagnostics, never an exception
+  // or a crash; cuts inside the required sections must give at least one.
+  for (std::size_t cut = 0; cut < kBase.size(); ++cut) {
+    std::vector<Diagnostic> diagnostics;
+    ASSERT_NO_THROW(diagnostics = check(kBase.substr(0, cut))) << "cut at " << cut;
+    if (cut < kBase.find("\n  unknown_obstacles:")) {
+      EXPECT_FALSE(diagnostics.empty()) << "cut at " << cut << " accepted:\n" << kBase.substr(0, cut);
+    }
+    for (const auto& d : diagnostics) EXPECT_FALSE(d.reason.empty());
+  }
 }
 
 // ----- one test per class of error -----
