@@ -8,7 +8,7 @@ add_library(rimp_sim
 add_library(rimp::sim ALIAS rimp_sim)
 target_include_directories(rimp_sim PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
-  ${CMAKE_SOURCE_DIR}/common/scenario/include)
+  ${CMAKE_CURRENT_SOURCE_DIR}/../common/scenario/include)  # header only: the structs
 target_link_libraries(rimp_sim
   PUBLIC rimp::geometry Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE fcl rimp_warnings)

@@ -362,6 +362,12 @@ int Node::matchedReaders(fdds::DataWriter* writer) {
   return s.current_count;
 }
 
+int Node::matchedWriters(fdds::DataReader* reader) {
+  fdds::SubscriptionMatchedStatus s;
+  reader->get_subscription_matched_status(s);
+  return s.current_count;
+}
+
 // ---------------------------------------------------------------------------------------------
 
 struct SignalGuard::Impl {

@@ -2,12 +2,25 @@
 // (0 success, 1 runtime failure, 2 bad usage or input).
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace rimp::cli {
 
 using Args = std::vector<std::string>;
+
+/// Commands that spin register their stop here, so SIGINT/SIGTERM ends them cleanly. Keep the
+/// returned hook alive no longer than what `stop` refers to: its destructor unregisters.
+class StopHook {
+ public:
+  StopHook() = default;
+  StopHook(const StopHook&) = delete;
+  StopHook& operator=(const StopHook&) = delete;
+  ~StopHook();
+};
+[[nodiscard]] std::unique_ptr<StopHook> onStopSignal(std::function<void()> stop);
 
 int topics(const Args& args);
 int echo(const Args& args);

@@ -40,6 +40,7 @@ int echo(const Args& args) {
   auto settings = dds::DdsSettings::fromEnvironment();
   settings.monitor = true;
   dds::Node node("rimp-echo", settings);
+  const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
   long received = 0;
   bool found = false;
   dds::forEachTopic([&](const auto& t) {

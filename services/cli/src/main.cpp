@@ -7,6 +7,19 @@
 #include "commands.hpp"
 #include "rimp/dds/node.hpp"
 
+namespace rimp::cli {
+namespace {
+rimp::dds::SignalGuard* g_signals = nullptr;
+}
+StopHook::~StopHook() {
+  if (g_signals != nullptr) g_signals->onSignal(nullptr);
+}
+std::unique_ptr<StopHook> onStopSignal(std::function<void()> stop) {
+  if (g_signals != nullptr) g_signals->onSignal([stop = std::move(stop)](int) { stop(); });
+  return std::make_unique<StopHook>();
+}
+}  // namespace rimp::cli
+
 namespace {
 
 void usage(std::ostream& out) {
@@ -26,6 +39,8 @@ void usage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  rimp::dds::SignalGuard signals;  // before any thread: Fast DDS's threads inherit the mask
+  rimp::cli::g_signals = &signals;
   spdlog::set_level(spdlog::level::warn);
   if (argc < 2) {
     usage(std::cerr);

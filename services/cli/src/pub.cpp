@@ -31,6 +31,7 @@ int pubCmdVel(const Args& args) {
     }
   }
   dds::Node node("rimp-pub", dds::DdsSettings::fromEnvironment());
+  const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
   auto writer = node.createWriter(dds::topics::kCmdVel);
   double start = -1.0;
   long answered = 0;
@@ -82,6 +83,7 @@ int pubGripper(const Args& args) {
     }
   }
   dds::Node node("rimp-pub", dds::DdsSettings::fromEnvironment());
+  const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
   auto writer = node.createWriter(dds::topics::kGripper);
   // Ids from the wall clock never repeat an earlier command of this or another writer.
   const auto command_id = static_cast<unsigned long long>(

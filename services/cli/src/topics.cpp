@@ -89,8 +89,10 @@ int topics(const Args& args) {
   DiscoveryRecorder recorder;
   {
     dds::Node node("rimp-topics", settings, &recorder);
+    const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
-    while (std::chrono::steady_clock::now() < end) node.spinOnce(std::chrono::milliseconds(50));
+    while (std::chrono::steady_clock::now() < end && node.spinOnce(std::chrono::milliseconds(50))) {
+    }
   }
   struct Row {
     std::string type;

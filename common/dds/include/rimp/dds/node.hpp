@@ -97,9 +97,10 @@ class Node {
   template <class T>
   std::shared_ptr<Writer<T>> createWriter(const Topic<T>& topic);
 
-  /// The callback runs on the spin() thread for every valid sample taken.
+  /// The callback runs on the spin() thread for every valid sample taken. Returns the reader
+  /// (owned by the node) for status queries such as matchedWriters().
   template <class T>
-  void subscribe(const Topic<T>& topic, std::function<void(const T&)> callback);
+  fdds::DataReader* subscribe(const Topic<T>& topic, std::function<void(const T&)> callback);
 
   /// A periodic callback on the spin() thread (wall-clock period).
   void addTimer(std::chrono::nanoseconds period, std::function<void()> callback);
@@ -122,6 +123,7 @@ class Node {
 
   /// Number of matched remote readers of a writer / writers of a reader (for readiness).
   static int matchedReaders(fdds::DataWriter* writer);
+  static int matchedWriters(fdds::DataReader* reader);
 
  private:
   struct Handler;
@@ -199,7 +201,7 @@ std::shared_ptr<Writer<T>> Node::createWriter(const Topic<T>& topic) {
 }
 
 template <class T>
-void Node::subscribe(const Topic<T>& topic, std::function<void(const T&)> callback) {
+fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(const T&)> callback) {
   fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
   fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
   attach(
@@ -212,6 +214,7 @@ void Node::subscribe(const Topic<T>& topic, std::function<void(const T&)> callba
         }
       },
       topic.name);
+  return reader;
 }
 
 }  // namespace rimp::dds
