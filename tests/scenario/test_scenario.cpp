@@ -269,7 +269,7 @@ TEST(Loading, GivenValuesOverrideDefaults) {
   const std::string text =
       kBase + "planner: {step: 0.25, p_v: 0.6, seed: 42, allow_stay: true}\n"
               "controller: {k_v: 0.8, max_fix_episodes: 5}\nsim: {dt: 0.1, seed: 7}\n"
-              "thresholds: {eps: 2.0e-3}\n";
+              "thresholds: {eps: 2.0e-3, eps_sigma: 1e-4}\n";
   const Knowledge k = parseKnowledge(text, "t.yaml");
   EXPECT_EQ(k.planner.step, 0.25);
   EXPECT_EQ(k.planner.p_v, 0.6);
@@ -280,7 +280,8 @@ TEST(Loading, GivenValuesOverrideDefaults) {
   EXPECT_EQ(k.sim.dt, 0.1);
   EXPECT_EQ(k.sim.seed, 7u);
   EXPECT_EQ(k.thresholds.eps, 2.0e-3);
-  EXPECT_EQ(k.thresholds.eps_sigma, Thresholds{}.eps_sigma);
+  EXPECT_EQ(k.thresholds.eps_sigma, 1e-4);
+  EXPECT_EQ(k.thresholds.eps_mu, Thresholds{}.eps_mu);
 }
 
 TEST(Loading, NameDefaultsToTheFileStem) {
@@ -655,6 +656,35 @@ TEST(Errors, RegionOutsideTheWorkspaceIsRejected) {
   const std::string text =
       replaced(kBase, "[[7.5, 7.5], [9, 7.5], [9, 9], [7.5, 9]]", "[[7.5, 7.5], [11, 7.5], [11, 9], [7.5, 9]]");
   expectDiagnostic(check(text), "regions[1].polygon", "outside the workspace");
+}
+
+TEST(Errors, ObstacleEntirelyOutsideTheWorkspaceIsRejected) {
+  {
+    const std::string text = replaced(kBase, "[[2, 3], [3, 3], [3, 4], [2, 4]]",
+                                      "[[12, 3], [13, 3], [13, 4], [12, 4]]");
+    expectAt(expectDiagnostic(check(text), "truth.unknown_obstacles[0].polygon",
+                              "entirely outside the workspace"),
+             positionOf(text, "[[12, 3]"));
+  }
+  expectDiagnostic(check(replaced(kBase, "center: [5.5, 3.0]", "center: [-5.5, 3.0]")),
+                   "truth.unknown_obstacles[1].disk", "entirely outside the workspace");
+  // A known wall that only pokes out of the boundary is fine (it touches it).
+  EXPECT_TRUE(check(replaced(kBase, "[[4, 0], [4.4, 0]", "[[4, -1], [4.4, -1]")).empty());
+}
+
+TEST(Errors, ReleaseTargetOutsideItsRegionOrInsideAKnownObstacleIsRejected) {
+  {  // A U-shaped region: its centroid is in the notch, outside the region.
+    const std::string text =
+        replaced(kBase, "[[7.5, 7.5], [9, 7.5], [9, 9], [7.5, 9]]",
+                 "[[7.5, 7.5], [9, 7.5], [9, 9], [8.75, 9], [8.75, 7.75], [7.75, 7.75], "
+                 "[7.75, 9], [7.5, 9]]");
+    expectDiagnostic(check(text), "regions[1].polygon", "lies outside the region");
+  }
+  {
+    const std::string text = replaced(kBase, "[[7.5, 1], [9, 1], [9, 2.5], [7.5, 2.5]]",
+                                      "[[3.5, 1], [5, 1], [5, 2.5], [3.5, 2.5]]");
+    expectDiagnostic(check(text), "regions[0].polygon", "inside known obstacle \"wall\"");
+  }
 }
 
 TEST(Errors, EveryProblemIsReportedAtOnceInFileOrder) {

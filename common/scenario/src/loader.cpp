@@ -48,8 +48,9 @@
 // Beyond the types and ranges above the whole file is checked for consistency: polygons simple
 // and non-degenerate (normalized to counter-clockwise), unknown polygons strictly convex, the
 // robot's start disk and every object's true disk inside the boundary and clear of every obstacle
-// and of each other, prior means inside the workspace, regions inside the workspace, unique
-// names and ids, truth ids matching the object ids.
+// and of each other, prior means inside the workspace, regions inside the workspace with their
+// centroid (the release target) inside them and outside every known obstacle, no obstacle
+// entirely outside the workspace, unique names and ids, truth ids matching the object ids.
 //
 // Every problem becomes one Diagnostic (file, 1-based line and column from YAML::Mark, dotted key
 // path, reason); nothing stops at the first problem, so a user fixes a file in one pass.
@@ -519,6 +520,7 @@ struct Shape {  // an obstacle of any kind, as far as collisions go
   bool is_disk{false};
   Disk disk;
   Polygon polygon;
+  Where where;  // the shape's node
 };
 
 struct ObjectEntry {
@@ -711,12 +713,12 @@ class Loader {
     if (const auto* n = map.get("known")) {
       parseNamedPolygons(*n, map.path("known"), "vertices",
                          [&](const std::string& name, bool name_ok, const Where& name_where,
-                             const Polygon& polygon, bool polygon_ok, const Where&) {
+                             const Polygon& polygon, bool polygon_ok, const Where& where) {
                            if (name_ok) parse_.obstacle_names.push_back({name, name_where});
                            if (name_ok && polygon_ok) {
                              knowledge().workspace.known.push_back({name, polygon});
                              parse_.obstacles.push_back(
-                                 {"known obstacle", name, false, {}, polygon});
+                                 {"known obstacle", name, false, {}, polygon, where});
                            }
                          });
     }
@@ -865,12 +867,12 @@ class Loader {
     if (const auto* n = map.get("recognizable")) {
       parseNamedPolygons(*n, map.path("recognizable"), "vertices",
                          [&](const std::string& name, bool name_ok, const Where& name_where,
-                             const Polygon& polygon, bool polygon_ok, const Where&) {
+                             const Polygon& polygon, bool polygon_ok, const Where& where) {
                            if (name_ok) parse_.obstacle_names.push_back({name, name_where});
                            if (name_ok && polygon_ok) {
                              truth().recognizable.push_back({name, polygon});
                              parse_.obstacles.push_back(
-                                 {"recognizable obstacle", name, false, {}, polygon});
+                                 {"recognizable obstacle", name, false, {}, polygon, where});
                            }
                          });
     }
@@ -963,8 +965,9 @@ class Loader {
       }
       if (!ok) continue;
       truth().unknown_obstacles.push_back(obstacle);
-      parse_.obstacles.push_back({"unknown obstacle", obstacle.name, obstacle.is_disk,
-                                  obstacle.disk, obstacle.polygon});
+      parse_.obstacles.push_back(
+          {"unknown obstacle", obstacle.name, obstacle.is_disk, obstacle.disk, obstacle.polygon,
+           whereOf(polygon ? *polygon : *disk, map.path(polygon ? "polygon" : "disk"))});
     }
   }
 
@@ -1004,6 +1007,48 @@ class Loader {
     return std::nullopt;
   }
 
+  bool entirelyOutsideWorkspace(const Shape& shape) {
+    const Polygon& boundary = knowledge().workspace.boundary;
+    if (shape.is_disk)
+      return !geometry::contains(boundary, shape.disk.center) &&
+             geometry::distanceToBoundary(boundary, shape.disk.center) >= shape.disk.radius;
+    // Outside when no vertex is inside, no boundary vertex is inside it, and no edges cross.
+    for (const auto& v : shape.polygon)
+      if (geometry::contains(boundary, v)) return false;
+    for (const auto& v : boundary)
+      if (geometry::contains(shape.polygon, v)) return false;
+    const std::size_t n = shape.polygon.size();
+    const std::size_t m = boundary.size();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < m; ++j)
+        if (geometry::segmentsIntersect(shape.polygon[i], shape.polygon[(i + 1) % n], boundary[j],
+                                        boundary[(j + 1) % m]))
+          return false;
+    return true;
+  }
+
+  // The release target of a region is its centroid (reactive.md, section 4): it must lie in the
+  // region, or a release there would not be "in" it, and not inside a known obstacle, or no
+  // release could ever reach it. Unknown obstacles may cover it (that tests the fallbacks).
+  void checkReleaseTargets() {
+    for (const auto& [region, where] : parse_.regions) {
+      const Vec2 target = region.centroid();
+      if (!geometry::contains(region.polygon, target)) {
+        report_.add(where, "the centroid " + geometry::toString(target) + " of region " +
+                               quoted(region.name) +
+                               " (its release target) lies outside the region; use a region "
+                               "that contains its centroid");
+        continue;
+      }
+      for (const auto& shape : parse_.obstacles) {
+        if (shape.kind == "known obstacle" && geometry::contains(shape.polygon, target))
+          report_.add(where, "the centroid " + geometry::toString(target) + " of region " +
+                                 quoted(region.name) + " (its release target) lies inside " +
+                                 shape.kind + " " + quoted(shape.name));
+      }
+    }
+  }
+
   void checkConsistency() {
     checkDuplicates(parse_.region_names, "region name");
     checkDuplicates(parse_.obstacle_names, "obstacle name");
@@ -1025,7 +1070,13 @@ class Loader {
           }
         }
       }
+      for (const auto& shape : parse_.obstacles) {
+        if (entirelyOutsideWorkspace(shape))
+          report_.add(shape.where, shape.kind + " " + quoted(shape.name) +
+                                       " lies entirely outside the workspace boundary");
+      }
     }
+    checkReleaseTargets();
     checkStartPose();
     checkObjectPlacements();
 
