@@ -4,7 +4,8 @@ add_library(rimp_reactive
   src/local_free_space.cpp
   src/polygon_preprocessing.cpp
   src/convex_decomposition.cpp
-  src/diffeomorphism.cpp)
+  src/diffeomorphism.cpp
+  src/controller.cpp)
 add_library(rimp::reactive ALIAS rimp_reactive)
 target_include_directories(rimp_reactive PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

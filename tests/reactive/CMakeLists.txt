@@ -8,7 +8,9 @@ target_link_libraries(rimp_reactive_test_support PUBLIC rimp::reactive PRIVATE r
 
 add_executable(test_reactive
   test_local_free_space.cpp
-  test_diffeomorphism.cpp)
+  test_diffeomorphism.cpp
+  test_controller.cpp
+  test_closed_loop.cpp)
 target_link_libraries(test_reactive PRIVATE rimp_reactive_test_support rimp::reactive
   nlohmann_json::nlohmann_json GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_reactive PRIVATE RIMP_SHARED_DATA="${RIMP_SHARED_DATA}")

@@ -60,7 +60,7 @@ void addUnknownDisksStartAndGoal(std::mt19937_64& rng, RandomWorld& w, int unkno
     const Disk d{Vec2(u(rng), u(rng)), rad(rng)};
     // Keep unknown disks clear of familiar collars (h is the identity near them) and of each
     // other by more than a body diameter, so the convex-obstacle assumptions hold.
-    if (clearanceTo(w, d.center) > d.radius + 2 * w.radius + 1.2) w.unknown.push_back(d);
+    if (clearanceTo(w, d.center) > d.radius + w.radius + 1.1) w.unknown.push_back(d);
   }
   auto freePoint = [&]() {
     for (int k = 0; k < 20000; ++k) {

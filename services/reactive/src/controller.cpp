@@ -1,0 +1,382 @@
+#include "rimp/reactive/controller.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace rimp::reactive {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTwoPi = 2.0 * kPi;
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+Vec2 unit(double a) { return Vec2(std::cos(a), std::sin(a)); }
+
+// Calls fn(k) for every ray whose relative angle lies in [lo, hi] (hi - lo < 2 pi), with the
+// scan's angles sorted in [angles.front(), angles.front() + 2 pi).
+template <class Fn>
+void visitRays(const std::vector<double>& angles, double lo, double hi, Fn&& fn) {
+  const double a0 = angles.front();
+  double a = a0 + std::fmod(lo - a0, kTwoPi);
+  if (a < a0) a += kTwoPi;
+  const double b = a + (hi - lo);
+  auto run = [&](double from, double to) {
+    auto it = std::lower_bound(angles.begin(), angles.end(), from);
+    for (; it != angles.end() && *it <= to; ++it) fn(static_cast<std::size_t>(it - angles.begin()));
+  };
+  run(a, std::min(b, a0 + kTwoPi));
+  if (b > a0 + kTwoPi) run(a0, b - kTwoPi);
+}
+
+std::size_t nearestRay(const std::vector<double>& angles, double alpha) {
+  const double a0 = angles.front();
+  double a = a0 + std::fmod(alpha - a0, kTwoPi);
+  if (a < a0) a += kTwoPi;
+  auto it = std::lower_bound(angles.begin(), angles.end(), a);
+  std::size_t k = it == angles.end() ? angles.size() - 1 : static_cast<std::size_t>(it - angles.begin());
+  auto dist = [&](std::size_t j) { return std::abs(geometry::wrapAngle(angles[j] - a)); };
+  std::size_t best = k;
+  if (k > 0 && dist(k - 1) < dist(best)) best = k - 1;
+  if (dist(0) < dist(best)) best = 0;
+  if (dist(angles.size() - 1) < dist(best)) best = angles.size() - 1;
+  return best;
+}
+
+std::optional<double> raySegment(const Vec2& o, const Vec2& d, const Vec2& p, const Vec2& q) {
+  const Vec2 e = q - p;
+  const double den = cross(d, e);
+  if (std::abs(den) < 1e-15) return std::nullopt;
+  const Vec2 w = p - o;
+  const double t = cross(w, e) / den;
+  const double s = cross(w, d) / den;
+  if (t < 0.0 || s < 0.0 || s > 1.0) return std::nullopt;
+  return t;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+ReactiveParams ReactiveParams::fromScenario(const scenario::RobotSpec& robot,
+                                            const scenario::ControllerParams& controller) {
+  ReactiveParams p;
+  p.controller = controller;
+  p.v_max = robot.v_max;
+  p.omega_max = robot.omega_max;
+  return p;
+}
+
+void ReactiveParams::validate() const {
+  auto bad = [](const std::string& what) { throw std::invalid_argument("ReactiveParams: " + what); };
+  if (!(controller.k_v > 0.0)) bad("k_v must be > 0");
+  if (!(controller.k_omega > 0.0)) bad("k_omega must be > 0");
+  if (!(v_max > 0.0)) bad("v_max must be > 0");
+  if (!(omega_max > 0.0)) bad("omega_max must be > 0");
+  if (!(controller.goal_tolerance > 0.0)) bad("goal_tolerance must be > 0");
+  if (!(rebase_gap > 0.0)) bad("rebase_gap must be > 0");
+  diffeo().validate();
+}
+
+DiffeoParams ReactiveParams::diffeo() const {
+  DiffeoParams d = DiffeoParams::fromController(controller);
+  d.preprocess = preprocess;
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
+std::vector<double> rebaseReturns(const std::vector<Vec2>& hits, const std::vector<double>& gaps,
+                                  const Vec2& origin, double heading,
+                                  const std::vector<double>& angles, double range_max,
+                                  bool full_turn) {
+  std::vector<double> out(angles.size(), range_max);
+  const std::size_t n = hits.size();
+  auto valid = [&](std::size_t j) { return !std::isnan(hits[j].x()); };
+  auto relAngle = [&](const Vec2& p) {
+    const Vec2 d = p - origin;
+    return std::atan2(d.y(), d.x()) - heading;
+  };
+  for (std::size_t j = 0; j < n; ++j) {
+    if (!valid(j)) continue;
+    // The return itself, on its nearest ray (isolated returns are not lost).
+    const std::size_t k = nearestRay(angles, relAngle(hits[j]));
+    out[k] = std::min(out[k], (hits[j] - origin).norm());
+    const std::size_t j2 = j + 1 < n ? j + 1 : (full_turn ? 0 : n);
+    if (j2 >= n || j2 == j || !valid(j2)) continue;
+    const Vec2& p = hits[j];
+    const Vec2& q = hits[j2];
+    if ((q - p).norm() > std::max(gaps[j], gaps[j2])) continue;  // depth discontinuity
+    const double ap = relAngle(p);
+    const double diff = geometry::wrapAngle(relAngle(q) - ap);
+    const double lo = diff >= 0.0 ? ap : ap + diff;
+    visitRays(angles, lo, lo + std::abs(diff), [&](std::size_t r) {
+      const auto t = raySegment(origin, unit(heading + angles[r]), p, q);
+      if (t) out[r] = std::min(out[r], *t);
+    });
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+ReactiveController::ReactiveController(const Polygon& workspace, double body_radius,
+                                       ReactiveParams params)
+    : workspace_(geometry::counterClockwise(workspace)), radius_(body_radius), params_(params) {
+  params_.validate();
+  if (!(body_radius > 0.0)) {
+    throw std::invalid_argument("ReactiveController: body radius must be > 0");
+  }
+  auto set = std::make_shared<MapSet>();
+  set->maps[radius_] = DiffeoMap::build(workspace_, {}, radius_, params_.diffeo());
+  maps_ = set;
+}
+
+bool ReactiveController::setFamiliarPolygons(const std::vector<Polygon>& familiar,
+                                             const std::vector<double>& carried_radii) {
+  const auto current = std::atomic_load(&maps_);
+  if (current && current->familiar == familiar && current->radii == carried_radii) return false;
+  auto set = std::make_shared<MapSet>();
+  set->familiar = familiar;
+  set->radii = carried_radii;
+  set->maps[radius_] = DiffeoMap::build(workspace_, familiar, radius_, params_.diffeo());
+  for (double rho : carried_radii) {
+    if (!(rho > 0.0)) throw std::invalid_argument("ReactiveController: carried radius must be > 0");
+    set->maps[radius_ + rho] = DiffeoMap::build(workspace_, familiar, radius_ + rho, params_.diffeo());
+  }
+  std::atomic_store(&maps_, std::shared_ptr<const MapSet>(std::move(set)));
+  return true;
+}
+
+std::shared_ptr<const DiffeoMap> ReactiveController::map(double body_radius) const {
+  const auto set = std::atomic_load(&maps_);
+  for (const auto& [r, m] : set->maps) {
+    if (std::abs(r - body_radius) < 1e-9) return m;
+  }
+  return nullptr;
+}
+
+Command ReactiveController::step(const Observation& o) const {
+  validateScan(o.scan);
+  if (!o.pose.position.allFinite() || !std::isfinite(o.pose.psi) || !o.target.allFinite()) {
+    throw std::invalid_argument("ReactiveController::step: pose or target is not finite");
+  }
+  const double rho = o.carried_radius.value_or(0.0);
+  const auto m = map(radius_ + rho);
+  if (!m) {
+    std::ostringstream why;
+    why << "ReactiveController::step: no diffeomorphism built for body radius " << radius_ + rho
+        << " (carrying an object of radius " << rho << "); pass it to setFamiliarPolygons";
+    throw std::invalid_argument(why.str());
+  }
+  // Within the tolerance of the target, stop (for a carried object: its disk's centre).
+  const Vec2 body_centre = o.pose.position + rho * unit(o.pose.psi);
+  if ((body_centre - o.target).norm() <= params_.controller.goal_tolerance) {
+    Command c;
+    c.status = CommandStatus::kReached;
+    c.model_position = body_centre;
+    return c;
+  }
+  return o.carried_radius ? stepCarrying(o, *m, rho) : stepUnicycle(o, *m);
+}
+
+// §3: the bare robot, unicycle law in model space pulled back with Dh and D²h.
+Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& map) const {
+  const auto& cp = params_.controller;
+  const Vec2 x = o.pose.position;
+  const double psi = o.pose.psi;
+  const Vec2 e = unit(psi);
+  const Scan& scan = o.scan;
+  const double rmax = scan.range_max;
+  Command cmd;
+
+  // 2. Mask rays ending inside a dilated familiar polygon (those obstacles live in h).
+  const std::size_t n = scan.ranges.size();
+  std::vector<double> ranges(n);
+  std::vector<Vec2> hits(n, Vec2(std::nan(""), std::nan("")));
+  std::vector<double> gaps(n);
+  const double dtheta = (scan.angles.back() - scan.angles.front()) / static_cast<double>(n - 1);
+  for (std::size_t j = 0; j < n; ++j) {
+    const double rj = scan.ranges[j];
+    ranges[j] = (std::isnan(rj) || rj < scan.range_cutoff) ? rmax : std::min(rj, rmax);
+    if (ranges[j] >= rmax) continue;
+    const Vec2 p = x + ranges[j] * unit(psi + scan.angles[j]);
+    if (map.insideObstacle(p)) {
+      ranges[j] = rmax;
+      ++cmd.masked_rays;
+      continue;
+    }
+    hits[j] = p;
+    gaps[j] = std::max(params_.rebase_gap, 2.5 * ranges[j] * dtheta);
+  }
+
+  // 3. h(x), Dh(x), D²h(x); model heading φ = angle of Dh e_ψ.
+  const auto ev = map.evaluate(x, 2);
+  cmd.det_Dh = ev.Dh.determinant();
+  cmd.model_position = ev.h;
+  if (!ev.valid || map.insideObstacle(x) || !(cmd.det_Dh > 0.0)) {
+    cmd.status = CommandStatus::kInsideObstacle;
+    return cmd;
+  }
+  const Vec2 a = ev.Dh * e;
+  const double phi = std::atan2(a.y(), a.x());
+  const Vec2 y = ev.h;
+  const Vec2 ystar = map.map(o.target);
+  cmd.model_target = ystar;
+
+  // 4. Virtual scan at (h(x), φ): real unknown-obstacle returns rebased to the model pose
+  // (h is the identity near them), per-ray min with the model disks and the walls.
+  Scan virt;
+  virt.angles = scan.angles;
+  virt.range_max = rmax;
+  virt.range_cutoff = 0.0;
+  const bool identity_here = (y - x).norm() < 1e-12 && std::abs(geometry::wrapAngle(phi - psi)) < 1e-12;
+  const bool full_turn = scan.angles.back() - scan.angles.front() + 1.5 * dtheta >= kTwoPi;
+  virt.ranges = identity_here
+                    ? ranges
+                    : rebaseReturns(hits, gaps, y, phi, scan.angles, rmax, full_turn);
+  const double disk_offset = params_.model_disks_are_dilated ? radius_ : 0.0;
+  for (const Disk& d : map.modelDisks()) {
+    const Vec2 dc = d.center - y;
+    const double dist = dc.norm();
+    if (dist - d.radius + disk_offset >= rmax) continue;
+    if (dist <= d.radius) {
+      std::fill(virt.ranges.begin(), virt.ranges.end(), 0.0);
+      break;
+    }
+    const double bearing = std::atan2(dc.y(), dc.x()) - phi;
+    const double half = std::asin(std::min(1.0, d.radius / dist));
+    visitRays(virt.angles, bearing - half, bearing + half, [&](std::size_t k) {
+      const auto t = geometry::rayDiskIntersection(y, unit(phi + virt.angles[k]), d);
+      if (t) virt.ranges[k] = std::min(virt.ranges[k], *t + disk_offset);
+    });
+  }
+  // The walls bound the model space everywhere, also behind masked rays (a polygon purged
+  // into the wall hides it from the real scan).
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto t = geometry::rayPolygonIntersection(y, unit(phi + virt.angles[k]), map.workspace());
+    if (t) virt.ranges[k] = std::min(virt.ranges[k], *t);
+  }
+
+  // 5. LF in model space, goals, model commands.
+  const auto lf = LocalFreeSpace::fromScan(geometry::Pose2{y, phi}, virt, radius_);
+  if (lf.empty()) {
+    cmd.status = CommandStatus::kBlocked;
+    return cmd;
+  }
+  const auto goals = unicycleGoals(lf, phi, ystar, params_.angular_goal);
+  const Vec2 ephi = unit(phi);
+  const Vec2 ephi_perp(-ephi.y(), ephi.x());
+  const double tV = std::max(0.0, ephi.dot(goals.linear - y));
+  const Vec2 da = goals.angular - y;
+  const double theta = da.squaredNorm() > 0.0 ? std::atan2(ephi_perp.dot(da), ephi.dot(da)) : 0.0;
+
+  // 6-7. Pull back with gain scaling: v = v̂/‖a‖, ω = (ω̂ - v b)/(det Dh/‖a‖²),
+  // b = (a1 c2 - a2 c1)/‖a‖², c_m = e_ψᵀ ∇²h_m e_ψ.
+  const double na2 = a.squaredNorm();
+  const double na = std::sqrt(na2);
+  const double g = cmd.det_Dh / na2;
+  const double c1 = e.dot(ev.D2h[0] * e);
+  const double c2 = e.dot(ev.D2h[1] * e);
+  const double b = (a.x() * c2 - a.y() * c1) / na2;
+  double kv = cp.k_v;
+  if (tV > 0.0) kv = std::min(kv, params_.v_max * na / tV);
+  if (tV * std::abs(b) > 0.0) kv = std::min(kv, 0.4 * params_.omega_max * g * na / (tV * std::abs(b)));
+  double kw = cp.k_omega;
+  if (std::abs(theta) > 0.0) kw = std::min(kw, 0.6 * params_.omega_max * g / std::abs(theta));
+  const double v_hat = kv * tV;
+  const double w_hat = kw * theta;
+  double v = v_hat / na;
+  double w = (w_hat - v * b) / g;
+  // Backstop only: the scaled gains already respect the limits.
+  v = std::clamp(v, 0.0, params_.v_max);
+  w = std::clamp(w, -params_.omega_max, params_.omega_max);
+  cmd.v = v;
+  cmd.omega = w;
+  return cmd;
+}
+
+// §4: robot + gripped disk object as one disk of radius r + ρ centred at x_c = x + ρ e_ψ,
+// fully actuated law for x_c, mapped back through T(ψ)⁻¹.
+Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& map,
+                                         double rho) const {
+  const auto& cp = params_.controller;
+  const Vec2 x = o.pose.position;
+  const double psi = o.pose.psi;
+  const Vec2 e = unit(psi);
+  const Vec2 eperp(-e.y(), e.x());
+  const double body = radius_ + rho;
+  const Vec2 xc = x + rho * e;
+  const Vec2 object_centre = x + (radius_ + rho) * e;
+  const Scan& scan = o.scan;
+  const double rmax = scan.range_max;
+  const std::size_t n = scan.ranges.size();
+  const double dtheta = (scan.angles.back() - scan.angles.front()) / static_cast<double>(n - 1);
+  Command cmd;
+
+  // Mask rays that see the carried object or a dilated familiar polygon.
+  std::vector<Vec2> hits(n, Vec2(std::nan(""), std::nan("")));
+  std::vector<double> gaps(n, params_.rebase_gap);
+  for (std::size_t j = 0; j < n; ++j) {
+    const double rj = scan.ranges[j];
+    if (std::isnan(rj) || rj < scan.range_cutoff || rj >= rmax) continue;
+    const Vec2 p = x + rj * unit(psi + scan.angles[j]);
+    if ((p - object_centre).norm() <= rho + params_.carried_mask_margin || map.insideObstacle(p)) {
+      ++cmd.masked_rays;
+      continue;
+    }
+    hits[j] = p;
+    gaps[j] = std::max(params_.rebase_gap, 2.5 * rj * dtheta);
+  }
+  const auto ev = map.evaluate(xc, 1);
+  cmd.det_Dh = ev.Dh.determinant();
+  cmd.model_position = ev.h;
+  if (!ev.valid || map.insideObstacle(xc) || !(cmd.det_Dh > 0.0)) {
+    cmd.status = CommandStatus::kInsideObstacle;
+    return cmd;
+  }
+  const Vec2 y = ev.h;
+  const Vec2 ystar = map.map(o.target);
+  cmd.model_target = ystar;
+
+  // The scan is taken at x, the body is centred at x_c: rebase the returns to h(x_c).
+  const bool full_turn = scan.angles.back() - scan.angles.front() + 1.5 * dtheta >= kTwoPi;
+  Scan virt;
+  virt.angles = scan.angles;
+  virt.range_max = rmax;
+  virt.range_cutoff = 0.0;
+  virt.ranges = rebaseReturns(hits, gaps, y, psi, scan.angles, rmax, full_turn);
+  const double disk_offset = params_.model_disks_are_dilated ? body : 0.0;
+  for (const Disk& d : map.modelDisks()) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto t = geometry::rayDiskIntersection(y, unit(psi + virt.angles[k]), d);
+      if (t) virt.ranges[k] = std::min(virt.ranges[k], *t + disk_offset);
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto t = geometry::rayPolygonIntersection(y, unit(psi + virt.angles[k]), map.workspace());
+    if (t) virt.ranges[k] = std::min(virt.ranges[k], *t);
+  }
+  if (body >= rmax) {
+    throw std::invalid_argument("ReactiveController::step: body radius r + rho exceeds the scan range");
+  }
+  const auto lf = LocalFreeSpace::fromScan(geometry::Pose2{y, psi}, virt, body);
+  if (lf.empty()) {
+    cmd.status = CommandStatus::kBlocked;
+    return cmd;
+  }
+  // Fully actuated law in model space (unclipped: scaling happens on (v, ω) below).
+  const Vec2 u_hat = -cp.k_v * (y - lf.project(ystar));
+  const Vec2 uc = ev.Dh.partialPivLu().solve(u_hat);
+  double v = e.dot(uc);
+  double w = eperp.dot(uc) / rho;
+  // A positive scalar on the whole field keeps its direction and the guarantees.
+  double s = 1.0;
+  if (std::abs(v) > params_.v_max) s = std::min(s, params_.v_max / std::abs(v));
+  if (std::abs(w) > params_.omega_max) s = std::min(s, params_.omega_max / std::abs(w));
+  cmd.v = s * v;
+  cmd.omega = s * w;
+  return cmd;
+}
+
+}  // namespace rimp::reactive
