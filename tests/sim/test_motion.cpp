@@ -98,6 +98,7 @@ TEST(SimulatorMotion, DrivingIntoAWallStopsAtTheLastFreePoseAndCountsEachCollisi
   EXPECT_EQ(state.step, 100u);
   const Summary summary = sim.summary();
   EXPECT_EQ(summary.collisions, 63u);
+  EXPECT_EQ(sim.collisionCount(), 63u);
   ASSERT_EQ(summary.collision_events.size(), 63u);
   EXPECT_NEAR(summary.collision_events.front().time, 37 * 0.05, 1e-12);
   EXPECT_EQ(summary.collision_events.front().with, "wall");

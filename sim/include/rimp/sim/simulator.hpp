@@ -191,7 +191,8 @@ class Simulator {
   /// Current time >= sim.time_limit (the simulator keeps stepping; the caller decides).
   bool timeLimitReached() const;
 
-  Summary summary() const;
+  Summary summary() const;  ///< copies the event lists; per step, prefer collisionCount()
+  std::uint64_t collisionCount() const { return summary_.collisions; }
   nlohmann::json summaryJson() const;
 
   /// Ground truth, for tests and the recorder only. Throws std::out_of_range for an unknown id.
