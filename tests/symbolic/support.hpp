@@ -5,7 +5,9 @@
 #include "rimp/symbolic/buchi.hpp"
 #include "rimp/symbolic/ltl.hpp"
 
+#include <algorithm>
 #include <random>
+#include <unordered_map>
 #include <string>
 #include <vector>
 
@@ -59,5 +61,85 @@ inline LassoWord randomLasso(std::mt19937_64& rng, const std::vector<std::string
   for (int i = 0; i < c; ++i) w.cycle.push_back(letter());
   return w;
 }
+
+}  // namespace rimp::symbolic::test_support
+
+namespace rimp::symbolic::test_support {
+
+/// Direct LTL semantics on a lasso word (independent of any automaton): for each subformula the
+/// truth value at every position of prefix·cycle, with U as a least and R as a greatest fixpoint
+/// around the cycle.
+class LassoEvaluator {
+ public:
+  LassoEvaluator(const LtlContext& ctx, const LassoWord& w) : ctx_(ctx), w_(w) {
+    P_ = static_cast<int>(w.prefix.size());
+    L_ = P_ + static_cast<int>(w.cycle.size());
+  }
+  bool holds(Formula f) { return values(f)[0]; }
+
+ private:
+  const LtlContext& ctx_;
+  const LassoWord& w_;
+  int P_{0}, L_{0};
+  std::unordered_map<int, std::vector<bool>> memo_;
+
+  int succ(int i) const { return i + 1 < L_ ? i + 1 : P_; }
+  const std::vector<std::string>& letter(int i) const {
+    return i < P_ ? w_.prefix[static_cast<std::size_t>(i)] : w_.cycle[static_cast<std::size_t>(i - P_)];
+  }
+
+  const std::vector<bool>& values(Formula f) {
+    auto it = memo_.find(f->id);
+    if (it != memo_.end()) return it->second;
+    std::vector<bool> v(static_cast<std::size_t>(L_));
+    auto at = [&](Formula g, int i) { return values(g)[static_cast<std::size_t>(i)]; };
+    auto fix = [&](bool init, auto step) {
+      std::vector<bool> cur(static_cast<std::size_t>(L_), init);
+      for (int round = 0; round <= L_ + 1; ++round)
+        for (int i = L_ - 1; i >= 0; --i) cur[static_cast<std::size_t>(i)] = step(i, cur[static_cast<std::size_t>(succ(i))]);
+      return cur;
+    };
+    const auto& k = f->kids;
+    switch (f->op) {
+      case LtlOp::True: v.assign(v.size(), true); break;
+      case LtlOp::False: break;
+      case LtlOp::Atom:
+        for (int i = 0; i < L_; ++i) {
+          const auto& l = letter(i);
+          v[static_cast<std::size_t>(i)] = std::find(l.begin(), l.end(), ctx_.atomName(f->atom)) != l.end();
+        }
+        break;
+      case LtlOp::Not: for (int i = 0; i < L_; ++i) v[static_cast<std::size_t>(i)] = !at(k[0], i); break;
+      case LtlOp::And:
+        for (int i = 0; i < L_; ++i) {
+          bool b = true;
+          for (Formula x : k) b = b && at(x, i);
+          v[static_cast<std::size_t>(i)] = b;
+        }
+        break;
+      case LtlOp::Or:
+        for (int i = 0; i < L_; ++i) {
+          bool b = false;
+          for (Formula x : k) b = b || at(x, i);
+          v[static_cast<std::size_t>(i)] = b;
+        }
+        break;
+      case LtlOp::Implies: for (int i = 0; i < L_; ++i) v[static_cast<std::size_t>(i)] = !at(k[0], i) || at(k[1], i); break;
+      case LtlOp::Equiv: for (int i = 0; i < L_; ++i) v[static_cast<std::size_t>(i)] = at(k[0], i) == at(k[1], i); break;
+      case LtlOp::Next: for (int i = 0; i < L_; ++i) v[static_cast<std::size_t>(i)] = at(k[0], succ(i)); break;
+      case LtlOp::Finally: v = fix(false, [&](int i, bool nx) { return at(k[0], i) || nx; }); break;
+      case LtlOp::Globally: v = fix(true, [&](int i, bool nx) { return at(k[0], i) && nx; }); break;
+      case LtlOp::Until: v = fix(false, [&](int i, bool nx) { return at(k[1], i) || (at(k[0], i) && nx); }); break;
+      case LtlOp::Release: v = fix(true, [&](int i, bool nx) { return at(k[1], i) && (at(k[0], i) || nx); }); break;
+      case LtlOp::WeakUntil:  // a W b = b R (a | b): greatest fixpoint
+        v = fix(true, [&](int i, bool nx) { return at(k[1], i) || (at(k[0], i) && nx); });
+        break;
+      case LtlOp::StrongRelease:  // a M b = b U (a & b): least fixpoint
+        v = fix(false, [&](int i, bool nx) { return at(k[1], i) && (at(k[0], i) || nx); });
+        break;
+    }
+    return memo_.emplace(f->id, std::move(v)).first->second;
+  }
+};
 
 }  // namespace rimp::symbolic::test_support

@@ -470,6 +470,17 @@ Formula simplifyNnf(LtlContext& ctx, Formula nnf, RewriteStats* stats) {
   return cur;
 }
 
+const std::vector<std::string>& rewriteRuleNames() {
+  static const std::vector<std::string> names{
+      "X-constant", "boolean-absorb", "boolean-unit", "and-contradiction", "or-tautology",
+      "and-implication", "or-implication", "X-and", "U-and-shared-right", "R-and-shared-left",
+      "FG-and", "X-or", "U-or-shared-left", "GF-or", "R-or-shared-right", "U-constant-right",
+      "U-false-left", "U-implied", "U-idempotent", "F-of-U", "FGF", "R-constant-right",
+      "R-true-left", "R-implied", "R-idempotent", "G-of-R", "GFG", "GFX", "GF-and-split",
+      "G-and-split"};
+  return names;
+}
+
 bool syntacticImplies(LtlContext& ctx, Formula a, Formula b) {
   Implication i(ctx);
   return i.implies(a, b);

@@ -288,12 +288,12 @@ class Translator {
       return g;  // no state: empty language
     } else {
       // several initial configurations: one initial state whose transitions are δ(φ)
-      pseudo = static_cast<int>(states_.size());
-      if (pseudo >= kMaxBits) throw std::invalid_argument("formula too large");
       VState v;
       v.f = f;
-      v.delta = deltaOf(f);
+      v.delta = deltaOf(f);  // may create states: take the index afterwards
       v.computed = true;
+      pseudo = static_cast<int>(states_.size());
+      if (pseudo >= kMaxBits) throw std::invalid_argument("formula too large");
       states_.push_back(v);
       start.set(pseudo);
     }
@@ -810,14 +810,74 @@ void collectAtoms(Formula f, std::set<int>& atoms) {
   for (Formula k : f->kids) collectAtoms(k, atoms);
 }
 
+// Copies f into a fresh context with atoms in name order and And/Or operands in the order of a
+// structural hash, so the output depends on the formula only (not on the history of its context
+// nor on how the user ordered commutative operands).
+class CanonicalCopy {
+ public:
+  CanonicalCopy(const LtlContext& src, LtlContext& dst) : src_(src), dst_(dst) {}
+
+  Formula run(Formula f) {
+    auto it = copy_.find(f->id);
+    if (it != copy_.end()) return it->second;
+    std::vector<Formula> kids = f->kids;
+    if (f->op == LtlOp::And || f->op == LtlOp::Or)
+      std::sort(kids.begin(), kids.end(), [&](Formula a, Formula b) { return hash(a) < hash(b); });
+    std::vector<Formula> nk;
+    for (Formula k : kids) nk.push_back(run(k));
+    Formula r;
+    switch (f->op) {
+      case LtlOp::True: r = dst_.top(); break;
+      case LtlOp::False: r = dst_.bottom(); break;
+      case LtlOp::Atom: r = dst_.atom(src_.atomName(f->atom)); break;
+      case LtlOp::Not: case LtlOp::Next: case LtlOp::Finally: case LtlOp::Globally: r = dst_.unary(f->op, nk[0]); break;
+      case LtlOp::And: r = dst_.conj(nk); break;
+      case LtlOp::Or: r = dst_.disj(nk); break;
+      default: r = dst_.binary(f->op, nk[0], nk[1]);
+    }
+    copy_.emplace(f->id, r);
+    return r;
+  }
+
+ private:
+  std::uint64_t hash(Formula f) {
+    auto it = hash_.find(f->id);
+    if (it != hash_.end()) return it->second;
+    std::uint64_t h = 1469598103934665603ull ^ (static_cast<std::uint64_t>(f->op) * 0x100000001b3ull);
+    if (f->op == LtlOp::Atom)
+      for (char ch : src_.atomName(f->atom)) h = (h ^ static_cast<unsigned char>(ch)) * 0x100000001b3ull;
+    std::vector<std::uint64_t> ks;
+    for (Formula k : f->kids) ks.push_back(hash(k));
+    if (f->op == LtlOp::And || f->op == LtlOp::Or) std::sort(ks.begin(), ks.end());
+    for (auto k : ks) h = (h ^ k) * 0x100000001b3ull + 0x9e3779b97f4a7c15ull;
+    hash_.emplace(f->id, h);
+    return h;
+  }
+  const LtlContext& src_;
+  LtlContext& dst_;
+  std::unordered_map<int, Formula> copy_;
+  std::unordered_map<int, std::uint64_t> hash_;
+};
+
 }  // namespace
 
-BuchiAutomaton translate(LtlContext& ctx, Formula f, const TranslateOptions& options, TranslationStats* stats) {
+BuchiAutomaton translate(LtlContext& user_ctx, Formula user_f, const TranslateOptions& options, TranslationStats* stats) {
   auto t0 = std::chrono::steady_clock::now();
+  std::set<int> user_atoms;
+  collectAtoms(user_f, user_atoms);
+  if (user_atoms.size() > 64)
+    throw std::invalid_argument("formula has " + std::to_string(user_atoms.size()) + " distinct atoms; at most 64 are supported");
+  LtlContext ctx;
+  {
+    std::vector<std::string> names;
+    for (int a : user_atoms) names.push_back(user_ctx.atomName(a));
+    std::sort(names.begin(), names.end());
+    for (const auto& n : names) ctx.atom(n);
+  }
+  CanonicalCopy copier(user_ctx, ctx);
+  Formula f = copier.run(user_f);
   std::set<int> used;
   collectAtoms(f, used);
-  if (used.size() > 64)
-    throw std::invalid_argument("formula has " + std::to_string(used.size()) + " distinct atoms; at most 64 are supported");
   std::vector<std::string> atoms;
   std::vector<int> atom_map(static_cast<std::size_t>(ctx.atomCount()), -1);
   for (int a : used) {

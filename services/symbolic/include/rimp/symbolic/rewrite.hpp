@@ -5,6 +5,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 namespace rimp::symbolic {
 
@@ -25,6 +26,9 @@ struct RewriteStats {
 /// G(a R b) = G b, FG a & FG b = FG(a & b), GF a | GF b = GF(a | b)), and the recurrence split
 /// GF(a & F b) = GF a & GF b, G(a & F b) = G a & GF b.
 Formula simplifyNnf(LtlContext& ctx, Formula nnf, RewriteStats* stats = nullptr);
+
+/// Names of every rule simplifyNnf can fire (as counted in RewriteStats::fired).
+const std::vector<std::string>& rewriteRuleNames();
 
 /// Sound, incomplete check that a implies b (Somenzi & Bloem, CAV 2000), on NNF formulas.
 bool syntacticImplies(LtlContext& ctx, Formula a, Formula b);
