@@ -194,7 +194,9 @@ class MapView {
       return;
     }
     for (auto it = node.begin(); it != node.end(); ++it) {
-      const YAML::Node& key_node = it->first;
+      // Copies: the iterator's pair is a temporary, references into it would dangle.
+      const YAML::Node key_node = it->first;
+      const YAML::Node value_node = it->second;
       if (!key_node.IsScalar()) {
         report_.add(key_node, path_, "a key must be a plain name, got " + describe(key_node));
         continue;
@@ -211,7 +213,7 @@ class MapView {
                         std::to_string(whereOf(found->second.first, "").line) + ")");
         continue;
       }
-      entries_.emplace(key, std::make_pair(key_node, it->second));
+      entries_.emplace(key, std::make_pair(key_node, value_node));
     }
   }
 
