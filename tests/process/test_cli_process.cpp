@@ -1,0 +1,97 @@
+// The `rimp` command against a running rimp-sim: topics, echo, pub.
+#include "process_util.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kSim = RIMP_SIM_EXE;
+const std::string kCli = RIMP_CLI_EXE;
+const std::string kScene = RIMP_SOURCE_DIR "/tests/process/data/sim_drive.yaml";
+
+std::vector<std::string> envFor(int domain) {
+  return {"RIMP_DOMAIN_ID=" + std::to_string(domain), "RIMP_DDS_PROFILE=loopback",
+          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep"};
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Runs `rimp ARGS` to completion; returns (exit code, stdout).
+std::pair<int, std::string> runCli(const std::vector<std::string>& args, int domain, const std::string& tag) {
+  const std::string out = ::testing::TempDir() + "/rimp_cli_" + tag + ".out";
+  rimp::test::Child cli(kCli, args, envFor(domain), out);
+  const auto rc = cli.waitExit(30s);
+  return {rc.value_or(-1), slurp(out)};
+}
+
+class CliAgainstSim : public ::testing::Test {
+ protected:
+  static constexpr int kDomain = 41;
+  void SetUp() override {
+    sim_ = std::make_unique<rimp::test::Child>(kSim, std::vector<std::string>{kScene}, envFor(kDomain));
+    ASSERT_TRUE(sim_->started());
+  }
+  void TearDown() override {
+    sim_->signal(SIGTERM);
+    EXPECT_EQ(sim_->waitExit(2s).value_or(-1), 0);
+  }
+  std::unique_ptr<rimp::test::Child> sim_;
+};
+
+}  // namespace
+
+TEST_F(CliAgainstSim, EchoPrintsRobotStateAsJsonLines) {
+  const auto [rc, out] = runCli({"echo", "robot/state", "--count", "3", "--timeout", "20"}, kDomain, "echo");
+  ASSERT_EQ(rc, 0) << out;
+  std::istringstream lines(out);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_DOUBLE_EQ(j.at("pose").at("x").get<double>(), 1.0);  // nobody drives: it stays at the start
+    EXPECT_EQ(j.at("gripper").get<std::string>(), "GRIPPER_OPEN");
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+}
+
+TEST_F(CliAgainstSim, TopicsListsTheSimulatorsTopicsWithRosTypeNames) {
+  const auto [rc, out] = runCli({"topics", "--timeout", "3"}, kDomain, "topics");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("rt/rimp/robot/state"), std::string::npos) << out;
+  EXPECT_NE(out.find("rimp::msg::dds_::RobotState_"), std::string::npos) << out;
+  EXPECT_NE(out.find("rt/rimp/robot/cmd_vel"), std::string::npos) << out;
+  EXPECT_NE(out.find("reliable/transient-local"), std::string::npos) << out;
+}
+
+TEST_F(CliAgainstSim, PubDrivesTheRobotAndGripperRefusalsCarryAReason) {
+  const auto [rc, out] = runCli({"pub", "cmd_vel", "0.4", "0.0", "--duration", "1.0"}, kDomain, "pub");
+  ASSERT_EQ(rc, 0) << out;
+  const auto [rc2, state] = runCli({"echo", "robot/state", "--count", "1", "--timeout", "20"}, kDomain, "echo2");
+  ASSERT_EQ(rc2, 0);
+  const auto j = nlohmann::json::parse(state.substr(0, state.find('\n')));
+  EXPECT_NEAR(j.at("pose").at("x").get<double>(), 1.4, 0.05);  // 0.4 m/s for about 1 s
+  // Object 1 is metres away: the grasp is refused, with a reason, and rimp exits 1.
+  const auto [rc3, answer] = runCli({"pub", "gripper", "grasp", "1"}, kDomain, "grip");
+  EXPECT_EQ(rc3, 1);
+  const auto r = nlohmann::json::parse(answer.substr(0, answer.find('\n')));
+  EXPECT_FALSE(r.at("accepted").get<bool>());
+  EXPECT_FALSE(r.at("reason").get<std::string>().empty());
+}
+
+TEST(CliUsage, BadArgumentsExitWithTwo) {
+  EXPECT_EQ(runCli({"frobnicate"}, 42, "bad1").first, 2);
+  EXPECT_EQ(runCli({"echo", "no/such/topic"}, 42, "bad2").first, 2);
+  EXPECT_EQ(runCli({"pub", "cmd_vel", "fast", "0"}, 42, "bad3").first, 2);
+  EXPECT_EQ(runCli({"pub", "gripper", "grasp", "0"}, 42, "bad4").first, 2);
+  EXPECT_EQ(runCli({"echo", "robot/state", "--count", "-3"}, 42, "bad5").first, 2);
+}
