@@ -15,3 +15,9 @@ target_link_libraries(test_reactive PRIVATE rimp_reactive_test_support rimp::rea
   nlohmann_json::nlohmann_json GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_reactive PRIVATE RIMP_SHARED_DATA="${RIMP_SHARED_DATA}")
 gtest_discover_tests(test_reactive DISCOVERY_TIMEOUT 60)
+
+# 100 random closed-loop worlds: labelled "long" (ctest -L long); skipped in the fast suite.
+add_test(NAME reactive_closed_loop_100_worlds
+  COMMAND test_reactive --gtest_filter=ClosedLoopRandomWorldsLong.*)
+set_tests_properties(reactive_closed_loop_100_worlds PROPERTIES
+  ENVIRONMENT RIMP_LONG_TESTS=1 LABELS long TIMEOUT 600)

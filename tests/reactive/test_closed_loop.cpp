@@ -25,6 +25,7 @@ struct RunResult {
   double min_clearance{std::numeric_limits<double>::infinity()};  ///< body surface to obstacles
   double min_det{std::numeric_limits<double>::infinity()};
   double path_length{0.0};
+  double max_model_offset{0.0};  ///< max ‖h(x) - x‖ along the run: > 0 once inside a collar
   int steps{0};
 };
 
@@ -49,6 +50,7 @@ RunResult run(const ReactiveController& controller, const KinematicWorld& world,
       break;
     }
     r.min_det = std::min(r.min_det, c.det_Dh);
+    if (!carried) r.max_model_offset = std::max(r.max_model_offset, (c.model_position - pose.position).norm());
     const auto next = testing::integrateUnicycle(pose, c.v, c.omega, dt);
     r.path_length += (next.position - pose.position).norm();
     pose = next;
@@ -118,11 +120,13 @@ TEST(ClosedLoopReference, ReachesTheGoalWithPositiveClearanceAndPositiveDetDh) {
   EXPECT_TRUE(r.reached) << "stopped after " << r.time << " s";
   EXPECT_GT(r.min_clearance, 0.0);
   EXPECT_GT(r.min_det, 0.0);
+  EXPECT_GT(r.max_model_offset, 1e-3);  // the run did pass through the L's collars
   RecordProperty("time_s", std::to_string(r.time));
   RecordProperty("path_length_m", std::to_string(r.path_length));
   RecordProperty("min_clearance_m", std::to_string(r.min_clearance));
   std::cout << "reference run: reached=" << r.reached << " time=" << r.time << " s path=" << r.path_length
-            << " m min_clearance=" << r.min_clearance << " m min_det=" << r.min_det << "\n";
+            << " m min_clearance=" << r.min_clearance << " m min_det=" << r.min_det
+            << " max|h(x)-x|=" << r.max_model_offset << "\n";
 }
 
 TEST(ClosedLoopReference, CarryingAnObjectReachesTheReleasePointWithoutCollision) {
@@ -140,7 +144,7 @@ TEST(ClosedLoopReference, CarryingAnObjectReachesTheReleasePointWithoutCollision
 }
 
 struct WorldStats {
-  int worlds{0}, reached{0}, collisions{0}, negative_det{0};
+  int worlds{0}, reached{0}, collisions{0}, negative_det{0}, through_collars{0};
 };
 
 WorldStats runRandomWorlds(int count, std::uint64_t seed) {
@@ -160,6 +164,7 @@ WorldStats runRandomWorlds(int count, std::uint64_t seed) {
     s.reached += r.reached ? 1 : 0;
     s.collisions += r.min_clearance <= 0.0 ? 1 : 0;
     s.negative_det += r.min_det <= 0.0 ? 1 : 0;
+    s.through_collars += r.max_model_offset > 1e-3 ? 1 : 0;
     if (!r.reached || r.min_clearance <= 0.0) {
       std::cout << "world seed " << seed + i << ": reached=" << r.reached << " time=" << r.time
                 << " min_clearance=" << r.min_clearance << " start=" << w.start.position.transpose()
@@ -174,8 +179,9 @@ TEST(ClosedLoopRandomWorlds, NoCollisionAndAtLeast95PercentConvergence) {
   EXPECT_EQ(s.collisions, 0);
   EXPECT_EQ(s.negative_det, 0);
   EXPECT_GE(s.reached, static_cast<int>(std::ceil(0.95 * s.worlds))) << s.reached << "/" << s.worlds;
+  EXPECT_GT(s.through_collars, s.worlds / 4);  // the worlds exercise h, not only open space
   std::cout << "random worlds: " << s.reached << "/" << s.worlds << " reached, " << s.collisions
-            << " collisions\n";
+            << " collisions, " << s.through_collars << " through collars\n";
 }
 
 // 100 worlds: run by the "long" ctest label (RIMP_LONG_TESTS=1), skipped in the fast suite.
@@ -186,7 +192,7 @@ TEST(ClosedLoopRandomWorldsLong, HundredWorldsNoCollisionAndAtLeast95PercentConv
   EXPECT_EQ(s.negative_det, 0);
   EXPECT_GE(s.reached, 95) << s.reached << "/" << s.worlds;
   std::cout << "random worlds (long): " << s.reached << "/" << s.worlds << " reached, " << s.collisions
-            << " collisions\n";
+            << " collisions, " << s.through_collars << " through collars\n";
 }
 
 }  // namespace

@@ -62,7 +62,10 @@ GoldenCase goldenCase() {
 
 TEST(LocalFreeSpaceGolden, ProjectionsMatchReferenceWithinTolerance) {
   const GoldenCase c = goldenCase();
-  const auto lf = LocalFreeSpace::fromScan(c.pose, c.scan, c.radius);
+  // The reference is the cited construction: minima on the rays, no sub-ray refinement.
+  LocalFreeSpaceOptions cited;
+  cited.refine_minima = false;
+  const auto lf = LocalFreeSpace::fromScan(c.pose, c.scan, c.radius, cited);
   ASSERT_FALSE(lf.empty());
   EXPECT_NEAR(lf.minRange(), c.expected["min_range"].get<double>(), c.tol);
   const Vec2 full = lf.project(c.goal);
@@ -81,6 +84,21 @@ TEST(LocalFreeSpace, StaysInsideSensedFreeSpaceWithBodyMargin) {
   const GoldenCase c = goldenCase();
   const auto lf = LocalFreeSpace::fromScan(c.pose, c.scan, c.radius);
   for (const Vec2& v : lf.polygon()) EXPECT_GE(c.world.clearance(v), c.radius - 1e-9) << v.transpose();
+}
+
+TEST(LocalFreeSpace, RefinedMinimumFindsTheClosestPointOfADiskBetweenRays) {
+  // A disk whose closest point lies between two rays: the refined bearing is much closer to
+  // the true one than the ray spacing.
+  KinematicWorld w;
+  w.workspace = box(Vec2(-10, -10), Vec2(10, 10));
+  const double bearing = 0.3 + 0.5 * (2.0 * 3.14159265358979323846 / 60);  // half-way between rays
+  w.disks = {{Vec2(1.5 * std::cos(bearing), 1.5 * std::sin(bearing)), 0.5}};
+  const Scan s = w.scan(Pose2{}, testing::fullTurnAngles(60), 3.0);
+  const auto lf = LocalFreeSpace::fromScan(Pose2{}, s, 0.2);
+  ASSERT_EQ(lf.obstaclePoints().size(), 1u);
+  const Vec2 p = lf.obstaclePoints()[0];
+  EXPECT_LT(std::abs(geometry::wrapAngle(std::atan2(p.y(), p.x()) - bearing)), 0.01);
+  EXPECT_NEAR(p.norm(), 1.0, 0.01);
 }
 
 TEST(LocalFreeSpace, EmptyWhenBodyTouchesAnObstacle) {

@@ -67,7 +67,8 @@ void validateScan(const Scan& scan) {
   if (!why.str().empty()) throw std::invalid_argument("LocalFreeSpace: " + why.str());
 }
 
-LocalFreeSpace LocalFreeSpace::fromScan(const Pose2& pose, const Scan& scan, double body_radius) {
+LocalFreeSpace LocalFreeSpace::fromScan(const Pose2& pose, const Scan& scan, double body_radius,
+                                        const LocalFreeSpaceOptions& options) {
   validateScan(scan);
   if (!(body_radius >= 0.0) || body_radius >= scan.range_max) {
     std::ostringstream why;
@@ -138,10 +139,22 @@ LocalFreeSpace LocalFreeSpace::fromScan(const Pose2& pose, const Scan& scan, dou
   const Vec2 box_normals[4] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
   for (const Vec2& nb : box_normals) region = clipHalfPlane(region, -hw * nb, nb);
   for (std::size_t k : minima) {
-    const double a = angles[k] + pose.psi;
+    double a = angles[k] + pose.psi;
+    double rk = ranges[k];
+    const std::size_t km = (k + n - 1) % n, kp = (k + 1) % n;
+    if (options.refine_minima && ranges[km] < rmax && ranges[kp] < rmax) {
+      // Vertex of the parabola through the three rays (uniform spacing assumed locally).
+      const double curv = ranges[km] - 2.0 * rk + ranges[kp];
+      const double da = 0.5 * (geometry::wrapAngle(angles[kp] - angles[km]));
+      if (curv > 0.0 && da > 0.0) {
+        const double delta = std::clamp(0.5 * (ranges[km] - ranges[kp]) / curv, -0.5, 0.5);
+        a += delta * da;
+        rk = std::min(rk, rk - 0.25 * (ranges[km] - ranges[kp]) * delta);
+      }
+    }
     const Vec2 u(std::cos(a), std::sin(a));
-    region = clipHalfPlane(region, 0.5 * (ranges[k] - r) * u, -u);
-    lf.minima_points_.push_back(pose.position + ranges[k] * u);
+    region = clipHalfPlane(region, 0.5 * (rk - r) * u, -u);
+    lf.minima_points_.push_back(pose.position + rk * u);
   }
   region = dropDuplicates(region, 1e-12);
   if (region.size() < 3) return lf;

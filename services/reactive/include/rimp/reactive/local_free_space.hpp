@@ -25,13 +25,22 @@ struct Scan {
 /// std::invalid_argument saying what is wrong.
 void validateScan(const Scan& scan);
 
+/// Choices of LocalFreeSpace::fromScan beyond the cited construction.
+struct LocalFreeSpaceOptions {
+  /// (reconstruction) Refine each range minimum by the parabola through it and its two
+  /// neighbours (sub-ray bearing and range), so the max-margin constraint turns smoothly with
+  /// the heading instead of jumping from ray to ray.
+  bool refine_minima{true};
+};
+
 /// The sensed free space of a disk of radius r at a pose, world frame (reactive.md §1 steps 1-4).
 /// LF is star-shaped about the robot centre (it is the intersection of a convex polygon with a
 /// footprint that is star-shaped about the centre), which the projections below rely on.
 class LocalFreeSpace {
  public:
   /// Builds LF from the scan taken at `pose` by a body of radius `body_radius`.
-  static LocalFreeSpace fromScan(const Pose2& pose, const Scan& scan, double body_radius);
+  static LocalFreeSpace fromScan(const Pose2& pose, const Scan& scan, double body_radius,
+                                 const LocalFreeSpaceOptions& options = {});
 
   bool empty() const { return polygon_.size() < 3; }
   /// Counter-clockwise, world frame; empty when a range ~ 0 left no free space.
