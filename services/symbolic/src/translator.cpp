@@ -647,7 +647,12 @@ BuchiAutomaton degeneralize(const Gba& g, const std::vector<std::string>& atoms)
     todo.push_back(id);
     return id;
   };
-  ba.initial = idOf(g.initial, 0);
+  // Entering a component (or starting) at its top level: the entering transition carries every
+  // mark, so a run starts a fresh round there; this avoids a separate level-0 copy.
+  auto entryLevel = [&](int q) {
+    return static_cast<int>(relevant[static_cast<std::size_t>(scc.comp[static_cast<std::size_t>(q)])].size());
+  };
+  ba.initial = idOf(g.initial, entryLevel(g.initial));
   while (!todo.empty()) {
     int id = todo.front();
     todo.pop_front();
@@ -657,7 +662,7 @@ BuchiAutomaton degeneralize(const Gba& g, const std::vector<std::string>& atoms)
     int r = static_cast<int>(rel.size());
     std::map<int, std::vector<Cube>> by_dst;
     for (const auto& e : g.out[static_cast<std::size_t>(q)]) {
-      int dl = 0;
+      int dl = entryLevel(e.dst);
       if (scc.comp[static_cast<std::size_t>(e.dst)] == scc.comp[static_cast<std::size_t>(q)] && r > 0) {
         dl = level == r ? 0 : level;
         while (dl < r && e.marks.test(rel[static_cast<std::size_t>(dl)])) ++dl;
@@ -731,6 +736,16 @@ BuchiAutomaton simplifyBa(const BuchiAutomaton& in) {
         good[static_cast<std::size_t>(p)] = 1;
         todo.push_back(p);
       }
+  }
+  // An accepting state whose predecessors are all accepting (and which has no self-loop) need not
+  // be: a run through it infinitely often passes them infinitely often. One at a time, so that a
+  // state keeps its mark when it is the last witness.
+  for (int q = 0; q < n; ++q) {
+    if (!ba.accepting[static_cast<std::size_t>(q)] || !good[static_cast<std::size_t>(q)]) continue;
+    bool ok = !radj[static_cast<std::size_t>(q)].empty();
+    for (int p : radj[static_cast<std::size_t>(q)])
+      if (p == q || !ba.accepting[static_cast<std::size_t>(p)]) ok = false;
+    if (ok) ba.accepting[static_cast<std::size_t>(q)] = false;
   }
   BuchiAutomaton out;
   out.atoms = ba.atoms;
