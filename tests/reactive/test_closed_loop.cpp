@@ -147,11 +147,11 @@ struct WorldStats {
   int worlds{0}, reached{0}, collisions{0}, negative_det{0}, through_collars{0};
 };
 
-WorldStats runRandomWorlds(int count, std::uint64_t seed) {
+WorldStats runRandomWorlds(int count, std::uint64_t seed, int wall_polygons = 0) {
   WorldStats s;
   for (int i = 0; i < count; ++i) {
     std::mt19937_64 rng(seed + static_cast<std::uint64_t>(i));
-    auto w = testing::randomFamiliarWorld(rng, 3, 12.0);
+    auto w = testing::randomFamiliarWorld(rng, 3, 12.0, wall_polygons);
     testing::addUnknownDisksStartAndGoal(rng, w, 2);
     KinematicWorld world;
     world.workspace = w.workspace;
@@ -184,6 +184,15 @@ TEST(ClosedLoopRandomWorlds, NoCollisionAndAtLeast95PercentConvergence) {
             << " collisions, " << s.through_collars << " through collars\n";
 }
 
+TEST(ClosedLoopRandomWorlds, WithPolygonsPurgedIntoTheWallsNoCollisionAndAtLeast95PercentConvergence) {
+  const WorldStats s = runRandomWorlds(10, 7000, 1);
+  EXPECT_EQ(s.collisions, 0);
+  EXPECT_EQ(s.negative_det, 0);
+  EXPECT_GE(s.reached, static_cast<int>(std::ceil(0.95 * s.worlds))) << s.reached << "/" << s.worlds;
+  std::cout << "random wall worlds: " << s.reached << "/" << s.worlds << " reached, " << s.collisions
+            << " collisions, " << s.through_collars << " through collars\n";
+}
+
 // 100 worlds: run by the "long" ctest label (RIMP_LONG_TESTS=1), skipped in the fast suite.
 TEST(ClosedLoopRandomWorldsLong, HundredWorldsNoCollisionAndAtLeast95PercentConvergence) {
   if (!std::getenv("RIMP_LONG_TESTS")) GTEST_SKIP() << "set RIMP_LONG_TESTS=1 to run";
@@ -193,6 +202,16 @@ TEST(ClosedLoopRandomWorldsLong, HundredWorldsNoCollisionAndAtLeast95PercentConv
   EXPECT_GE(s.reached, 95) << s.reached << "/" << s.worlds;
   std::cout << "random worlds (long): " << s.reached << "/" << s.worlds << " reached, " << s.collisions
             << " collisions, " << s.through_collars << " through collars\n";
+}
+
+TEST(ClosedLoopRandomWorldsLong, HundredWallWorldsNoCollisionAndAtLeast95PercentConvergence) {
+  if (!std::getenv("RIMP_LONG_TESTS")) GTEST_SKIP() << "set RIMP_LONG_TESTS=1 to run";
+  const WorldStats s = runRandomWorlds(100, 11000, 1);
+  EXPECT_EQ(s.collisions, 0);
+  EXPECT_EQ(s.negative_det, 0);
+  EXPECT_GE(s.reached, 95) << s.reached << "/" << s.worlds;
+  std::cout << "random wall worlds (long): " << s.reached << "/" << s.worlds << " reached, "
+            << s.collisions << " collisions, " << s.through_collars << " through collars\n";
 }
 
 }  // namespace

@@ -151,6 +151,55 @@ TEST(DiffeoBuild, ClosedLoopLShapeGivesTwoPiecesAndADiskInsideTheRoot) {
   EXPECT_TRUE(geometry::contains(tree.pieces.back().vertices, d.center));
 }
 
+// Polygons crossing the workspace boundary are clipped and purged into the wall.
+class DiffeoWallWorlds : public ::testing::TestWithParam<int> {};
+
+TEST_P(DiffeoWallWorlds, PolygonCrossingTheWallIsPurgedIntoItSmoothly) {
+  std::mt19937_64 rng(4000 + GetParam());
+  const Polygon ws{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  // A non-convex polygon centred on the bottom wall (it crosses it), and one inside.
+  const Polygon wall = testing::randomStarPolygon(rng, Vec2(3.0 + GetParam() % 4, 0.0), 0.8, 2.0, 8);
+  const Polygon inner = testing::randomStarPolygon(rng, Vec2(6.5, 6.5), 0.5, 1.2, 7);
+  const auto map = DiffeoMap::build(ws, {wall, inner}, 0.25, DiffeoParams{});
+  int purged = 0;
+  for (const auto& t : map->trees()) {
+    if (!t.touches_boundary) continue;
+    ++purged;
+    EXPECT_EQ(t.pieces.back().role, PieceRole::kPurgedRoot);
+    // The obstacle boundary maps onto the wall: just outside its edges, h(x) is near ∂W.
+    const Polygon& P = t.polygon;
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const Vec2 a = P[i], b = P[(i + 1) % P.size()];
+      if (geometry::distanceToBoundary(ws, 0.5 * (a + b)) < 1e-9) continue;  // on the wall
+      const Vec2 n = Vec2((b - a).y(), -(b - a).x()).normalized();
+      const Vec2 x = 0.5 * (a + b) + 1e-7 * n;
+      if (map->insideObstacle(x)) continue;
+      EXPECT_LT(geometry::distanceToBoundary(ws, map->map(x)), 1e-3) << x.transpose();
+    }
+  }
+  EXPECT_EQ(purged, 1);
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  int checked = 0, moved = 0;
+  while (checked < 300) {
+    const Vec2 x(u(rng), u(rng));
+    bool near = map->insideObstacle(x) || geometry::distanceToBoundary(ws, x) < 0.05;
+    for (const auto& t : map->trees()) near = near || geometry::distanceToBoundary(t.polygon, x) < 0.02;
+    if (near) continue;
+    const auto ev = map->evaluate(x, 1);
+    ASSERT_TRUE(ev.valid);
+    const Eigen::Matrix2d fd = finiteDifferenceJacobian(*map, x, 1e-6);
+    EXPECT_LT((ev.Dh - fd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + ev.Dh.cwiseAbs().maxCoeff())) << x.transpose();
+    EXPECT_GT(ev.Dh.determinant(), 0.0) << x.transpose();
+    // h keeps the model space inside the workspace.
+    EXPECT_GE(-geometry::signedDistance(ws, ev.h), -1e-9) << x.transpose();
+    moved += (ev.h - x).norm() > 1e-9 ? 1 : 0;
+    ++checked;
+  }
+  EXPECT_GT(moved, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, DiffeoWallWorlds, ::testing::Range(0, 6));
+
 // Properties on seeded random worlds of non-convex familiar polygons.
 class DiffeoRandomWorlds : public ::testing::TestWithParam<int> {};
 

@@ -158,7 +158,16 @@ std::vector<MappedObstacle> preprocessFamiliarPolygons(const Polygon& workspace,
     const bool inside = bg::within(simple, bws);
     for (const BPolygon& c : clipped) {
       MappedObstacle ob;
-      ob.polygon = removeCollinearVertices(fromRing(c.outer()), 1e-9);
+      // Boost's robust intersection leaves boundary vertices ~1e-7 off the wall: snap them.
+      Polygon ring = fromRing(c.outer());
+      for (Vec2& v : ring) {
+        for (std::size_t e = 0; e < ws.size(); ++e) {
+          const Vec2& a = ws[e];
+          const Vec2& b = ws[(e + 1) % ws.size()];
+          if (geometry::distanceToSegment(a, b, v) < 1e-5) v = geometry::closestPointOnSegment(a, b, v);
+        }
+      }
+      ob.polygon = removeCollinearVertices(ring, 1e-9);
       if (ob.polygon.size() < 3 || geometry::signedArea(ob.polygon) <= tol) continue;
       ob.touches_boundary = false;
       if (!inside) {

@@ -29,7 +29,8 @@ Polygon randomStarPolygon(std::mt19937_64& rng, const Vec2& center, double r_min
   return geometry::counterClockwise(p);
 }
 
-RandomWorld randomFamiliarWorld(std::mt19937_64& rng, int familiar_count, double size) {
+RandomWorld randomFamiliarWorld(std::mt19937_64& rng, int familiar_count, double size,
+                                int wall_count) {
   RandomWorld w;
   w.size = size;
   w.workspace = {Vec2(0, 0), Vec2(size, 0), Vec2(size, size), Vec2(0, size)};
@@ -42,7 +43,15 @@ RandomWorld randomFamiliarWorld(std::mt19937_64& rng, int familiar_count, double
     const double R = outer(rng);
     const double margin = R + w.radius + 0.8;
     std::uniform_real_distribution<double> uc(margin, size - margin);
-    const Vec2 c(uc(rng), uc(rng));
+    Vec2 c(uc(rng), uc(rng));
+    const bool on_wall = static_cast<int>(w.familiar.size()) < wall_count;
+    if (on_wall) {
+      // Centred on one of the four walls, away from the corners.
+      const int side = std::uniform_int_distribution<int>(0, 3)(rng);
+      const double s = std::uniform_real_distribution<double>(2.5, size - 2.5)(rng);
+      const Vec2 onwall[4] = {Vec2(s, 0), Vec2(size, s), Vec2(s, size), Vec2(0, s)};
+      c = onwall[side];
+    }
     bool ok = true;
     for (const auto& [pc, pr] : placed) ok = ok && (c - pc).norm() > R + pr + 2 * w.radius + 0.8;
     if (!ok) continue;

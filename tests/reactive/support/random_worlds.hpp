@@ -30,7 +30,9 @@ struct RandomWorld {
 
 /// `familiar_count` polygons (each within a circle of radius <= 1.4, centres separated so the
 /// dilated polygons keep >= 0.8 m between them and from the walls), no disks.
-RandomWorld randomFamiliarWorld(std::mt19937_64& rng, int familiar_count, double size = 10.0);
+/// The first `wall_count` of them are centred on a wall (they cross it: purged into the wall).
+RandomWorld randomFamiliarWorld(std::mt19937_64& rng, int familiar_count, double size = 10.0,
+                                int wall_count = 0);
 
 /// Adds `unknown_count` disks and a start pose and goal, all with clearance from everything.
 void addUnknownDisksStartAndGoal(std::mt19937_64& rng, RandomWorld& world, int unknown_count);
