@@ -8,6 +8,7 @@ add_library(rimp_symbolic
   src/translator.cpp
   src/ltl2ba_cli.cpp
   src/families.cpp
+  src/controller.cpp
 )
 add_library(rimp::symbolic ALIAS rimp_symbolic)
 target_include_directories(rimp_symbolic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

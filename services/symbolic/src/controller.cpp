@@ -1,0 +1,467 @@
+#include "rimp/symbolic/controller.hpp"
+
+#include "graph.hpp"
+#include "rimp/symbolic/translator.hpp"
+
+#include <algorithm>
+#include <deque>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace rimp::symbolic {
+
+SymbolicController::SymbolicController(BuchiAutomaton ba, ControllerOptions options)
+    : ba_(std::move(ba)), opt_(options) {
+  ba_.validate();
+  if (ba_.stateCount() == 0) {
+    ba_.accepting = {false};
+    ba_.edges = {{}};
+    ba_.initial = 0;
+  }
+  build();
+  current_ = productId(ba_.initial, 0);
+  computeDistances();
+}
+
+SymbolicController SymbolicController::fromTask(const std::string& formula, const PredicateSet& predicates,
+                                                ControllerOptions options) {
+  ParseOptions p;
+  p.mode = LtlMode::Task;
+  p.predicates = predicates;
+  p.source = "task";
+  return SymbolicController(translateLtl(formula, p), options);
+}
+
+// Letters of the robot's word: ∅ (nothing completed) and one letter per action, never two
+// predicates at once (symbolic.md, Section 3).
+void SymbolicController::build() {
+  letters_.clear();
+  letters_.push_back(Letter{});
+  std::set<int> grasped, released;
+  for (std::size_t a = 0; a < ba_.atoms.size(); ++a) {
+    Letter l;
+    l.predicate = ba_.atoms[a];
+    l.action = parseActionPredicate(l.predicate);
+    l.mask = 1ull << a;
+    if (l.action) (l.action->kind == ActionPredicate::Kind::Grasp ? grasped : released).insert(l.action->object);
+    letters_.push_back(l);
+  }
+  // ReleaseObject(i, r) needs object i in the gripper: a grasp the formula does not mention is
+  // still a possible action (it satisfies only guards without positive literals).
+  for (int obj : released)
+    if (!grasped.count(obj)) {
+      Letter l;
+      l.action = ActionPredicate{ActionPredicate::Kind::Grasp, obj, ""};
+      l.predicate = l.action->name();
+      letters_.push_back(l);
+    }
+  slot_object_ = {0};
+  if (opt_.gripper) {
+    std::set<int> objects;
+    for (const auto& l : letters_)
+      if (l.action) objects.insert(l.action->object);
+    slot_object_.insert(slot_object_.end(), objects.begin(), objects.end());
+  }
+  slots_ = static_cast<int>(slot_object_.size());
+  for (auto& l : letters_) {
+    l.object_slot = 0;
+    if (opt_.gripper && l.action)
+      l.object_slot = static_cast<int>(std::find(slot_object_.begin(), slot_object_.end(), l.action->object) -
+                                       slot_object_.begin());
+  }
+  const int nq = ba_.stateCount();
+  out_.assign(static_cast<std::size_t>(nq * slots_), {});
+  in_.assign(static_cast<std::size_t>(nq * slots_), {});
+  for (int q = 0; q < nq; ++q) {
+    for (const auto& e : ba_.edges[static_cast<std::size_t>(q)]) {
+      // pruning: only cubes with at most one positive predicate can be met by one letter
+      std::vector<char> enabled(letters_.size(), 0);
+      for (const auto& c : e.label) {
+        if (!c.consistent() || c.positives() > 1) continue;
+        for (std::size_t l = 0; l < letters_.size(); ++l)
+          if (c.satisfiedBy(letters_[l].mask)) enabled[l] = 1;
+      }
+      for (std::size_t l = 0; l < letters_.size(); ++l) {
+        if (!enabled[l]) continue;
+        const Letter& L = letters_[l];
+        for (int g = 0; g < slots_; ++g) {
+          int g2 = g;
+          if (opt_.gripper && L.action) {
+            if (L.action->kind == ActionPredicate::Kind::Grasp) {
+              if (g != 0) continue;  // one gripper holds at most one object
+              g2 = L.object_slot;
+            } else {
+              if (g != L.object_slot) continue;  // release_i needs object i in hand
+              g2 = 0;
+            }
+          }
+          int from = productId(q, g), to = productId(e.dst, g2);
+          out_[static_cast<std::size_t>(from)].push_back(Edge{to, static_cast<int>(l)});
+        }
+      }
+    }
+  }
+  for (auto& es : out_) {
+    std::sort(es.begin(), es.end(), [](const Edge& a, const Edge& b) {
+      return a.letter != b.letter ? a.letter < b.letter : a.dst < b.dst;
+    });
+    es.erase(std::unique(es.begin(), es.end(), [](const Edge& a, const Edge& b) {
+               return a.letter == b.letter && a.dst == b.dst;
+             }),
+             es.end());
+  }
+  for (std::size_t v = 0; v < out_.size(); ++v)
+    for (const auto& e : out_[v]) in_[static_cast<std::size_t>(e.dst)].push_back(Edge{static_cast<int>(v), e.letter});
+}
+
+bool SymbolicController::blocked(int from, int to, int letter) const {
+  return !blocked_.empty() && blocked_.count({from, to, letter}) > 0;
+}
+
+// d_F (Kantaros et al., ICRA 2020; Vasilopoulos et al., ICRA 2021): hop distance over feasible
+// edges to an accepting state on a feasible cycle; idle (∅) edges cost nothing. One multi-source
+// 0-1 BFS on the reversed graph.
+void SymbolicController::computeDistances() {
+  const std::size_t n = out_.size();
+  std::vector<std::vector<int>> adj(n), idle(n);
+  for (std::size_t v = 0; v < n; ++v)
+    for (const auto& e : out_[v]) {
+      if (blocked(static_cast<int>(v), e.dst, e.letter)) continue;
+      adj[v].push_back(e.dst);
+      if (e.letter == 0) idle[v].push_back(e.dst);
+    }
+  auto scc = detail::stronglyConnected(adj);
+  auto iscc = detail::stronglyConnected(idle);
+  feasible_accepting_.assign(n, 0);
+  finished_.assign(n, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (!ba_.accepting[v / static_cast<std::size_t>(slots_)]) continue;
+    feasible_accepting_[v] = detail::onCycle(adj, scc, static_cast<int>(v));
+    finished_[v] = detail::onCycle(idle, iscc, static_cast<int>(v));
+  }
+  dist_.assign(n, -1);
+  std::deque<int> dq;
+  for (std::size_t v = 0; v < n; ++v)
+    if (feasible_accepting_[v]) {
+      dist_[v] = 0;
+      dq.push_back(static_cast<int>(v));
+    }
+  std::vector<char> done(n, 0);
+  while (!dq.empty()) {
+    int v = dq.front();
+    dq.pop_front();
+    if (done[static_cast<std::size_t>(v)]) continue;
+    done[static_cast<std::size_t>(v)] = 1;
+    for (const auto& e : in_[static_cast<std::size_t>(v)]) {
+      int u = e.dst;  // reversed edge u -> v
+      if (blocked(u, v, e.letter)) continue;
+      int w = e.letter == 0 ? 0 : 1;
+      int nd = dist_[static_cast<std::size_t>(v)] + w;
+      int& du = dist_[static_cast<std::size_t>(u)];
+      if (du < 0 || nd < du) {
+        du = nd;
+        if (w == 0) dq.push_front(u);
+        else dq.push_back(u);
+      }
+    }
+  }
+}
+
+CandidateAction SymbolicController::candidate(int letter, int to) const {
+  CandidateAction c;
+  c.predicate = letters_[static_cast<std::size_t>(letter)].predicate;
+  c.action = letters_[static_cast<std::size_t>(letter)].action;
+  c.to_distance = dist_[static_cast<std::size_t>(to)];
+  return c;
+}
+
+BlockedAction SymbolicController::toBlock(int from, int to, int letter) const {
+  BlockedAction b;
+  b.from_state = from / slots_;
+  b.from_holding = slot_object_[static_cast<std::size_t>(from % slots_)];
+  b.to_state = to / slots_;
+  b.to_holding = slot_object_[static_cast<std::size_t>(to % slots_)];
+  b.predicate = letters_[static_cast<std::size_t>(letter)].predicate;
+  return b;
+}
+
+std::string SymbolicController::blockedList() const {
+  std::vector<std::string> names;
+  for (const auto& b : blocks_) {
+    auto a = parseActionPredicate(b.predicate);
+    std::string s = a ? a->toString() : b.predicate;
+    if (std::find(names.begin(), names.end(), s) == names.end()) names.push_back(s);
+  }
+  std::string r;
+  for (std::size_t i = 0; i < names.size(); ++i) r += (i ? ", " : "") + names[i];
+  return r;
+}
+
+Decision SymbolicController::next(const ActionCost& cost) {
+  Decision d;
+  pending_.reset();
+  const int dcur = dist_[static_cast<std::size_t>(current_)];
+  d.distance = dcur;
+  d.automaton_from = current_ / slots_;
+  if (dcur < 0) {
+    d.kind = DecisionKind::Infeasible;
+    if (blocks_.empty())
+      d.message = "the task cannot be accomplished: no sequence of single actions satisfies it from automaton state " +
+                  std::to_string(current_ / slots_);
+    else
+      d.message = "the task cannot be accomplished: every remaining way needs a blocked action: " + blockedList();
+    return d;
+  }
+  // states reachable without completing an action (idle letters)
+  std::vector<int> closure{current_};
+  std::set<int> seen{current_};
+  for (std::size_t i = 0; i < closure.size(); ++i)
+    for (const auto& e : out_[static_cast<std::size_t>(closure[i])])
+      if (e.letter == 0 && seen.insert(e.dst).second) closure.push_back(e.dst);
+  for (int v : closure)
+    if (finished_[static_cast<std::size_t>(v)]) {
+      d.kind = DecisionKind::Accomplished;
+      d.message = "the task is accomplished";
+      return d;
+    }
+  struct Best {
+    int via{-1}, to{-1}, letter{-1}, dist{0};
+    double cost{0};
+  } best;
+  auto consider = [&](int via, const Edge& e) {
+    int dt = dist_[static_cast<std::size_t>(e.dst)];
+    if (e.letter == 0 || dt < 0 || blocked(via, e.dst, e.letter)) return;
+    if (dcur > 0 && dt >= dcur) return;
+    double c = cost ? cost(candidate(e.letter, e.dst)) : 0.0;
+    auto key = std::make_tuple(dt, c, e.letter, e.dst);
+    if (best.letter < 0 || key < std::make_tuple(best.dist, best.cost, best.letter, best.to))
+      best = Best{via, e.dst, e.letter, dt, c};
+  };
+  // Level 1: another predicate enabling the same automaton edge as the failed one.
+  if (last_failure_ && last_failure_->from == current_) {
+    int via = last_failure_->via;
+    int target_q = last_failure_->to / slots_;
+    for (const auto& e : out_[static_cast<std::size_t>(via)])
+      if (e.dst / slots_ == target_q && e.letter != last_failure_->letter) consider(via, e);
+    if (best.letter >= 0) d.fallback_level = 1;
+  }
+  // Level 2 (or the nominal choice): any next state closer to F_feas. At distance 0 the run is at
+  // an accepting state of a recurrent task: follow the cycle from an accepting state.
+  if (best.letter < 0) {
+    for (int v : closure) {
+      if (dcur > 0 && dist_[static_cast<std::size_t>(v)] != dcur) continue;
+      if (dcur == 0 && !feasible_accepting_[static_cast<std::size_t>(v)]) continue;
+      for (const auto& e : out_[static_cast<std::size_t>(v)]) consider(v, e);
+    }
+    d.fallback_level = last_failure_ && last_failure_->from == current_ ? 2 : 0;
+  }
+  if (best.letter < 0) {
+    d.kind = DecisionKind::Infeasible;
+    d.message = "the task cannot be accomplished: no action leads closer to acceptance" +
+                (blocks_.empty() ? std::string() : "; blocked: " + blockedList());
+    return d;
+  }
+  d.kind = DecisionKind::Command;
+  d.action = candidate(best.letter, best.to);
+  d.next_distance = best.dist;
+  d.automaton_from = best.via / slots_;
+  d.automaton_to = best.to / slots_;
+  pending_ = Pending{current_, best.via, best.to, best.letter};
+  return d;
+}
+
+void SymbolicController::onSuccess() {
+  if (!pending_) throw std::logic_error("SymbolicController::onSuccess: no pending command");
+  const Pending p = *pending_;
+  // the completed action's letter must satisfy the guard of the followed edge
+  const std::uint64_t mask = letters_[static_cast<std::size_t>(p.letter)].mask;
+  bool ok = false;
+  for (const auto& e : ba_.edges[static_cast<std::size_t>(p.via / slots_)])
+    if (e.dst == p.to / slots_)
+      for (const auto& c : e.label) ok = ok || c.satisfiedBy(mask);
+  if (!ok) throw std::logic_error("SymbolicController::onSuccess: the action does not satisfy the edge guard");
+  pending_.reset();
+  last_failure_.reset();
+  bool progress = p.to != current_;
+  current_ = p.to;
+  if (progress && opt_.clear_blocks_on_progress && !blocks_.empty()) {
+    blocks_.clear();
+    blocked_.clear();
+    computeDistances();
+  }
+}
+
+void SymbolicController::onFailure() {
+  if (!pending_) throw std::logic_error("SymbolicController::onFailure: no pending command");
+  const Pending p = *pending_;
+  pending_.reset();
+  if (blocked_.insert({p.via, p.to, p.letter}).second) blocks_.push_back(toBlock(p.via, p.to, p.letter));
+  last_failure_ = p;
+  computeDistances();
+}
+
+void SymbolicController::clearBlocks() {
+  blocks_.clear();
+  blocked_.clear();
+  last_failure_.reset();
+  computeDistances();
+}
+
+int SymbolicController::distance() const { return dist_[static_cast<std::size_t>(current_)]; }
+
+std::vector<int> SymbolicController::automatonDistances() const {
+  std::vector<int> d(static_cast<std::size_t>(ba_.stateCount()));
+  for (int q = 0; q < ba_.stateCount(); ++q) d[static_cast<std::size_t>(q)] = dist_[static_cast<std::size_t>(productId(q, 0))];
+  return d;
+}
+
+ControllerState SymbolicController::state() const {
+  ControllerState s;
+  s.automaton_state = current_ / slots_;
+  s.holding = slot_object_[static_cast<std::size_t>(current_ % slots_)];
+  s.blocks = blocks_;
+  return s;
+}
+
+void SymbolicController::restore(const ControllerState& s) {
+  auto slotOf = [&](int object) {
+    auto it = std::find(slot_object_.begin(), slot_object_.end(), object);
+    if (it == slot_object_.end())
+      throw std::invalid_argument("controller state: object " + std::to_string(object) + " is not in this task");
+    return static_cast<int>(it - slot_object_.begin());
+  };
+  auto stateOk = [&](int q) {
+    if (q < 0 || q >= ba_.stateCount())
+      throw std::invalid_argument("controller state: automaton state " + std::to_string(q) + " out of range (0.." +
+                                  std::to_string(ba_.stateCount() - 1) + ")");
+    return q;
+  };
+  int cur = productId(stateOk(s.automaton_state), slotOf(s.holding));
+  std::set<std::tuple<int, int, int>> bl;
+  for (const auto& b : s.blocks) {
+    int from = productId(stateOk(b.from_state), slotOf(b.from_holding));
+    int to = productId(stateOk(b.to_state), slotOf(b.to_holding));
+    int letter = -1;
+    for (std::size_t l = 1; l < letters_.size(); ++l)
+      if (letters_[l].predicate == b.predicate) letter = static_cast<int>(l);
+    if (letter < 0) throw std::invalid_argument("controller state: unknown action '" + b.predicate + "'");
+    bl.insert({from, to, letter});
+  }
+  current_ = cur;
+  blocked_ = std::move(bl);
+  blocks_ = s.blocks;
+  pending_.reset();
+  last_failure_.reset();
+  computeDistances();
+}
+
+std::string ControllerState::serialize() const {
+  std::ostringstream o;
+  o << "rimp-symbolic-state 1\nstate " << automaton_state << "\nholding " << holding << "\n";
+  for (const auto& b : blocks)
+    o << "block " << b.from_state << " " << b.from_holding << " " << b.to_state << " " << b.to_holding << " "
+      << b.predicate << "\n";
+  return o.str();
+}
+
+ControllerState ControllerState::parse(const std::string& text) {
+  ControllerState s;
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  bool header = false, have_state = false;
+  while (std::getline(in, line)) {
+    ++n;
+    std::istringstream ls(line);
+    std::string word;
+    if (!(ls >> word)) continue;
+    auto bad = [&](const std::string& why) {
+      throw std::invalid_argument("controller state line " + std::to_string(n) + ": " + why + ": '" + line + "'");
+    };
+    if (!header) {
+      int v = 0;
+      if (word != "rimp-symbolic-state" || !(ls >> v) || v != 1) bad("expected 'rimp-symbolic-state 1'");
+      header = true;
+    } else if (word == "state") {
+      if (!(ls >> s.automaton_state)) bad("expected an automaton state id");
+      have_state = true;
+    } else if (word == "holding") {
+      if (!(ls >> s.holding)) bad("expected an object id (0 = empty)");
+    } else if (word == "block") {
+      BlockedAction b;
+      if (!(ls >> b.from_state >> b.from_holding >> b.to_state >> b.to_holding >> b.predicate))
+        bad("expected 'block FROM HOLDING TO HOLDING PREDICATE'");
+      s.blocks.push_back(b);
+    } else {
+      bad("unknown item");
+    }
+  }
+  if (!header || !have_state) throw std::invalid_argument("controller state: missing header or state line");
+  return s;
+}
+
+Explanation SymbolicController::explain(const ActionCost& cost) const {
+  Explanation x;
+  x.automaton_states = ba_.stateCount();
+  x.automaton_edges = ba_.edgeCount();
+  std::vector<std::vector<int>> pruned(static_cast<std::size_t>(ba_.stateCount()));
+  for (int q = 0; q < ba_.stateCount(); ++q)
+    for (const auto& e : ba_.edges[static_cast<std::size_t>(q)]) {
+      bool feasible = false;
+      for (const auto& c : e.label) feasible = feasible || (c.consistent() && c.positives() <= 1);
+      if (feasible) {
+        ++x.pruned_edges;
+        pruned[static_cast<std::size_t>(q)].push_back(e.dst);
+      }
+    }
+  auto reach = detail::reachable(pruned, ba_.initial);
+  x.pruned_states = static_cast<int>(std::count(reach.begin(), reach.end(), 1));
+  std::vector<std::vector<int>> padj(out_.size());
+  for (std::size_t v = 0; v < out_.size(); ++v)
+    for (const auto& e : out_[v]) padj[v].push_back(e.dst);
+  auto preach = detail::reachable(padj, productId(ba_.initial, 0));
+  for (std::size_t v = 0; v < out_.size(); ++v)
+    if (preach[v]) {
+      ++x.product_states;
+      x.product_edges += out_[v].size();
+    }
+  x.initial_distance = dist_[static_cast<std::size_t>(productId(ba_.initial, 0))];
+  SymbolicController sim = *this;
+  sim.current_ = productId(ba_.initial, 0);
+  sim.clearBlocks();
+  std::set<int> visited;
+  for (int step = 0; step < opt_.explain_steps; ++step) {
+    if (!visited.insert(sim.current_).second) {
+      x.nominal_recurrent = true;
+      break;
+    }
+    Decision d = sim.next(cost);
+    if (d.kind == DecisionKind::Accomplished) {
+      x.nominal_accomplishes = true;
+      break;
+    }
+    if (d.kind != DecisionKind::Command) break;
+    x.nominal.push_back(d.action);
+    sim.onSuccess();
+  }
+  return x;
+}
+
+std::string Explanation::toString() const {
+  std::ostringstream o;
+  o << "automaton: " << automaton_states << " states, " << automaton_edges << " edges\n";
+  o << "after pruning to one action per step: " << pruned_states << " reachable states, " << pruned_edges
+    << " edges\n";
+  o << "with the gripper: " << product_states << " states, " << product_edges << " edges\n";
+  o << "distance of the initial state: " << (initial_distance < 0 ? std::string("infinite") : std::to_string(initial_distance))
+    << "\n";
+  o << "nominal actions:";
+  for (const auto& a : nominal) o << " " << (a.action ? a.action->toString() : a.predicate);
+  if (nominal.empty()) o << " none";
+  o << (nominal_accomplishes ? " (task accomplished)" : nominal_recurrent ? " (then repeats)" : "") << "\n";
+  return o.str();
+}
+
+}  // namespace rimp::symbolic
