@@ -187,7 +187,12 @@ TEST(SymbolicController, RecurrentTaskCycles) {
   EXPECT_TRUE(physicallyValid(seq));
   for (const char* a : {"GraspObject(1)", "GraspObject(2)", "ReleaseObject(1, r1)", "ReleaseObject(2, r2)"})
     EXPECT_GE(std::count(seq.begin(), seq.end(), a), 3) << a;
+  // the cycle follows the task as written: grasp 1, release 1, grasp 2, release 2, again
+  for (std::size_t i = 4; i < seq.size(); ++i) EXPECT_EQ(seq[i], seq[i - 4]) << i;
+  EXPECT_EQ(seq[0], "GraspObject(1)");
+  EXPECT_EQ(seq[2], "GraspObject(2)");
   auto x = c.explain();
+  EXPECT_EQ(x.nominal.size(), 4u);
   EXPECT_TRUE(x.nominal_recurrent);
   EXPECT_FALSE(x.nominal_accomplishes);
 }

@@ -417,15 +417,17 @@ class Simplifier {
         }
         if (body->op == LtlOp::And) {
           // GF(a & F b) = GF a & GF b;  GF(a & GF b) = GF a & GF b;  GF(a & FG b) = GF a & FG b
-          std::vector<Formula> rest, parts;
+          std::vector<Formula> rest, later;
           for (Formula k : body->kids) {
-            if (isFinallyForm(k)) parts.push_back(G(k));
-            else if (isGfForm(k) || isFgForm(k)) parts.push_back(k);
+            if (isFinallyForm(k) || isGfForm(k) || isFgForm(k)) later.push_back(k);
             else rest.push_back(k);
           }
-          if (!parts.empty()) {
+          if (!later.empty()) {
             fire("GF-and-split");
+            // the immediate part first: node ids order the acceptance sets (grasp before release)
+            std::vector<Formula> parts;
             if (!rest.empty()) parts.push_back(G(F(mkAnd(rest))));
+            for (Formula k : later) parts.push_back(isFinallyForm(k) ? G(k) : k);
             return mkAnd(parts);
           }
         }

@@ -836,8 +836,15 @@ class CanonicalCopy {
     auto it = copy_.find(f->id);
     if (it != copy_.end()) return it->second;
     std::vector<Formula> kids = f->kids;
-    if (f->op == LtlOp::And || f->op == LtlOp::Or)
-      std::sort(kids.begin(), kids.end(), [&](Formula a, Formula b) { return hash(a) < hash(b); });
+    if (f->op == LtlOp::And || f->op == LtlOp::Or) {
+      // text order first: acceptance sets are numbered in this order, and the level counter of the
+      // degeneralization visits them in it (GF(grasp_1 & F release_1_r1) & GF(grasp_2 & ...)
+      // then cycles through grasp_1, release_1_r1, grasp_2, ... as written)
+      std::vector<std::pair<std::pair<std::string, std::uint64_t>, Formula>> keyed;
+      for (Formula k : kids) keyed.push_back({{toString(src_, k), hash(k)}, k});
+      std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (std::size_t i = 0; i < kids.size(); ++i) kids[i] = keyed[i].second;
+    }
     std::vector<Formula> nk;
     for (Formula k : kids) nk.push_back(run(k));
     Formula r;
