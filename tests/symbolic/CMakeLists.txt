@@ -3,6 +3,7 @@ add_executable(test_symbolic
   test_translator.cpp
   test_families.cpp
   test_controller.cpp
+  test_spin.cpp
 )
 target_link_libraries(test_symbolic PRIVATE rimp::symbolic GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_symbolic PRIVATE RIMP_SPIN_PATH="/usr/bin/spin")
