@@ -1,5 +1,6 @@
 #include "rimp/informative/exact_oracle.hpp"
 #include "rimp/informative/informative_planner.hpp"
+#include "rimp/informative/sampling.hpp"
 
 #include "reference_problems.hpp"
 
@@ -140,7 +141,7 @@ INSTANTIATE_TEST_SUITE_P(Reference, ReferenceProblemTest, ::testing::Range(0, 9)
 // ---- random small scenes ------------------------------------------------------------------
 
 // A random 5 m x 5 m scene with up to three rectangles; start and target mean drawn with OMPL's
-// valid state sampler (free for the robot's disk).
+// valid state sampler (free for the robot's disk), seeded per scene.
 PlanRequest randomScene(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -163,18 +164,12 @@ PlanRequest randomScene(std::uint64_t seed) {
   auto map = std::make_shared<CollisionMap>(request.map);
   si->setStateValidityChecker(std::make_shared<DiskValidityChecker>(si, map, request.robot_radius));
   si->setup();
-  ompl::base::UniformValidStateSampler sampler(si.get());
+  SeededUniformValidStateSampler sampler(si.get(), seed);
   sampler.setNrAttempts(1000);
   ompl::base::ScopedState<> state(si);
-  // The sampler's own RNG is seeded from OMPL's global seed; reseed it from ours.
-  for (std::uint64_t k = 0; k < seed % 7; ++k) sampler.sample(state.get());
   const auto draw = [&]() {
-    for (;;) {
-      const Vec2 p(0.25 + 4.5 * unit(rng), 0.25 + 4.5 * unit(rng));
-      fromVec2(p, state.get());
-      if (si->isValid(state.get())) return p;
-      if (sampler.sample(state.get())) return toVec2(state.get());  // OMPL's draw as a fallback
-    }
+    if (!sampler.sample(state.get())) throw std::runtime_error("no valid state in the random scene");
+    return toVec2(state.get());
   };
   request.start.position = draw();
   PriorObject object;

@@ -1,6 +1,7 @@
 #include "rimp/informative/information_tree.hpp"
 
 #include "rimp/estimation/spd.hpp"
+#include "rimp/informative/sampling.hpp"
 
 #include <nlohmann/json.hpp>
 #include <ompl/base/PlannerData.h>
@@ -20,16 +21,6 @@ namespace rimp::informative {
 namespace {
 
 constexpr double kCostTolerance = 1e-12;
-
-// OMPL's samplers seed from the global seed once any RNG exists; reseeding the sampler's own RNG
-// makes f_V reproducible per planner instance.
-class SeededRealVectorSampler : public ompl::base::RealVectorStateSampler {
- public:
-  SeededRealVectorSampler(const ompl::base::StateSpace* space, std::uint64_t seed)
-      : ompl::base::RealVectorStateSampler(space) {
-    rng_.setLocalSeed(static_cast<std::uint_fast32_t>(seed ^ (seed >> 32)));
-  }
-};
 
 bool dominates(const InformationTree::Node& a, const InformationTree::Node& b,
                const std::vector<Eigen::MatrixXd>& joints) {
@@ -124,6 +115,7 @@ void InformationTree::clear() {
   first_solution_time_ = -1.0;
   first_solution_cost_ = -1.0;
   failure_.clear();
+  history_.clear();
 }
 
 std::uint16_t InformationTree::allInputsMask() const { return allow_stay_ ? 0x1FF : 0xFF; }
@@ -187,11 +179,14 @@ int InformationTree::addNode(Node node, const Eigen::MatrixXd* joint) {
   members.push_back(id);
   if (node.solution) {
     ++solutions_;
-    if (best_ < 0 || node.cost < bestCost()) best_ = id;
-    if (first_solution_time_ < 0.0) {
-      first_solution_time_ =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time_).count();
-      first_solution_cost_ = node.cost;
+    if (best_ < 0 || node.cost < bestCost()) {
+      best_ = id;
+      const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time_).count();
+      history_.emplace_back(now, node.cost);
+      if (first_solution_time_ < 0.0) {
+        first_solution_time_ = now;
+        first_solution_cost_ = node.cost;
+      }
     }
   } else {
     // f_V's preferred order: smallest det Sigma_i compared at 1 % resolution (so that a crawl of

@@ -65,6 +65,10 @@ class InformationTree : public ompl::base::Planner {
   double getPV() const { return p_v_; }
   void setPU(double p) { p_u_ = p; }
   double getPU() const { return p_u_; }
+  /// Heuristic cap K: at most K members of the chosen group are expanded per iteration (cheapest
+  /// J first, the preferred node always); the others keep the input untried for later
+  /// iterations, so the cap bounds the work per iteration rather than removing branches.
+  /// 0 = no cap.
   void setGroupCap(int cap) { group_cap_ = cap; }
   int getGroupCap() const { return group_cap_; }
   void setAllowStay(bool allow) { allow_stay_ = allow; }
@@ -94,6 +98,8 @@ class InformationTree : public ompl::base::Planner {
   bool exhausted() const { return exhausted_; }
   double firstSolutionTime() const { return first_solution_time_; }  ///< [s] since solve() began
   double firstSolutionCost() const { return first_solution_cost_; }
+  /// Every improvement of the best solution: (seconds since solve() began, J).
+  const std::vector<std::pair<double, double>>& solutionHistory() const { return history_; }
   const std::string& failureReason() const { return failure_; }
   const PlanningContext& context() const { return *context_; }
 
@@ -145,6 +151,7 @@ class InformationTree : public ompl::base::Planner {
   double first_solution_time_{-1.0};
   double first_solution_cost_{-1.0};
   std::string failure_;
+  std::vector<std::pair<double, double>> history_;
   std::chrono::steady_clock::time_point start_time_;
   Vec2 query_{0.0, 0.0};  ///< the f_V sample, distance-function stand-in for NN id -1
   mutable std::vector<ompl::base::State*> export_states_;
