@@ -21,3 +21,8 @@ add_test(NAME reactive_closed_loop_100_worlds
   COMMAND test_reactive --gtest_filter=ClosedLoopRandomWorldsLong.*)
 set_tests_properties(reactive_closed_loop_100_worlds PROPERTIES
   ENVIRONMENT RIMP_LONG_TESTS=1 LABELS long TIMEOUT 600)
+
+if(RIMP_BUILD_BENCHMARKS)
+  add_executable(bench_reactive bench_reactive.cpp)
+  target_link_libraries(bench_reactive PRIVATE rimp_reactive_test_support rimp::reactive rimp_warnings)
+endif()
