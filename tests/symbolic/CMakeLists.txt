@@ -4,7 +4,13 @@ add_executable(test_symbolic
   test_families.cpp
   test_controller.cpp
   test_spin.cpp
+  test_cli.cpp
 )
 target_link_libraries(test_symbolic PRIVATE rimp::symbolic GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_symbolic PRIVATE RIMP_SPIN_PATH="/usr/bin/spin")
 gtest_discover_tests(test_symbolic DISCOVERY_TIMEOUT 60)
+
+if(RIMP_BUILD_BENCHMARKS)
+  add_executable(bench_ltl2ba bench_ltl2ba.cpp)
+  target_link_libraries(bench_ltl2ba PRIVATE rimp::symbolic rimp_warnings)
+endif()

@@ -84,6 +84,8 @@ TEST(Translator, RegressionFormulas) {
       "G(a -> F b)", "!(G F a -> G(q -> F r))", "X X a U b", "G(a U X b)", "(G F a) U b",
       "F(a & X G !a)", "G F (a & F b & X c)", "(a W b) M c", "X (a R (b U c))", "G(F a | F b)",
       "F a <-> G b", "(a U b) & (c U b) & (a R d)", "G F X a & F G !a",
+      // the pseudo initial state once took the index of a state created while computing it
+      "a | X b", "c & X b", "(c & a) | (!c <-> X b)", "b -> (b M G X a)", "G (G b & G F b) & X c",
   };
   std::mt19937_64 rng(3);
   for (const char* s : cases) {
