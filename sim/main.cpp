@@ -135,7 +135,7 @@ class SimProcess {
     state.omega(s.omega);
     state.gripper(s.gripper == rimp::sim::GripperState::Holding ? msg::GRIPPER_CLOSED : msg::GRIPPER_OPEN);
     state.held_object(s.held_object);
-    state.collisions(static_cast<uint32_t>(sim_.summary().collisions));
+    state.collisions(static_cast<uint32_t>(sim_.collisionCount()));
     state_->publish(state);
 
     const auto scan = sim_.scan();

@@ -1,0 +1,8 @@
+# Action execution of the reactive controller: GraspObject / ReleaseObject / Fix mode, online
+# belief, replanning conditions. Plain types; rimp-reactive and in-process tests wrap it.
+add_library(rimp_reactive_execution src/action_executor.cpp)
+add_library(rimp::reactive_execution ALIAS rimp_reactive_execution)
+target_include_directories(rimp_reactive_execution PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(rimp_reactive_execution
+  PUBLIC rimp::reactive rimp::informative rimp::geometry Eigen3::Eigen
+  PRIVATE rimp::estimation spdlog::spdlog rimp_warnings)

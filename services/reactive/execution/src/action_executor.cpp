@@ -1,0 +1,735 @@
+#include "rimp/reactive/action_executor.hpp"
+
+#include "rimp/estimation/kalman.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace rimp::reactive {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
+
+Eigen::Matrix2d rotation(double psi) {
+  Eigen::Matrix2d r;
+  r << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
+  return r;
+}
+
+}  // namespace
+
+const char* toString(FailureReason reason) {
+  switch (reason) {
+    case FailureReason::None: return "none";
+    case FailureReason::Unreachable: return "unreachable";
+    case FailureReason::CannotLocalize: return "cannot localize";
+    case FailureReason::Blocked: return "blocked";
+    case FailureReason::NoPlan: return "no plan";
+    case FailureReason::Gripper: return "gripper";
+    case FailureReason::Aborted: return "aborted";
+  }
+  return "?";
+}
+
+const char* toString(PlanReason reason) {
+  switch (reason) {
+    case PlanReason::Initial: return "initial";
+    case PlanReason::Uncertainty: return "(i) uncertainty above the plan's";
+    case PlanReason::MeanDeviation: return "(ii) mean deviates from the plan's";
+    case PlanReason::WaypointInObstacle: return "(iii) next waypoint inside a sensed obstacle";
+    case PlanReason::FixMode: return "Fix mode";
+  }
+  return "?";
+}
+
+// One step of an action's agenda. GraspObject(i) is [Grasp i]; ReleaseObject(i, l) is
+// [Carry to l, Release i]; Fix mode pushes [Release i, Grasp j, Carry j to x**, Release j,
+// Grasp i] in front of a blocked Carry (DisassembleObject(j, x**), invisible to symbolic).
+struct ActionExecutor::Task {
+  enum class Kind { Grasp, Carry, Release };
+  enum class Phase { Start, WaitPlan, Follow, Approach, Face, WaitGrip };
+  Kind kind{Kind::Grasp};
+  int object{0};
+  Vec2 target{0.0, 0.0};     // Carry: goal of the carried object's centre
+  bool release_goal{false};  // Carry towards the action's region: Fix-mode checks apply
+  Phase phase{Phase::Start};
+  PlanReason plan_reason{PlanReason::Initial};
+  std::uint64_t request_id{0};
+  double plan_time{0.0};
+  std::vector<informative::PlannedWaypoint> waypoints;  // w(0..F), then x*
+  std::size_t k{1};
+  std::optional<std::string> plan_failure;
+  Vec2 approach{0.0, 0.0};
+  Vec2 approach_for_mean{kInf, kInf};
+  int grip_retries{0};
+  std::uint64_t gripper_id{0};
+  std::optional<std::pair<bool, std::string>> gripper_answer;
+  // Stall detection: best distance to the current target and when it was reached.
+  Vec2 stall_target{kInf, kInf};
+  double best_distance{kInf};
+  double best_time{0.0};
+
+  static Task grasp(int object, PlanReason reason = PlanReason::Initial) {
+    Task t;
+    t.kind = Kind::Grasp;
+    t.object = object;
+    t.plan_reason = reason;
+    return t;
+  }
+  static Task carry(int object, const Vec2& target, bool release_goal) {
+    Task t;
+    t.kind = Kind::Carry;
+    t.object = object;
+    t.target = target;
+    t.release_goal = release_goal;
+    return t;
+  }
+  static Task release(int object) {
+    Task t;
+    t.kind = Kind::Release;
+    t.object = object;
+    return t;
+  }
+};
+
+struct ActionExecutor::Current {
+  Action action;
+  std::deque<Task> agenda;
+  int plans{0};
+};
+
+ActionExecutor::ActionExecutor(const scenario::Knowledge& knowledge, ExecutorParams params)
+    : knowledge_(knowledge), params_(params) {
+  ReactiveParams rp = ReactiveParams::fromScenario(knowledge.robot, knowledge.controller);
+  // The law's own stop radius is the tightest tolerance we need (the grasp approach); the
+  // executor decides when a waypoint or a region counts as reached.
+  rp.controller.goal_tolerance = std::min(rp.controller.goal_tolerance, params_.approach_tolerance);
+  rp.validate();
+  controller_ = std::make_unique<ReactiveController>(knowledge.workspace.boundary, knowledge.robot.radius, rp);
+  for (const auto& o : knowledge.objects) {
+    ObjectBeliefState b;
+    b.id = o.id;
+    b.radius = o.radius;
+    b.mean = o.mean;
+    b.covariance = o.covariance;
+    b.localized = o.covariance.determinant() <= knowledge.thresholds.eps;
+    beliefs_.push_back(b);
+  }
+  updateFamiliar(StepInput{});
+}
+
+ActionExecutor::~ActionExecutor() = default;
+
+const ObjectBeliefState* ActionExecutor::belief(int id) const {
+  for (const auto& b : beliefs_)
+    if (b.id == id) return &b;
+  return nullptr;
+}
+
+const std::vector<informative::PlannedWaypoint>& ActionExecutor::waypoints() const {
+  static const std::vector<informative::PlannedWaypoint> kNone;
+  if (!current_ || current_->agenda.empty()) return kNone;
+  return current_->agenda.front().waypoints;
+}
+
+void ActionExecutor::startAction(const Action& action) {
+  if (!seen_actions_.insert(action.id).second) return;  // a transient-local resend
+  if (current_) {
+    pending_outcome_ = ActionOutcome{current_->action.id, false, FailureReason::Aborted,
+                                     "preempted by action " + std::to_string(action.id)};
+  }
+  current_ = std::make_unique<Current>();
+  current_->action = action;
+  status_ = ExecutorStatus{};
+  if (action.kind == ActionKind::Grasp) {
+    current_->agenda.push_back(Task::grasp(action.object));
+  } else {
+    current_->agenda.push_back(Task::carry(action.object, action.target, true));
+    current_->agenda.push_back(Task::release(action.object));
+  }
+  spdlog::info("reactive: action {} {}({}{}{})", action.id,
+               action.kind == ActionKind::Grasp ? "GraspObject" : "ReleaseObject", action.object,
+               action.kind == ActionKind::Grasp ? "" : ", ", action.region);
+}
+
+void ActionExecutor::onPlan(std::uint64_t request_id, const informative::PlanResult& result) {
+  if (!current_ || current_->agenda.empty()) return;
+  Task& t = current_->agenda.front();
+  if (t.kind != Task::Kind::Grasp || t.phase != Task::Phase::WaitPlan || t.request_id != request_id) return;
+  if (result.outcome == informative::PlanOutcome::found && result.waypoints.size() >= 1) {
+    t.waypoints = result.waypoints;
+    t.k = 1;
+    t.phase = Task::Phase::Follow;
+    t.plan_time = last_time_;
+    t.stall_target = Vec2(kInf, kInf);
+  } else if (result.outcome == informative::PlanOutcome::interrupted) {
+    // A newer request of ours is pending; its answer will come.
+  } else {
+    t.plan_failure = std::string(informative::toString(result.outcome)) + ": " + result.reason;
+  }
+}
+
+void ActionExecutor::onGripperResult(std::uint64_t command_id, bool accepted, const std::string& reason) {
+  if (!current_ || current_->agenda.empty()) return;
+  Task& t = current_->agenda.front();
+  if (t.phase != Task::Phase::WaitGrip || t.gripper_id != command_id) return;
+  t.gripper_answer = std::make_pair(accepted, reason);
+}
+
+StepOutput ActionExecutor::step(const StepInput& in) {
+  StepOutput out;
+  last_time_ = in.time;
+  if (pending_outcome_) {
+    out.outcome = pending_outcome_;
+    pending_outcome_.reset();
+  }
+  updateFamiliar(in);
+  updateBeliefs(in, out);
+  if (in.scan) updateSensedMap(in, out);
+  if (current_) runAgenda(in, out);
+  if (!in.scan) {  // Safety: no scan, no motion.
+    out.v = 0.0;
+    out.omega = 0.0;
+  }
+  return out;
+}
+
+void ActionExecutor::updateFamiliar(const StepInput& in) {
+  if (in.recognized.size() == recognized_.size() && controller_->map(knowledge_.robot.radius)) return;
+  recognized_ = in.recognized;
+  std::vector<Polygon> familiar;
+  for (const auto& p : knowledge_.workspace.known) familiar.push_back(p.vertices);
+  for (const auto& p : recognized_) familiar.push_back(p.vertices);
+  std::vector<double> radii;
+  for (const auto& o : knowledge_.objects) radii.push_back(o.radius);
+  controller_->setFamiliarPolygons(familiar, radii);
+}
+
+void ActionExecutor::updateBeliefs(const StepInput& in, StepOutput& out) {
+  const double r = knowledge_.robot.radius;
+  const double eps = knowledge_.thresholds.eps;
+  for (auto& b : beliefs_) {
+    const bool held = in.held_object == b.id;
+    if (held) {
+      b.mean = in.pose.position + (r + b.radius) * heading(in.pose.psi);
+      b.covariance = Eigen::Matrix2d::Identity() * 1e-6;
+      out.beliefs_changed = out.beliefs_changed || !b.held;
+      b.held = true;
+      b.localized = true;
+    } else if (b.held) {
+      // Released by the robot: it lies where the gripper left it (paper, Remark 1).
+      b.held = false;
+      b.placed = true;
+      out.beliefs_changed = true;
+    }
+  }
+  const Eigen::Matrix2d rot = rotation(in.pose.psi);
+  for (const auto& reading : in.camera) {
+    for (auto& b : beliefs_) {
+      if (b.id != reading.object_id || b.held) continue;
+      // y = Rot(psi)^T (p - x) + v  <=>  z = x + Rot(psi) y = p + Rot(psi) v: a direct reading
+      // of p with noise Rot R Rot^T (M = I in world coordinates).
+      const Vec2 z = in.pose.position + rot * reading.y;
+      const Eigen::Matrix2d Rz = rot * reading.R * rot.transpose();
+      const Vec2 innovation = z - b.mean;
+      estimation::josephUpdate(b.covariance, Eigen::Matrix2d::Identity(), Rz, &b.mean, &innovation);
+      b.localized = b.covariance.determinant() <= eps;
+      out.beliefs_changed = true;
+    }
+  }
+}
+
+void ActionExecutor::updateSensedMap(const StepInput& in, StepOutput& out) {
+  const Scan& scan = *in.scan;
+  const auto& boundary = knowledge_.workspace.boundary;
+  for (std::size_t j = 0; j < scan.ranges.size(); ++j) {
+    const double range = scan.ranges[j];
+    if (!std::isfinite(range) || range <= scan.range_cutoff || range >= scan.range_max - 1e-6) continue;
+    const Vec2 p = in.pose.position + range * heading(in.pose.psi + scan.angles[j]);
+    // Returns explained by what is already known are not new obstacles.
+    if (!geometry::contains(boundary, p) || geometry::distanceToBoundary(boundary, p) < 0.05) continue;
+    bool known = false;
+    for (const auto& poly : knowledge_.workspace.known)
+      if (geometry::signedDistance(poly.vertices, p) < 0.05) known = true;
+    for (const auto& poly : recognized_)
+      if (!known && geometry::signedDistance(poly.vertices, p) < 0.05) known = true;
+    for (const auto& b : beliefs_)
+      if (!known && (p - b.mean).norm() < b.radius + 0.15) known = true;
+    if (known) continue;
+    const std::pair<long, long> cell{static_cast<long>(std::floor(p.x() / params_.sensed_cell)),
+                                     static_cast<long>(std::floor(p.y() / params_.sensed_cell))};
+    if (sensed_.emplace(cell, std::make_pair(p, in.time)).second) out.map_changed = true;
+  }
+}
+
+informative::PlanningMap ActionExecutor::planningMap(int except_object) const {
+  informative::PlanningMap map;
+  map.boundary = knowledge_.workspace.boundary;
+  for (const auto& p : knowledge_.workspace.known) map.polygons.push_back(p.vertices);
+  for (const auto& p : recognized_) map.polygons.push_back(p.vertices);
+  // Sensed points, less those that the current beliefs explain as movable objects, clustered
+  // over neighbouring grid cells into disks (an outer estimate of the seen surface).
+  std::map<std::pair<long, long>, Vec2> cells;
+  for (const auto& [cell, entry] : sensed_) {
+    bool object = false;
+    for (const auto& b : beliefs_)
+      if ((entry.first - b.mean).norm() < b.radius + 0.2) object = true;
+    if (!object) cells.emplace(cell, entry.first);
+  }
+  std::set<std::pair<long, long>> done;
+  for (const auto& [start, p0] : cells) {
+    if (done.count(start)) continue;
+    std::vector<Vec2> points;
+    std::vector<std::pair<long, long>> stack{start};
+    done.insert(start);
+    while (!stack.empty()) {
+      const auto c = stack.back();
+      stack.pop_back();
+      points.push_back(cells.at(c));
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = -1; dy <= 1; ++dy) {
+          const std::pair<long, long> n{c.first + dx, c.second + dy};
+          if (cells.count(n) && done.insert(n).second) stack.push_back(n);
+        }
+    }
+    Vec2 centre = Vec2::Zero();
+    for (const auto& p : points) centre += p;
+    centre /= static_cast<double>(points.size());
+    double radius = 0.0;
+    for (const auto& p : points) radius = std::max(radius, (p - centre).norm());
+    map.disks.push_back(geometry::Disk{centre, std::max(0.1, radius + 0.05)});
+  }
+  for (const auto& b : beliefs_) {
+    if (b.id == except_object || b.held) continue;
+    map.disks.push_back(geometry::Disk{b.mean, b.radius});
+  }
+  return map;
+}
+
+bool ActionExecutor::freeForDisk(const Vec2& p, double radius, int ignore_object) const {
+  const auto& boundary = knowledge_.workspace.boundary;
+  if (!geometry::contains(boundary, p) || geometry::distanceToBoundary(boundary, p) < radius) return false;
+  for (const auto& poly : knowledge_.workspace.known)
+    if (geometry::signedDistance(poly.vertices, p) < radius) return false;
+  for (const auto& poly : recognized_)
+    if (geometry::signedDistance(poly.vertices, p) < radius) return false;
+  const ObjectBeliefState* ignored = belief(ignore_object);
+  for (const auto& [cell, entry] : sensed_) {
+    if (ignored != nullptr && (entry.first - ignored->mean).norm() < ignored->radius + 0.15) continue;
+    if ((entry.first - p).norm() < radius) return false;
+  }
+  for (const auto& b : beliefs_) {
+    if (b.id == ignore_object || b.held) continue;
+    if ((b.mean - p).norm() < radius + b.radius) return false;
+  }
+  return true;
+}
+
+bool ActionExecutor::nearSensedSince(const Vec2& p, double radius, double since) const {
+  for (const auto& [cell, entry] : sensed_)
+    if (entry.second > since && (entry.first - p).norm() < radius) return true;
+  for (const auto& poly : recognized_)
+    if (geometry::signedDistance(poly.vertices, p) < radius) return true;
+  return false;
+}
+
+std::optional<Vec2> ActionExecutor::graspPoint(int object, const Vec2& from) const {
+  const ObjectBeliefState* b = belief(object);
+  if (b == nullptr) return std::nullopt;
+  const double r = knowledge_.robot.radius;
+  const double ring = r + b->radius + params_.approach_margin;
+  std::optional<Vec2> best;
+  double best_distance = kInf;
+  for (int a = 0; a < 72; ++a) {
+    const double angle = 2.0 * M_PI * a / 72.0;
+    const Vec2 c = b->mean + ring * heading(angle);
+    if (!freeForDisk(c, r + 0.01, object)) continue;
+    const double d = (c - from).norm();
+    if (d < best_distance) {
+      best_distance = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::optional<int> ActionExecutor::blockerOf(int carried, const Vec2& goal, const Vec2& carried_centre,
+                                             bool stalled) const {
+  const ObjectBeliefState* c = belief(carried);
+  const double rho = c != nullptr ? c->radius : 0.0;
+  // (reconstruction) Another object occupies the release spot...
+  for (const auto& b : beliefs_) {
+    if (b.id == carried || b.held) continue;
+    if ((b.mean - goal).norm() < rho + b.radius + 0.15) return b.id;
+  }
+  if (!stalled) return std::nullopt;
+  // ...or the carried body stalled next to one.
+  std::optional<int> nearest;
+  double nearest_gap = 0.5;
+  for (const auto& b : beliefs_) {
+    if (b.id == carried || b.held) continue;
+    const double gap = (b.mean - carried_centre).norm() - rho - b.radius;
+    if (gap < nearest_gap) {
+      nearest_gap = gap;
+      nearest = b.id;
+    }
+  }
+  return nearest;
+}
+
+std::optional<Vec2> ActionExecutor::dropPoint(int object, const Vec2& robot, const Vec2& goal) const {
+  const ObjectBeliefState* b = belief(object);
+  if (b == nullptr) return std::nullopt;
+  const double r = knowledge_.robot.radius;
+  double rho_max = 0.0;
+  for (const auto& o : beliefs_) rho_max = std::max(rho_max, o.radius);
+  std::optional<Vec2> best;
+  double best_distance = kInf;
+  for (double ring : {1.0, 1.5, 2.0, 2.5, 3.0, 3.5}) {
+    for (int a = 0; a < 16; ++a) {
+      const Vec2 c = b->mean + ring * heading(2.0 * M_PI * a / 16.0);
+      // Room for the carried object and the robot behind it, whichever way it arrives.
+      if (!freeForDisk(c, b->radius + 2.0 * r + params_.fix_clearance, object)) continue;
+      // Away from the corridor the blocked release needs.
+      if (geometry::distanceToSegment(robot, goal, c) < 2.0 * (r + rho_max) + b->radius) continue;
+      bool in_region = false;
+      for (const auto& region : knowledge_.regions)
+        if (geometry::signedDistance(region.polygon, c) < b->radius + 0.1) in_region = true;
+      if (in_region) continue;
+      const double d = (c - b->mean).norm() + 0.2 * (c - robot).norm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = c;
+      }
+    }
+  }
+  return best;
+}
+
+void ActionExecutor::finish(StepOutput& out, bool ok, FailureReason reason, const std::string& message) {
+  out.outcome = ActionOutcome{current_->action.id, ok, reason, message};
+  if (ok) {
+    spdlog::info("reactive: action {} succeeded", current_->action.id);
+  } else {
+    spdlog::warn("reactive: action {} failed ({}): {}", current_->action.id, toString(reason), message);
+  }
+  current_.reset();
+  out.v = 0.0;
+  out.omega = 0.0;
+}
+
+void ActionExecutor::requestPlan(const StepInput& in, StepOutput& out, Task& t, PlanReason reason) {
+  ++current_->plans;
+  if (reason != PlanReason::Initial && reason != PlanReason::FixMode) {
+    ++status_.replans;
+    status_.replan_reasons.push_back(reason);
+  }
+  PlanRequestOut req;
+  req.request_id = next_request_id_++;
+  req.reason = reason;
+  auto& r = req.request;
+  r.object_id = t.object;
+  r.start = in.pose;
+  for (const auto& b : beliefs_) {
+    informative::PriorObject o;
+    o.id = b.id;
+    o.radius = b.radius;
+    o.mean = b.mean;
+    o.covariance = b.covariance;
+    r.objects.push_back(o);
+  }
+  r.map = planningMap(t.object);
+  r.robot_radius = knowledge_.robot.radius;
+  r.sensor = knowledge_.sensor;
+  r.eps = knowledge_.thresholds.eps;
+  r.params = knowledge_.planner;
+  r.params.seed = knowledge_.planner.seed + req.request_id;  // distinct, reproducible per request
+  t.request_id = req.request_id;
+  t.phase = Task::Phase::WaitPlan;
+  t.plan_failure.reset();
+  t.waypoints.clear();
+  out.plan_request = req;
+}
+
+bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying) {
+  Observation o;
+  o.pose = in.pose;
+  o.scan = *in.scan;
+  o.target = target;
+  if (carrying) {
+    const ObjectBeliefState* b = belief(in.held_object);
+    if (b != nullptr) o.carried_radius = b->radius;
+  }
+  Task& t = current_->agenda.front();
+  if ((t.stall_target - target).norm() > 1e-9) {
+    t.stall_target = target;
+    t.best_distance = kInf;
+    t.best_time = in.time;
+  }
+  const Vec2 body = o.carried_radius
+                        ? Vec2(in.pose.position + (knowledge_.robot.radius + *o.carried_radius) * heading(in.pose.psi))
+                        : in.pose.position;
+  const double distance = (body - target).norm();
+  if (distance < t.best_distance - params_.stall_progress) {
+    t.best_distance = distance;
+    t.best_time = in.time;
+  }
+  Command c;
+  try {
+    c = controller_->step(o);
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("reactive: control step refused: {}", e.what());
+    c = Command{};
+    c.status = CommandStatus::kBlocked;
+  }
+  out.v = c.v;
+  out.omega = c.omega;
+  // Stalled: no progress for stall_time (blocked bodies and empty free space count at once).
+  return c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle ||
+         in.time - t.best_time > knowledge_.controller.stall_time;
+}
+
+void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
+  const double r = knowledge_.robot.radius;
+  const auto& th = knowledge_.thresholds;
+  for (int guard = 0; guard < 8 && current_; ++guard) {  // a few instant transitions per step
+    if (current_->agenda.empty()) {
+      finish(out, true, FailureReason::None, "done");
+      return;
+    }
+    Task& t = current_->agenda.front();
+    const ObjectBeliefState* b = belief(t.object);
+    if (b == nullptr) {
+      finish(out, false, FailureReason::Unreachable, "object " + std::to_string(t.object) + " does not exist");
+      return;
+    }
+    switch (t.kind) {
+      case Task::Kind::Grasp: {
+        if (in.held_object == t.object) {  // already in hand
+          current_->agenda.pop_front();
+          continue;
+        }
+        if (in.held_object != 0) {
+          finish(out, false, FailureReason::Gripper,
+                 "cannot grasp object " + std::to_string(t.object) + " while holding " + std::to_string(in.held_object));
+          return;
+        }
+        if (t.phase == Task::Phase::Start) {
+          requestPlan(in, out, t, t.plan_reason);
+          status_.phase = "grasp " + std::to_string(t.object) + ": waiting for a plan";
+          return;
+        }
+        if (t.phase == Task::Phase::WaitPlan) {
+          if (t.plan_failure) {
+            finish(out, false, FailureReason::NoPlan, "object " + std::to_string(t.object) + ": " + *t.plan_failure);
+            return;
+          }
+          return;  // hold still while the planner works
+        }
+        if (t.phase == Task::Phase::Follow) {
+          const std::size_t F = t.waypoints.size() - 1;  // index of x*
+          if (t.k >= F) {
+            if (!b->localized) {
+              if (current_->plans > params_.max_replans) {
+                finish(out, false, FailureReason::CannotLocalize,
+                       "det Sigma_" + std::to_string(t.object) + " = " + std::to_string(b->covariance.determinant()) +
+                           " > eps after " + std::to_string(current_->plans) + " plans");
+                return;
+              }
+              spdlog::info("reactive: end of waypoints with det Sigma_{} = {:.3g} > eps = {:.3g}: replanning",
+                           t.object, b->covariance.determinant(), th.eps);
+              requestPlan(in, out, t, PlanReason::Uncertainty);
+              return;
+            }
+            t.phase = Task::Phase::Approach;
+            continue;
+          }
+          const auto& w = t.waypoints[t.k];
+          status_.phase = "grasp " + std::to_string(t.object) + ": waypoint " + std::to_string(t.k) + "/" +
+                          std::to_string(F - 1);
+          if ((in.pose.position - w.position).norm() <= knowledge_.controller.waypoint_tolerance) {
+            // At w(k): the replanning conditions of paper §V-B against the plan's statistics.
+            const double det_online = b->covariance.determinant();
+            const double deviation = (b->mean - w.mu_offline).norm();
+            const Vec2 next = t.waypoints[t.k + 1].position;
+            std::optional<PlanReason> trigger;
+            if (det_online > w.det_sigma_offline + th.eps_sigma) {
+              trigger = PlanReason::Uncertainty;
+              spdlog::info("reactive: replan (i) at w({}): det Sigma_online = {:.4g} > det Sigma_offline = {:.4g} + {:.1g}",
+                           t.k, det_online, w.det_sigma_offline, th.eps_sigma);
+            } else if (deviation > th.eps_mu) {
+              trigger = PlanReason::MeanDeviation;
+              spdlog::info("reactive: replan (ii) at w({}): |mu_online - mu_offline| = {:.3f} m > eps_mu = {:.2f} m",
+                           t.k, deviation, th.eps_mu);
+            } else if (t.k + 1 < F && nearSensedSince(next, r + 0.05, t.plan_time)) {
+              trigger = PlanReason::WaypointInObstacle;
+              spdlog::info("reactive: replan (iii) at w({}): w({}) = {} lies in an obstacle sensed since the plan",
+                           t.k, t.k + 1, geometry::toString(next));
+            }
+            if (trigger) {
+              if (current_->plans > params_.max_replans) {
+                finish(out, false, FailureReason::CannotLocalize,
+                       "object " + std::to_string(t.object) + ": still replanning after " +
+                           std::to_string(current_->plans) + " plans");
+                return;
+              }
+              requestPlan(in, out, t, *trigger);
+              return;
+            }
+            ++t.k;
+            continue;
+          }
+          if (drive(in, out, w.position, false)) {
+            spdlog::info("reactive: no progress towards w({}) = {}: replanning", t.k, geometry::toString(w.position));
+            if (current_->plans > params_.max_replans) {
+              finish(out, false, FailureReason::Unreachable, "waypoints of object " + std::to_string(t.object) +
+                                                                  " cannot be reached");
+              return;
+            }
+            requestPlan(in, out, t, PlanReason::WaypointInObstacle);
+          }
+          return;
+        }
+        if (t.phase == Task::Phase::Approach) {
+          if ((b->mean - t.approach_for_mean).norm() > 0.02) {
+            const auto point = graspPoint(t.object, in.pose.position);
+            if (!point) {
+              finish(out, false, FailureReason::Unreachable,
+                     "no free grasp point around object " + std::to_string(t.object));
+              return;
+            }
+            t.approach = *point;
+            t.approach_for_mean = b->mean;
+          }
+          status_.phase = "grasp " + std::to_string(t.object) + ": approaching";
+          if ((in.pose.position - t.approach).norm() <= params_.approach_tolerance) {
+            t.phase = Task::Phase::Face;
+            continue;
+          }
+          if (drive(in, out, t.approach, false)) {
+            if (++t.grip_retries > params_.max_grip_retries) {
+              finish(out, false, FailureReason::Unreachable,
+                     "cannot reach the grasp point " + geometry::toString(t.approach) + " of object " +
+                         std::to_string(t.object));
+              return;
+            }
+            t.approach_for_mean = Vec2(kInf, kInf);  // choose again
+            t.stall_target = Vec2(kInf, kInf);
+          }
+          return;
+        }
+        if (t.phase == Task::Phase::Face) {
+          const Vec2 d = b->mean - in.pose.position;
+          const double bearing = geometry::wrapAngle(std::atan2(d.y(), d.x()) - in.pose.psi);
+          status_.phase = "grasp " + std::to_string(t.object) + ": facing";
+          if (std::abs(bearing) <= params_.face_tolerance) {
+            GripperRequestOut g{next_gripper_id_++, true, t.object};
+            t.gripper_id = g.command_id;
+            t.gripper_answer.reset();
+            t.phase = Task::Phase::WaitGrip;
+            out.gripper = g;
+            return;
+          }
+          // Turning in place: a disk robot sweeps no new area, so this is always safe.
+          out.v = 0.0;
+          out.omega = std::clamp(params_.k_face * bearing, -knowledge_.robot.omega_max, knowledge_.robot.omega_max);
+          return;
+        }
+        if (t.phase == Task::Phase::WaitGrip) {
+          if (!t.gripper_answer) return;
+          if (t.gripper_answer->first) return;  // popped above once RobotState shows it held
+          if (++t.grip_retries > params_.max_grip_retries) {
+            finish(out, false, FailureReason::Gripper, "grasp of object " + std::to_string(t.object) +
+                                                           " refused: " + t.gripper_answer->second);
+            return;
+          }
+          spdlog::info("reactive: grasp refused ({}); approaching again", t.gripper_answer->second);
+          t.phase = Task::Phase::Approach;
+          t.approach_for_mean = Vec2(kInf, kInf);
+          return;
+        }
+        return;
+      }
+      case Task::Kind::Carry: {
+        if (in.held_object != t.object) {
+          finish(out, false, FailureReason::Gripper,
+                 "ReleaseObject(" + std::to_string(t.object) + ") needs object " + std::to_string(t.object) +
+                     " in the gripper");
+          return;
+        }
+        const Vec2 centre = in.pose.position + (r + b->radius) * heading(in.pose.psi);
+        status_.phase = "carry " + std::to_string(t.object) + " to " + geometry::toString(t.target);
+        if ((centre - t.target).norm() <= knowledge_.controller.goal_tolerance) {
+          current_->agenda.pop_front();
+          continue;
+        }
+        const bool stalled = drive(in, out, t.target, true);
+        if (t.release_goal) {
+          if (const auto j = blockerOf(t.object, t.target, centre, stalled)) {
+            // Fix mode: DisassembleObject(j, x**), then resume the release.
+            if (status_.fix_episodes >= knowledge_.controller.max_fix_episodes) {
+              finish(out, false, FailureReason::Blocked,
+                     "object " + std::to_string(*j) + " blocks the release of " + std::to_string(t.object) +
+                         " after " + std::to_string(status_.fix_episodes) + " Fix-mode episodes");
+              return;
+            }
+            const auto drop = dropPoint(*j, in.pose.position, t.target);
+            if (!drop) {
+              finish(out, false, FailureReason::Blocked,
+                     "object " + std::to_string(*j) + " blocks the release and there is no place x** to move it to");
+              return;
+            }
+            ++status_.fix_episodes;
+            spdlog::info("reactive: Fix mode: object {} blocks ReleaseObject({}); DisassembleObject({}, {})", *j,
+                         t.object, *j, geometry::toString(*drop));
+            const int i = t.object;
+            t.stall_target = Vec2(kInf, kInf);
+            current_->agenda.push_front(Task::grasp(i, PlanReason::FixMode));
+            current_->agenda.push_front(Task::release(*j));
+            current_->agenda.push_front(Task::carry(*j, *drop, false));
+            current_->agenda.push_front(Task::grasp(*j, PlanReason::FixMode));
+            current_->agenda.push_front(Task::release(i));
+            out.v = 0.0;
+            out.omega = 0.0;
+            return;
+          }
+        }
+        if (stalled) {
+          finish(out, false, t.release_goal ? FailureReason::Unreachable : FailureReason::Blocked,
+                 "carrying object " + std::to_string(t.object) + ": no progress towards " + geometry::toString(t.target));
+        }
+        return;
+      }
+      case Task::Kind::Release: {
+        if (t.phase == Task::Phase::Start) {
+          if (in.held_object != t.object) {
+            finish(out, false, FailureReason::Gripper, "not holding object " + std::to_string(t.object));
+            return;
+          }
+          GripperRequestOut g{next_gripper_id_++, false, t.object};
+          t.gripper_id = g.command_id;
+          t.phase = Task::Phase::WaitGrip;
+          out.gripper = g;
+          status_.phase = "release " + std::to_string(t.object);
+          return;
+        }
+        if (!t.gripper_answer) return;
+        if (!t.gripper_answer->first) {
+          finish(out, false, FailureReason::Gripper, "release refused: " + t.gripper_answer->second);
+          return;
+        }
+        if (in.held_object == t.object) return;  // until RobotState shows the gripper open
+        current_->agenda.pop_front();
+        continue;
+      }
+    }
+  }
+}
+
+}  // namespace rimp::reactive
