@@ -11,8 +11,9 @@ add_executable(test_reactive
   test_diffeomorphism.cpp
   test_controller.cpp
   test_closed_loop.cpp)
+find_package(Threads REQUIRED)
 target_link_libraries(test_reactive PRIVATE rimp_reactive_test_support rimp::reactive
-  nlohmann_json::nlohmann_json GTest::gtest_main rimp_warnings)
+  nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads rimp_warnings)
 target_compile_definitions(test_reactive PRIVATE RIMP_SHARED_DATA="${RIMP_SHARED_DATA}")
 gtest_discover_tests(test_reactive DISCOVERY_TIMEOUT 60)
 

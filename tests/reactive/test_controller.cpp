@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 namespace rimp::reactive {
 namespace {
@@ -140,6 +142,86 @@ TEST(RebaseReturns, FromAShiftedPoseMatchesAFreshScanOfAConvexObstacle) {
   const double rmin = *std::min_element(r.begin(), r.end());
   const double fmin = *std::min_element(fresh.ranges.begin(), fresh.ranges.end());
   EXPECT_NEAR(rmin, fmin, 2e-3);
+}
+
+}  // namespace
+}  // namespace rimp::reactive
+
+namespace rimp::reactive {
+namespace {
+
+// The pull-back of §3.6 realises the model command: along a short unicycle step with the
+// returned (v, ω), h(x) moves at v̂ e_φ and the model heading φ turns at ω̂ (this is where
+// D²h enters). Checked at poses inside the L's collars, away from the limits.
+TEST(ReactiveControllerPullBack, UnicycleCommandRealisesTheModelCommand) {
+  ReactiveParams params;
+  params.v_max = 10.0;  // keep the gain scaling out of the way
+  params.omega_max = 10.0;
+  ReactiveController c(kWorkspace, 0.25, params);
+  c.setFamiliarPolygons({kL});
+  const auto map = c.map(0.25);
+  KinematicWorld w{kWorkspace, {kL}, {}};
+  int checked = 0;
+  for (const geometry::Pose2& pose : {geometry::Pose2{{3.3, 4.0}, 1.2}, geometry::Pose2{{5.6, 3.6}, 0.4},
+                                      geometry::Pose2{{6.0, 1.5}, 0.1}, geometry::Pose2{{3.4, 2.0}, -0.5}}) {
+    const auto cmd = c.step(observe(w, pose, Vec2(9, 9)));
+    ASSERT_EQ(cmd.status, CommandStatus::kMoving) << pose.position.transpose();
+    const auto ev = map->evaluate(pose.position, 1);
+    ASSERT_GT((ev.h - pose.position).norm(), 1e-6) << "pose not inside a collar: " << pose.position.transpose();
+    const double dt = 1e-6;
+    const auto next = testing::integrateUnicycle(pose, cmd.v, cmd.omega, dt);
+    const auto ev2 = map->evaluate(next.position, 1);
+    const Vec2 a1 = ev.Dh * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+    const Vec2 a2 = ev2.Dh * Vec2(std::cos(next.psi), std::sin(next.psi));
+    const double phi_rate = geometry::wrapAngle(std::atan2(a2.y(), a2.x()) - std::atan2(a1.y(), a1.x())) / dt;
+    EXPECT_LT(((ev2.h - ev.h) / dt - cmd.model_velocity).norm(), 1e-4);
+    EXPECT_NEAR(phi_rate, cmd.model_omega, 1e-4);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);
+}
+
+TEST(ReactiveControllerPullBack, CarryingCommandMovesTheCarriedCentreAlongTheModelField) {
+  ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
+  const double rho = 0.2;
+  c.setFamiliarPolygons({kL}, {rho});
+  const auto map = c.map(0.25 + rho);
+  KinematicWorld w{kWorkspace, {kL}, {}};
+  const geometry::Pose2 pose{{3.0, 4.0}, 0.3};
+  auto o = observe(w, pose, Vec2(9, 9));
+  o.carried_radius = rho;
+  const auto cmd = c.step(o);
+  ASSERT_EQ(cmd.status, CommandStatus::kMoving);
+  const double dt = 1e-6;
+  const auto next = testing::integrateUnicycle(pose, cmd.v, cmd.omega, dt);
+  const Vec2 xc0 = pose.position + rho * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+  const Vec2 xc1 = next.position + rho * Vec2(std::cos(next.psi), std::sin(next.psi));
+  EXPECT_GT((map->map(xc0) - xc0).norm(), 1e-6);  // inside a collar of the (r + ρ)-dilated L
+  EXPECT_LT(((map->map(xc1) - map->map(xc0)) / dt - cmd.model_velocity).norm(), 1e-4);
+  EXPECT_LE(std::abs(cmd.v), c.params().v_max + 1e-12);
+  EXPECT_LE(std::abs(cmd.omega), c.params().omega_max + 1e-12);
+}
+
+// A control loop keeps stepping while another thread swaps the familiar set: every step sees
+// one complete map (the old or the new), never a half-built one.
+TEST(ReactiveControllerSwap, StepsWhileRebuildingInAnotherThread) {
+  ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
+  const Polygon other{{6, 6}, {8, 6}, {8, 8}, {6, 8}};
+  KinematicWorld w{kWorkspace, {kL, other}, {}};
+  const auto o = observe(w, {{3.3, 4.0}, 1.2}, Vec2(9, 9), 101);
+  std::atomic<bool> done{false};
+  std::thread builder([&] {
+    for (int k = 0; k < 40; ++k) c.setFamiliarPolygons(k % 2 ? std::vector<Polygon>{kL} : std::vector<Polygon>{kL, other});
+    done = true;
+  });
+  int steps = 0;
+  while (!done || steps < 10) {
+    const auto cmd = c.step(o);
+    EXPECT_EQ(cmd.status, CommandStatus::kMoving);
+    ++steps;
+  }
+  builder.join();
+  EXPECT_GT(steps, 0);
 }
 
 }  // namespace

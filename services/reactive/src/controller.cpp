@@ -293,6 +293,8 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
   w = std::clamp(w, -params_.omega_max, params_.omega_max);
   cmd.v = v;
   cmd.omega = w;
+  cmd.model_velocity = v_hat * ephi;
+  cmd.model_omega = w_hat;
   return cmd;
 }
 
@@ -376,6 +378,7 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
   if (std::abs(w) > params_.omega_max) s = std::min(s, params_.omega_max / std::abs(w));
   cmd.v = s * v;
   cmd.omega = s * w;
+  cmd.model_velocity = s * u_hat;
   return cmd;
 }
 

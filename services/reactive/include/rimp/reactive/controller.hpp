@@ -61,6 +61,10 @@ struct Command {
   Vec2 model_target{0.0, 0.0};
   double det_Dh{1.0};
   int masked_rays{0};
+  /// The model-space command the pull-back realises: d/dt h(x) (unicycle: v̂ e_φ; carrying:
+  /// d/dt h(x_c)) and, for the unicycle, φ̇ = ω̂.
+  Vec2 model_velocity{0.0, 0.0};
+  double model_omega{0.0};
 };
 
 class ReactiveController {
