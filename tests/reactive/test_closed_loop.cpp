@@ -32,9 +32,13 @@ struct RunResult {
 // Unicycle at 1/dt Hz in lockstep with the controller; stops at the goal or the time limit.
 RunResult run(const ReactiveController& controller, const KinematicWorld& world,
               geometry::Pose2 pose, const Vec2& goal, int rays, double range_max, double dt,
-              double time_limit, std::optional<double> carried = std::nullopt) {
+              double time_limit, std::optional<double> carried = std::nullopt,
+              double fov = 2.0 * 3.14159265358979323846) {
   RunResult r;
-  const auto angles = testing::fullTurnAngles(rays);
+  std::vector<double> angles = testing::fullTurnAngles(rays);
+  if (fov < 2.0 * 3.14159265358979323846) {  // rays over [-fov/2, fov/2], centred on the heading
+    for (int i = 0; i < rays; ++i) angles[i] = -0.5 * fov + fov * i / (rays - 1);
+  }
   const double rad = controller.bodyRadius();
   for (double t = 0.0; t < time_limit; t += dt) {
     Observation o;
@@ -127,6 +131,20 @@ TEST(ClosedLoopReference, ReachesTheGoalWithPositiveClearanceAndPositiveDetDh) {
   std::cout << "reference run: reached=" << r.reached << " time=" << r.time << " s path=" << r.path_length
             << " m min_clearance=" << r.min_clearance << " m min_det=" << r.min_det
             << " max|h(x)-x|=" << r.max_model_offset << "\n";
+}
+
+TEST(ClosedLoopReference, NarrowFieldOfViewStillReachesTheGoalWithoutCollision) {
+  const Reference ref = loadReference();
+  ReactiveController controller(ref.world.workspace, ref.radius, ref.params);
+  controller.setFamiliarPolygons({ref.familiar});
+  const double fov = 4.0 * 3.14159265358979323846 / 3.0;  // 240 degrees
+  const RunResult r = run(controller, ref.world, ref.start, ref.goal, ref.rays, ref.range_max, ref.dt,
+                          300.0, std::nullopt, fov);
+  EXPECT_TRUE(r.reached) << "stopped after " << r.time << " s";
+  EXPECT_GT(r.min_clearance, 0.0);
+  EXPECT_GT(r.min_det, 0.0);
+  std::cout << "240-degree run: reached=" << r.reached << " time=" << r.time << " s min_clearance="
+            << r.min_clearance << " m\n";
 }
 
 TEST(ClosedLoopReference, CarryingAnObjectReachesTheReleasePointWithoutCollision) {

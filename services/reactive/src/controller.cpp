@@ -57,6 +57,19 @@ std::optional<double> raySegment(const Vec2& o, const Vec2& d, const Vec2& p, co
   return t;
 }
 
+// The model-space scan always covers the full turn: the model disks and the walls are known
+// in every direction, even outside a narrow field of view (whose unseen rays stay free).
+std::vector<double> virtualAngles(const Scan& scan, bool& scan_is_full_turn) {
+  const std::size_t n = scan.angles.size();
+  const double dtheta = (scan.angles.back() - scan.angles.front()) / static_cast<double>(n - 1);
+  scan_is_full_turn = scan.angles.back() - scan.angles.front() + 1.5 * dtheta >= kTwoPi;
+  if (scan_is_full_turn) return scan.angles;
+  const std::size_t m = static_cast<std::size_t>(std::ceil(kTwoPi / dtheta - 1e-9));
+  std::vector<double> a(m);
+  for (std::size_t k = 0; k < m; ++k) a[k] = scan.angles.front() + kTwoPi * static_cast<double>(k) / m;
+  return a;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -227,14 +240,16 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
   // 4. Virtual scan at (h(x), φ): real unknown-obstacle returns rebased to the model pose
   // (h is the identity near them), per-ray min with the model disks and the walls.
   Scan virt;
-  virt.angles = scan.angles;
+  bool full_turn = true;
+  virt.angles = virtualAngles(scan, full_turn);
   virt.range_max = rmax;
   virt.range_cutoff = 0.0;
-  const bool identity_here = (y - x).norm() < 1e-12 && std::abs(geometry::wrapAngle(phi - psi)) < 1e-12;
-  const bool full_turn = scan.angles.back() - scan.angles.front() + 1.5 * dtheta >= kTwoPi;
+  const bool identity_here = full_turn && (y - x).norm() < 1e-12 &&
+                             std::abs(geometry::wrapAngle(phi - psi)) < 1e-12;
   virt.ranges = identity_here
                     ? ranges
-                    : rebaseReturns(hits, gaps, y, phi, scan.angles, rmax, full_turn);
+                    : rebaseReturns(hits, gaps, y, phi, virt.angles, rmax, full_turn);
+  const std::size_t nv = virt.angles.size();
   const double disk_offset = params_.model_disks_are_dilated ? radius_ : 0.0;
   for (const Disk& d : map.modelDisks()) {
     const Vec2 dc = d.center - y;
@@ -253,7 +268,7 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
   }
   // The walls bound the model space everywhere, also behind masked rays (a polygon purged
   // into the wall hides it from the real scan).
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < nv; ++k) {
     const auto t = geometry::rayPolygonIntersection(y, unit(phi + virt.angles[k]), map.workspace());
     if (t) virt.ranges[k] = std::min(virt.ranges[k], *t);
   }
@@ -342,20 +357,21 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
   cmd.model_target = ystar;
 
   // The scan is taken at x, the body is centred at x_c: rebase the returns to h(x_c).
-  const bool full_turn = scan.angles.back() - scan.angles.front() + 1.5 * dtheta >= kTwoPi;
   Scan virt;
-  virt.angles = scan.angles;
+  bool full_turn = true;
+  virt.angles = virtualAngles(scan, full_turn);
   virt.range_max = rmax;
   virt.range_cutoff = 0.0;
-  virt.ranges = rebaseReturns(hits, gaps, y, psi, scan.angles, rmax, full_turn);
+  virt.ranges = rebaseReturns(hits, gaps, y, psi, virt.angles, rmax, full_turn);
+  const std::size_t nv = virt.angles.size();
   const double disk_offset = params_.model_disks_are_dilated ? body : 0.0;
   for (const Disk& d : map.modelDisks()) {
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t k = 0; k < nv; ++k) {
       const auto t = geometry::rayDiskIntersection(y, unit(psi + virt.angles[k]), d);
       if (t) virt.ranges[k] = std::min(virt.ranges[k], *t + disk_offset);
     }
   }
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < nv; ++k) {
     const auto t = geometry::rayPolygonIntersection(y, unit(psi + virt.angles[k]), map.workspace());
     if (t) virt.ranges[k] = std::min(virt.ranges[k], *t);
   }

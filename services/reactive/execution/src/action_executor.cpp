@@ -201,7 +201,8 @@ StepOutput ActionExecutor::step(const StepInput& in) {
 }
 
 void ActionExecutor::updateFamiliar(const StepInput& in) {
-  if (in.recognized.size() == recognized_.size() && controller_->map(knowledge_.robot.radius)) return;
+  if (familiar_built_ && in.recognized.size() == recognized_.size()) return;
+  familiar_built_ = true;
   recognized_ = in.recognized;
   std::vector<Polygon> familiar;
   for (const auto& p : knowledge_.workspace.known) familiar.push_back(p.vertices);
@@ -490,6 +491,11 @@ bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& tar
   }
   out.v = c.v;
   out.omega = c.omega;
+  if (c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle) {
+    spdlog::debug("reactive: control law stopped ({}) at {} towards {}",
+                  c.status == CommandStatus::kBlocked ? "empty local free space" : "inside a familiar obstacle",
+                  geometry::toString(in.pose.position), geometry::toString(target));
+  }
   // Stalled: no progress for stall_time (blocked bodies and empty free space count at once).
   return c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle ||
          in.time - t.best_time > knowledge_.controller.stall_time;
@@ -535,18 +541,8 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         if (t.phase == Task::Phase::Follow) {
           const std::size_t F = t.waypoints.size() - 1;  // index of x*
           if (t.k >= F) {
-            if (!b->localized) {
-              if (current_->plans > params_.max_replans) {
-                finish(out, false, FailureReason::CannotLocalize,
-                       "det Sigma_" + std::to_string(t.object) + " = " + std::to_string(b->covariance.determinant()) +
-                           " > eps after " + std::to_string(current_->plans) + " plans");
-                return;
-              }
-              spdlog::info("reactive: end of waypoints with det Sigma_{} = {:.3g} > eps = {:.3g}: replanning",
-                           t.object, b->covariance.determinant(), th.eps);
-              requestPlan(in, out, t, PlanReason::Uncertainty);
-              return;
-            }
+            // Past the last waypoint the target is x* (paper §V): approach it, measuring on the
+            // way; the grasp itself waits until the object is localized.
             t.phase = Task::Phase::Approach;
             continue;
           }
@@ -609,6 +605,21 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           }
           status_.phase = "grasp " + std::to_string(t.object) + ": approaching";
           if ((in.pose.position - t.approach).norm() <= params_.approach_tolerance) {
+            if (!b->localized) {
+              // At x* and still det Sigma_i > eps: grasping is unsafe (paper §II-B); plan anew
+              // from the online belief.
+              if (current_->plans > params_.max_replans) {
+                finish(out, false, FailureReason::CannotLocalize,
+                       "det Sigma_" + std::to_string(t.object) + " = " + std::to_string(b->covariance.determinant()) +
+                           " > eps = " + std::to_string(th.eps) + " after " + std::to_string(current_->plans) +
+                           " plans");
+                return;
+              }
+              spdlog::info("reactive: at x* with det Sigma_{} = {:.3g} > eps = {:.3g}: replanning", t.object,
+                           b->covariance.determinant(), th.eps);
+              requestPlan(in, out, t, PlanReason::Uncertainty);
+              return;
+            }
             t.phase = Task::Phase::Face;
             continue;
           }

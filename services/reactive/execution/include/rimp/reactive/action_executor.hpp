@@ -181,6 +181,7 @@ class ActionExecutor {
   std::uint64_t next_gripper_id_{1};
   ExecutorStatus status_;
   double last_time_{0.0};
+  bool familiar_built_{false};
 };
 
 }  // namespace rimp::reactive
