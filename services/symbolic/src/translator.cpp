@@ -154,7 +154,8 @@ class Translator {
     self.succ.set(s);
     switch (f->op) {
       case LtlOp::Until: {  // δ(φUψ) = δ(ψ) ∪ (δ(φ) ⊗ {(∅,∅,{φUψ})})
-        d = deltaOf(f->kids[1]);
+        const auto& dpsi = deltaOf(f->kids[1]);
+        d.insert(d.end(), dpsi.begin(), dpsi.end());
         for (auto& t : d) t.good = true;
         for (auto t : product(deltaOf(f->kids[0]), {self})) {
           t.good = false;
@@ -183,9 +184,11 @@ class Translator {
         for (const Bits& b : dnfSets(f->kids[0])) d.push_back(VTrans{Cube{}, b, true});
         break;
       case LtlOp::Atom:
-      case LtlOp::Not:
-        d = deltaOf(f);
+      case LtlOp::Not: {
+        const auto& lit = deltaOf(f);
+        d.insert(d.end(), lit.begin(), lit.end());
         break;
+      }
       default: throw std::logic_error("translator: not an automaton state");
     }
     pruneDominated(d);
@@ -223,7 +226,8 @@ class Translator {
       case LtlOp::Release:
       case LtlOp::Next: {
         int s = stateOf(f);
-        d = stateDelta(s);
+        const auto& ds = stateDelta(s);
+        d.insert(d.end(), ds.begin(), ds.end());
         for (auto& t : d) t.good = true;
         pruneDominated(d);
         break;
