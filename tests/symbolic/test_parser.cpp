@@ -227,3 +227,22 @@ TEST(LtlPrinter, SpinSyntaxHasNoWeakOperatorsAndParenthesisesEverything) {
   // Spot output of a chain keeps its grouping explicit
   EXPECT_EQ(toString(c, P(c, "(a U b) U c")), "(a U b) U c");
 }
+
+TEST(LtlParser, DeepNestingIsAnErrorNotACrash) {
+  std::string deep(5000, '(');
+  deep += "a" + std::string(5000, ')');
+  auto e = errorOf(deep);
+  EXPECT_NE(e.reason().find("nested more than"), std::string::npos) << e.reason();
+  auto n = errorOf(std::string(5000, '!') + "a");
+  EXPECT_NE(n.reason().find("nested more than"), std::string::npos);
+  auto i = errorOf([] {
+    std::string s = "a";
+    for (int k = 0; k < 3000; ++k) s += " -> a";
+    return s;
+  }());
+  EXPECT_NE(i.reason().find("nested more than"), std::string::npos);
+  LtlContext c;
+  std::string ok(300, '(');
+  ok += "a" + std::string(300, ')');
+  EXPECT_NO_THROW(parseLtl(c, ok));
+}

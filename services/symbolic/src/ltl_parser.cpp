@@ -66,6 +66,18 @@ class Parser {
   const ParseOptions& opt_;
   std::vector<Token> tokens_;
   std::size_t pos_{0};
+  int depth_{0};
+  static constexpr int kMaxDepth = 1000;  // bounds the recursion of the parser and the translator
+
+  struct DepthGuard {
+    Parser& p;
+    explicit DepthGuard(Parser& parser) : p(parser) {
+      if (++p.depth_ > kMaxDepth)
+        p.fail(p.peek(), "the formula is nested more than " + std::to_string(kMaxDepth) + " levels deep",
+               "a flatter formula");
+    }
+    ~DepthGuard() { --p.depth_; }
+  };
 
   // ---- errors --------------------------------------------------------------------------------
   void lineCol(std::size_t offset, int& line, int& col, std::size_t& line_start) const {
@@ -225,6 +237,7 @@ class Parser {
   }
 
   Formula implies() {
+    DepthGuard guard(*this);
     Formula a = disjunction();
     if (peek().kind == Tok::Implies) {
       const Token& op = take();
@@ -276,6 +289,7 @@ class Parser {
   }
 
   Formula unary() {
+    DepthGuard guard(*this);
     const Token& t = peek();
     switch (t.kind) {
       case Tok::Not:
