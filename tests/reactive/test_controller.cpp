@@ -100,6 +100,15 @@ TEST(ReactiveController, InsideAFamiliarPolygonItStops) {
   EXPECT_EQ(cmd.status, CommandStatus::kInsideObstacle);
 }
 
+TEST(ReactiveController, TargetInsideAFamiliarPolygonIsReportedNotChased) {
+  ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
+  c.setFamiliarPolygons({kL});
+  KinematicWorld w{kWorkspace, {kL}, {}};
+  const auto cmd = c.step(observe(w, {{2, 2}, 0.0}, Vec2(4.5, 4.0)));
+  EXPECT_EQ(cmd.status, CommandStatus::kTargetInsideObstacle);
+  EXPECT_EQ(cmd.v, 0.0);
+}
+
 TEST(ReactiveController, RejectsInvalidParameters) {
   ReactiveParams p;
   p.v_max = 0.0;

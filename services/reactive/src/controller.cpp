@@ -190,6 +190,12 @@ Command ReactiveController::step(const Observation& o) const {
     c.model_position = body_centre;
     return c;
   }
+  if (m->insideObstacle(o.target)) {
+    Command c;
+    c.status = CommandStatus::kTargetInsideObstacle;
+    c.model_position = body_centre;
+    return c;
+  }
   return o.carried_radius ? stepCarrying(o, *m, rho) : stepUnicycle(o, *m);
 }
 

@@ -376,6 +376,7 @@ std::shared_ptr<const DiffeoMap> DiffeoMap::fromTrees(const Polygon& workspace,
       map->compiled_.push_back(std::move(cp));
     }
   }
+  for (const auto& tree : trees) map->tree_boxes_.push_back(geometry::boundingBox(tree.polygon));
   map->trees_ = std::move(trees);
   return map;
 }
@@ -465,8 +466,10 @@ DiffeoEvaluation DiffeoMap::evaluate(const Vec2& x, int order) const {
 }
 
 bool DiffeoMap::insideObstacle(const Vec2& p) const {
-  for (const auto& tree : trees_) {
-    if (geometry::contains(tree.polygon, p)) return true;
+  for (std::size_t t = 0; t < trees_.size(); ++t) {
+    const auto& [lo, hi] = tree_boxes_[t];
+    if (p.x() < lo.x() || p.x() > hi.x() || p.y() < lo.y() || p.y() > hi.y()) continue;
+    if (geometry::contains(trees_[t].polygon, p)) return true;
   }
   return false;
 }

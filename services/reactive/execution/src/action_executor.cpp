@@ -491,6 +491,10 @@ bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& tar
   }
   out.v = c.v;
   out.omega = c.omega;
+  spdlog::trace("reactive: t = {:.2f} x = {} psi = {:.2f} target {} -> v = {:.3f} omega = {:.3f} model {} -> {} det Dh {:.3f} masked {}",
+                in.time, geometry::toString(in.pose.position), in.pose.psi, geometry::toString(target), c.v,
+                c.omega, geometry::toString(c.model_position), geometry::toString(c.model_target), c.det_Dh,
+                c.masked_rays);
   if (c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle) {
     spdlog::debug("reactive: control law stopped ({}) at {} towards {}",
                   c.status == CommandStatus::kBlocked ? "empty local free space" : "inside a familiar obstacle",

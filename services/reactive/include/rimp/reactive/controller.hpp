@@ -50,6 +50,7 @@ enum class CommandStatus {
   kReached,         ///< within goal_tolerance of the target: stop
   kBlocked,         ///< the local free space is empty (body touching something): stop
   kInsideObstacle,  ///< the pose lies inside a dilated familiar polygon: stop
+  kTargetInsideObstacle,  ///< the target lies inside a dilated familiar polygon: unreachable, stop
 };
 
 struct Command {

@@ -125,6 +125,7 @@ class DiffeoMap {
   Polygon workspace_;
   std::vector<PolygonTree> trees_;
   std::vector<CompiledPiece> compiled_;  ///< every piece of every tree, in application order
+  std::vector<std::pair<geometry::Vec2, geometry::Vec2>> tree_boxes_;  ///< obstacle bounding boxes
   double body_radius_{0.0};
   DiffeoParams params_;
 };
