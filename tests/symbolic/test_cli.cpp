@@ -59,3 +59,10 @@ TEST(Ltl2baCli, UsageErrors) {
   EXPECT_EQ(run({"--help"}, out, err), 0);
   EXPECT_NE(out.find("usage: rimp ltl2ba"), std::string::npos);
 }
+
+TEST(Ltl2baCli, ExplainShowsTheNominalActions) {
+  std::string out, err;
+  EXPECT_EQ(run({"--task", "--explain", "F(grasp_1 && F release_1_r1)"}, out, err), 0);
+  EXPECT_NE(out.find("nominal actions: GraspObject(1) ReleaseObject(1, r1) (task accomplished)"), std::string::npos) << out;
+  EXPECT_NE(out.find("distance of the initial state: 2"), std::string::npos) << out;
+}

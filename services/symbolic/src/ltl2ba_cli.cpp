@@ -1,5 +1,6 @@
 #include "rimp/symbolic/ltl2ba_cli.hpp"
 
+#include "rimp/symbolic/controller.hpp"
 #include "rimp/symbolic/translator.hpp"
 
 #include <ostream>
@@ -18,7 +19,9 @@ const char* kUsage =
     "  --task     task mode: no X, no negation (the paper's fragment)\n"
     "  --objects  object ids that exist (checks grasp_<i> / release_<i>_<region>)\n"
     "  --regions  region names that exist (with --objects)\n"
-    "  --stats    print sizes and translation time to stderr\n";
+    "  --stats    print sizes and translation time to stderr\n"
+    "  --explain  print what the symbolic controller makes of it (sizes before/after pruning,\n"
+    "             distance of the initial state, nominal actions) instead of the automaton\n";
 
 std::vector<std::string> splitList(const std::string& s) {
   std::vector<std::string> out;
@@ -34,7 +37,7 @@ int runLtl2ba(const std::vector<std::string>& args, std::ostream& out, std::ostr
   enum class Format { Hoa, Spin, Dot } format = Format::Hoa;
   ParseOptions parse;
   parse.source = "formula";
-  bool stats_wanted = false, have_objects = false;
+  bool stats_wanted = false, have_objects = false, explain = false;
   PredicateSet preds;
   std::string formula;
   int formats = 0;
@@ -49,6 +52,7 @@ int runLtl2ba(const std::vector<std::string>& args, std::ostream& out, std::ostr
     if (a == "--dot") { format = Format::Dot; ++formats; continue; }
     if (a == "--task") { parse.mode = LtlMode::Task; continue; }
     if (a == "--stats") { stats_wanted = true; continue; }
+    if (a == "--explain") { explain = true; continue; }
     if (a == "--objects" || a == "--regions") {
       if (i + 1 >= args.size()) {
         err << "rimp ltl2ba: " << a << " expects a comma-separated list\n" << kUsage;
@@ -91,6 +95,11 @@ int runLtl2ba(const std::vector<std::string>& args, std::ostream& out, std::ostr
   try {
     TranslationStats st;
     BuchiAutomaton ba = translateLtl(formula, parse, {}, &st);
+    if (explain) {
+      SymbolicController c(ba);
+      out << c.explain().toString();
+      return 0;
+    }
     switch (format) {
       case Format::Hoa: writeHoa(ba, out); break;
       case Format::Spin: writeNeverClaim(ba, out); break;

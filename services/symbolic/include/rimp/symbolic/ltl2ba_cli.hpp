@@ -1,4 +1,5 @@
-// `rimp ltl2ba [--hoa|--spin|--dot] [--task] [--objects 1,2] [--regions r1,r2] [--stats] FORMULA`
+// `rimp ltl2ba [--hoa|--spin|--dot] [--task] [--objects 1,2] [--regions r1,r2] [--stats] [--explain]
+//  FORMULA`
 // as a library function, so the `rimp` command (services/cli) only forwards to it.
 #pragma once
 
