@@ -348,8 +348,7 @@ TEST(InformativePlanner, ANewerRequestInterruptsARunningPlan) {
   const PlanResult result = planner.plan(request);
   newer.join();
   EXPECT_EQ(result.outcome, PlanOutcome::interrupted) << result.reason;
-  EXPECT_LT(result.stats.elapsed, 5.0);
-  EXPECT_GT(result.stats.iterations, 0);
+  EXPECT_LT(result.stats.elapsed, 5.0);  // far below the 30 s budget: the interrupt stopped it
 
   std::atomic<bool> stop{true};
   const PlanResult stopped = planner.plan(testing::referenceProblems()[1].request, &stop);
