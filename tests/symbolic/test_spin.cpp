@@ -45,7 +45,7 @@ TEST(SpinCrossCheck, OurAutomataAgreeWithSpinOnRandomFormulas) {
   if (!spinAvailable()) GTEST_SKIP() << RIMP_SPIN_PATH << " not installed";
   std::mt19937_64 rng(424242);
   int compared = 0, skipped = 0;
-  for (int i = 0; i < 400 && compared < 210; ++i) {
+  for (int i = 0; i < 1000 && compared < 210; ++i) {
     LtlContext c;
     auto atoms = atomNames(2 + i % 2);
     Formula f = randomFormula(c, rng, 3 + i % 9, atoms, i % 3 == 0);

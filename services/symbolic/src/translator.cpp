@@ -342,6 +342,20 @@ class Translator {
       S.forEach([&](int s) {
         const auto& d = stateDelta(s);
         int ob = states_[static_cast<std::size_t>(s)].obligation;
+        // A factor over atoms and successors that the partial transitions do not mention cannot
+        // create a dominated pair (both sides are antichains): skip the quadratic pruning. This
+        // keeps G F p1 & ... & G F pn and F p1 & ... & F pn linear in their 2^n transitions.
+        std::uint64_t p_atoms = 0, t_atoms = 0;
+        Bits p_succ, t_succ;
+        for (const auto& p : partial) {
+          p_atoms |= p.cube.pos | p.cube.neg;
+          p_succ = p_succ | p.succ;
+        }
+        for (const auto& t : d) {
+          t_atoms |= t.cube.pos | t.cube.neg;
+          t_succ = t_succ | t.succ;
+        }
+        bool independent = (p_atoms & t_atoms) == 0 && (p_succ & t_succ) == Bits{};
         std::vector<Partial> next;
         next.reserve(partial.size() * d.size());
         for (const auto& p : partial)
@@ -352,7 +366,7 @@ class Translator {
             if (ob >= 0 && t.good) q.marks.set(ob);
             next.push_back(q);
           }
-        partial = prunePartial(std::move(next));
+        partial = independent ? std::move(next) : prunePartial(std::move(next));
       });
       for (const auto& p : partial) {
         // the pseudo initial state is never a successor
@@ -513,11 +527,17 @@ bool simplifyGbaOnce(Gba& g) {
     useful[static_cast<std::size_t>(c)] = u;
   }
   // Acceptance only matters inside accepting components.
+  std::vector<char> dirty(g.out.size(), 0);
   for (std::size_t q = 0; q < g.out.size(); ++q)
     for (auto& e : g.out[q]) {
       int cq = scc.comp[q], cd = scc.comp[static_cast<std::size_t>(e.dst)];
-      if (cq != cd) e.marks = all;
-      else if (!acc_comp[static_cast<std::size_t>(cq)]) e.marks = Bits{};
+      Bits m = e.marks;
+      if (cq != cd) m = all;
+      else if (!acc_comp[static_cast<std::size_t>(cq)]) m = Bits{};
+      if (!(m == e.marks)) {
+        e.marks = m;
+        dirty[q] = 1;
+      }
     }
   // Drop states that cannot reach an accepting cycle, and unreachable ones.
   std::vector<int> map(g.out.size(), -1);
@@ -549,9 +569,15 @@ bool simplifyGbaOnce(Gba& g) {
       g.out.clear();
       return n0 != 0;
     }
+    std::vector<char> ndirty(static_cast<std::size_t>(count), 0);
+    for (std::size_t q = 0; q < map.size(); ++q)
+      if (map[q] >= 0) ndirty[static_cast<std::size_t>(map[q])] = dirty[q];
     g = renumber(g, map, count);
+    dirty = std::move(ndirty);
   }
-  for (auto& es : g.out) pruneEdges(es);
+  // edges straight from the grouped product are already free of implied ones
+  for (std::size_t q = 0; q < g.out.size(); ++q)
+    if (dirty[q]) pruneEdges(g.out[q]);
   // Coarsest bisimulation on (cube, marks, class of destination).
   std::vector<int> cls(g.out.size(), 0);
   int classes = 1;
@@ -680,34 +706,41 @@ BuchiAutomaton degeneralize(const Gba& g, const std::vector<std::string>& atoms)
 
 // ---- Büchi automaton simplification --------------------------------------------------------------
 void simplifyLabel(std::vector<Cube>& cubes) {
-  // merge c&p | c&!p into c, then drop cubes implied by another, to a fixpoint
-  bool changed = true;
-  while (changed) {
-    changed = false;
-    std::sort(cubes.begin(), cubes.end());
+  // drop cubes implied by another (weakest first, so the kept set stays small), then merge
+  // c&p | c&!p into c, to a fixpoint
+  auto literals = [](const Cube& c) { return __builtin_popcountll(c.pos) + __builtin_popcountll(c.neg); };
+  for (;;) {
+    std::sort(cubes.begin(), cubes.end(), [&](const Cube& a, const Cube& b) {
+      int la = literals(a), lb = literals(b);
+      return la != lb ? la < lb : a < b;
+    });
     cubes.erase(std::unique(cubes.begin(), cubes.end()), cubes.end());
-    for (std::size_t i = 0; i < cubes.size() && !changed; ++i)
-      for (std::size_t j = i + 1; j < cubes.size() && !changed; ++j) {
-        const Cube& a = cubes[i];
-        const Cube& b = cubes[j];
+    std::vector<Cube> kept;
+    for (const Cube& c : cubes) {
+      bool implied = false;
+      for (const Cube& k : kept)
+        if (c.implies(k)) {
+          implied = true;
+          break;
+        }
+      if (!implied) kept.push_back(c);
+    }
+    bool merged = false;
+    for (std::size_t i = 0; i < kept.size() && !merged; ++i)
+      for (std::size_t j = i + 1; j < kept.size() && !merged; ++j) {
+        const Cube& a = kept[i];
+        const Cube& b = kept[j];
         std::uint64_t diff_pos = a.pos ^ b.pos, diff_neg = a.neg ^ b.neg;
         if (diff_pos && diff_pos == diff_neg && __builtin_popcountll(diff_pos) == 1 &&
             (a.pos & diff_pos) == (b.neg & diff_pos)) {
           Cube m{a.pos & ~diff_pos, a.neg & ~diff_pos};
-          cubes.erase(cubes.begin() + static_cast<long>(j));
-          cubes[i] = m;
-          changed = true;
+          kept.erase(kept.begin() + static_cast<long>(j));
+          kept[i] = m;
+          merged = true;
         }
       }
-    std::vector<Cube> out;
-    for (std::size_t i = 0; i < cubes.size(); ++i) {
-      bool implied = false;
-      for (std::size_t j = 0; j < cubes.size() && !implied; ++j)
-        implied = i != j && cubes[i].implies(cubes[j]) && !(cubes[i] == cubes[j]);
-      if (!implied) out.push_back(cubes[i]);
-    }
-    if (out.size() != cubes.size()) changed = true;
-    cubes = std::move(out);
+    cubes = std::move(kept);
+    if (!merged) return;
   }
 }
 
