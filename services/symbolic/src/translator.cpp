@@ -710,11 +710,15 @@ void simplifyLabel(std::vector<Cube>& cubes) {
   // c&p | c&!p into c, to a fixpoint
   auto literals = [](const Cube& c) { return __builtin_popcountll(c.pos) + __builtin_popcountll(c.neg); };
   for (;;) {
-    std::sort(cubes.begin(), cubes.end(), [&](const Cube& a, const Cube& b) {
-      int la = literals(a), lb = literals(b);
-      return la != lb ? la < lb : a < b;
+    std::vector<std::pair<int, Cube>> keyed;
+    keyed.reserve(cubes.size());
+    for (const Cube& c : cubes) keyed.emplace_back(literals(c), c);
+    std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) {
+      return a.first != b.first ? a.first < b.first : a.second < b.second;
     });
-    cubes.erase(std::unique(cubes.begin(), cubes.end()), cubes.end());
+    cubes.clear();
+    for (const auto& kc : keyed)
+      if (cubes.empty() || cubes.back() != kc.second) cubes.push_back(kc.second);
     std::vector<Cube> kept;
     for (const Cube& c : cubes) {
       bool implied = false;
