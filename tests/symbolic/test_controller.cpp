@@ -3,6 +3,7 @@
 #include "rimp/symbolic/controller.hpp"
 #include "rimp/symbolic/families.hpp"
 #include "rimp/symbolic/translator.hpp"
+#include "support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -280,4 +281,37 @@ TEST(SymbolicController, DotCarriesTheMetric) {
   writeDot(c.automaton(), out, &d);
   EXPECT_NE(out.str().find("d=2"), std::string::npos) << out.str();
   EXPECT_NE(out.str().find("d=0"), std::string::npos) << out.str();
+}
+
+TEST(SymbolicController, AccomplishedRunsSatisfyTheTask) {
+  // end to end: the word the controller produced (its idle steps, the successful actions, then
+  // idle forever) satisfies the formula by the direct semantics
+  const std::vector<std::string> atoms{"grasp_1", "grasp_2", "release_1_r1", "release_2_r1", "release_1_r2"};
+  std::mt19937_64 rng(77);
+  int accomplished = 0;
+  for (int i = 0; i < 400; ++i) {
+    LtlContext ctx;
+    Formula f = test_support::randomFormula(ctx, rng, 3 + i % 10, atoms, true);
+    SymbolicController c(translate(ctx, f));
+    LassoWord word;
+    word.cycle = {{}};
+    bool done = false;
+    for (int step = 0; step < 40 && !done; ++step) {
+      Decision d = c.next();
+      if (d.kind == DecisionKind::Accomplished) done = true;
+      if (d.kind != DecisionKind::Command) break;
+      if (rng() % 4 == 0) {
+        c.onFailure();
+        continue;
+      }
+      for (int k = 0; k < d.idle_before; ++k) word.prefix.push_back({});
+      word.prefix.push_back({d.action.predicate});
+      c.onSuccess();
+    }
+    if (!done) continue;
+    ++accomplished;
+    test_support::LassoEvaluator ev(ctx, word);
+    EXPECT_TRUE(ev.holds(f)) << toString(ctx, f);
+  }
+  EXPECT_GT(accomplished, 60);  // the rest are recurrent or need two predicates at once
 }

@@ -216,10 +216,10 @@ Decision SymbolicController::next(const ActionCost& cost) {
   }
   // states reachable without completing an action (idle letters)
   std::vector<int> closure{current_};
-  std::set<int> seen{current_};
+  std::map<int, int> idle_depth{{current_, 0}};
   for (std::size_t i = 0; i < closure.size(); ++i)
     for (const auto& e : out_[static_cast<std::size_t>(closure[i])])
-      if (e.letter == 0 && seen.insert(e.dst).second) closure.push_back(e.dst);
+      if (e.letter == 0 && idle_depth.emplace(e.dst, idle_depth[closure[i]] + 1).second) closure.push_back(e.dst);
   for (int v : closure)
     if (finished_[static_cast<std::size_t>(v)]) {
       d.kind = DecisionKind::Accomplished;
@@ -268,6 +268,7 @@ Decision SymbolicController::next(const ActionCost& cost) {
   d.next_distance = best.dist;
   d.automaton_from = best.via / slots_;
   d.automaton_to = best.to / slots_;
+  d.idle_before = idle_depth[best.via];
   pending_ = Pending{current_, best.via, best.to, best.letter};
   return d;
 }

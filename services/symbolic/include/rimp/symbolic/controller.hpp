@@ -47,6 +47,7 @@ struct Decision {
   int distance{-1};        ///< d_F of the current state (-1 = infinite)
   int next_distance{-1};   ///< d_F of the chosen next state
   int automaton_from{-1}, automaton_to{-1};  ///< Büchi states of the chosen edge
+  int idle_before{0};      ///< idle (∅) steps the run takes before the action (free moves)
   std::string message;     ///< Infeasible: names the blocked actions
 };
 
