@@ -288,7 +288,7 @@ TEST(SymbolicController, AccomplishedRunsSatisfyTheTask) {
   // idle forever) satisfies the formula by the direct semantics
   const std::vector<std::string> atoms{"grasp_1", "grasp_2", "release_1_r1", "release_2_r1", "release_1_r2"};
   std::mt19937_64 rng(77);
-  int accomplished = 0;
+  int accomplished = 0, recurrent = 0;
   for (int i = 0; i < 400; ++i) {
     LtlContext ctx;
     Formula f = test_support::randomFormula(ctx, rng, 3 + i % 10, atoms, true);
@@ -308,10 +308,38 @@ TEST(SymbolicController, AccomplishedRunsSatisfyTheTask) {
       word.prefix.push_back({d.action.predicate});
       c.onSuccess();
     }
-    if (!done) continue;
+    if (!done) {
+      // recurrent task: with every action succeeding the controller is memoryless, so its run
+      // is a lasso; the word of that lasso must satisfy the formula too
+      SymbolicController r(translate(ctx, f));
+      std::vector<std::vector<std::string>> letters;
+      std::map<std::string, std::size_t> seen_at;
+      for (int step = 0; step < 80; ++step) {
+        std::string key = r.state().serialize();
+        auto it = seen_at.find(key);
+        if (it != seen_at.end()) {
+          LassoWord lasso;
+          lasso.prefix.assign(letters.begin(), letters.begin() + static_cast<long>(it->second));
+          lasso.cycle.assign(letters.begin() + static_cast<long>(it->second), letters.end());
+          if (lasso.cycle.empty()) break;
+          ++recurrent;
+          test_support::LassoEvaluator ev(ctx, lasso);
+          EXPECT_TRUE(ev.holds(f)) << "recurrent run: " << toString(ctx, f);
+          break;
+        }
+        seen_at[key] = letters.size();
+        Decision d = r.next();
+        if (d.kind != DecisionKind::Command) break;
+        for (int k = 0; k < d.idle_before; ++k) letters.push_back({});
+        letters.push_back({d.action.predicate});
+        r.onSuccess();
+      }
+      continue;
+    }
     ++accomplished;
     test_support::LassoEvaluator ev(ctx, word);
     EXPECT_TRUE(ev.holds(f)) << toString(ctx, f);
   }
-  EXPECT_GT(accomplished, 60);  // the rest are recurrent or need two predicates at once
+  EXPECT_GT(accomplished, 60);
+  EXPECT_GT(recurrent, 10);  // the rest need two predicates at once (infeasible)
 }
