@@ -370,6 +370,26 @@ TEST(InformativePlanner, FirstSolutionModeStopsAtTheFirstSolution) {
   EXPECT_LE(anytime.stats.cost, first.stats.cost);
 }
 
+TEST(InformativePlanner, PerAxisNoiseIsPlannedWithTheHeadingFacingTheTarget) {
+  PlanRequest request = testing::referenceProblems()[2].request;  // C-3
+  request.sensor.per_axis_noise = true;
+  const PlanResult result = InformativePlanner().plan(request);
+  ASSERT_EQ(result.outcome, PlanOutcome::found) << result.reason;
+  // Replay with the estimation library's camera at the reported headings.
+  estimation::CameraModel camera = estimation::CameraModel::fromSensorSpec(request.sensor);
+  estimation::RiccatiMap xi(camera, {request.map.boundary, request.map.polygons, request.map.disks},
+                            {request.objects[0].mean});
+  Eigen::Matrix2d sigma = request.objects[0].covariance;
+  for (std::size_t k = 0; k + 1 < result.waypoints.size(); ++k) {
+    const PlannedWaypoint& w = result.waypoints[k];
+    const Vec2 to_mean = w.mu_offline - w.position;
+    EXPECT_NEAR(w.heading, std::atan2(to_mean.y(), to_mean.x()), 1e-12);
+    sigma = xi.applyBlock({w.position, w.heading}, 0, sigma);
+    EXPECT_LT((sigma - w.sigma_offline).cwiseAbs().maxCoeff(), 1e-14) << "waypoint " << k;
+  }
+  EXPECT_LE(sigma.determinant(), request.eps);
+}
+
 TEST(InformativePlanner, AlreadyLocalizedTargetNeedsOnlyTheStart) {
   PlanRequest request = testing::referenceProblems()[0].request;
   request.objects[0].covariance = 1e-3 * Eigen::Matrix2d::Identity();
@@ -391,6 +411,11 @@ TEST(InformationTree, ParametersAreDeclaredByNameAndPrintable) {
   EXPECT_DOUBLE_EQ(tree.getPV(), 0.55);
   EXPECT_TRUE(tree.params().setParam("group_cap", "7"));
   EXPECT_EQ(tree.getGroupCap(), 7);
+  // Out-of-domain values and the lattice step are refused, not silently applied.
+  EXPECT_FALSE(tree.params().setParam("p_v", "1.0"));
+  EXPECT_DOUBLE_EQ(tree.getPV(), 0.55);
+  EXPECT_FALSE(tree.params().setParam("step", "1.0"));
+  EXPECT_DOUBLE_EQ(tree.getStep(), 0.5);
   std::ostringstream out;
   tree.printParameters(out);
   EXPECT_NE(out.str().find("p_v = 0.55"), std::string::npos) << out.str();

@@ -16,6 +16,7 @@
 #include <iomanip>
 #include <limits>
 #include <ostream>
+#include <stdexcept>
 
 namespace rimp::informative {
 namespace {
@@ -55,11 +56,33 @@ InformationTree::InformationTree(const ompl::base::SpaceInformationPtr& si,
                      &InformationTree::getFirstSolution);
   declareParam<std::uint64_t>("seed", this, &InformationTree::setSeed, &InformationTree::getSeed);
   // The lattice step is fixed by the context (PlannerParams::step): reported, not settable here.
-  params_.declareParam<double>("step", [](double) {}, [this] { return getStep(); });
+  params_.declareParam<double>(
+      "step",
+      [](double) {
+        throw std::invalid_argument("step is fixed by the planning context's lattice; set PlannerParams::step");
+      },
+      [this] { return getStep(); });
   setParams(context_->request().params);
 }
 
 InformationTree::~InformationTree() { clear(); }
+
+double InformationTree::checkedProbability(const char* name, double p) {
+  // Theorem 1 (probabilistic completeness) needs every group and input to keep a chance.
+  if (!(p >= 0.0 && p < 1.0))
+    throw std::invalid_argument(std::string(name) + " must be in [0, 1), got " + std::to_string(p));
+  return p;
+}
+
+void InformationTree::setGroupCap(int cap) {
+  if (cap < 0) throw std::invalid_argument("group_cap must be >= 0 (0 = no cap), got " + std::to_string(cap));
+  group_cap_ = cap;
+}
+
+void InformationTree::setMaxIterations(int n) {
+  if (n <= 0) throw std::invalid_argument("max_iterations must be > 0, got " + std::to_string(n));
+  max_iterations_ = n;
+}
 
 void InformationTree::setSeed(std::uint64_t seed) {
   seed_ = seed;

@@ -61,19 +61,21 @@ class InformationTree : public ompl::base::Planner {
   void getPlannerData(ompl::base::PlannerData& data) const override;
 
   // Tunables (declared by name: "step" is fixed by the context's lattice and only reported).
-  void setPV(double p) { p_v_ = p; }
+  // Setters throw std::invalid_argument outside the parameter's domain (OMPL's setParam then
+  // returns false with a warning).
+  void setPV(double p) { p_v_ = checkedProbability("p_v", p); }
   double getPV() const { return p_v_; }
-  void setPU(double p) { p_u_ = p; }
+  void setPU(double p) { p_u_ = checkedProbability("p_u", p); }
   double getPU() const { return p_u_; }
   /// Heuristic cap K: at most K members of the chosen group are expanded per iteration (cheapest
   /// J first, the preferred node always); the others keep the input untried for later
   /// iterations, so the cap bounds the work per iteration rather than removing branches.
   /// 0 = no cap.
-  void setGroupCap(int cap) { group_cap_ = cap; }
+  void setGroupCap(int cap);
   int getGroupCap() const { return group_cap_; }
   void setAllowStay(bool allow) { allow_stay_ = allow; }
   bool getAllowStay() const { return allow_stay_; }
-  void setMaxIterations(int n) { max_iterations_ = n; }
+  void setMaxIterations(int n);
   int getMaxIterations() const { return max_iterations_; }
   void setFirstSolution(bool first) { first_solution_ = first; }
   bool getFirstSolution() const { return first_solution_; }
@@ -111,6 +113,7 @@ class InformationTree : public ompl::base::Planner {
   void exportGraphML(std::ostream& out) const;
 
  private:
+  static double checkedProbability(const char* name, double p);
   bool isOpen(int node) const;
   double lowerBound(int node) const;
   int addNode(Node node, const Eigen::MatrixXd* joint);
