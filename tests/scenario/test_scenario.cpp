@@ -371,6 +371,21 @@ TEST(Robustness, EveryTruncationOfAValidFileIsReportedNeverThrown) {
   }
 }
 
+TEST(Robustness, MalformedStreamThatNeverEndsInYamlCppIsReported) {
+  // Found by fuzz_scenario: yaml-cpp 0.7's LoadAll() yields empty documents forever on this.
+  const std::string text =
+      "# a\n# b  >-\x11  S-A:[9.0, 7.4], [9.0, 7.8], [8.2-A:[9.0, 7.4], [9.0, 7.8]].8]\n, [7.8, 88.]]\n";
+  std::vector<Diagnostic> diagnostics;
+  ASSERT_NO_THROW(diagnostics = check(text));
+  EXPECT_FALSE(diagnostics.empty());
+}
+
+TEST(Robustness, SecondYamlDocumentIsReported) {
+  const std::string text = kBase + "---\nname: other\n";
+  expectAt(expectDiagnostic(check(text), "", "more than one YAML document"),
+           positionOf(text, "---\nname: other"));
+}
+
 // ----- one test per class of error -----
 
 TEST(Errors, YamlSyntaxErrorHasItsPosition) {

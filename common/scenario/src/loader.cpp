@@ -56,6 +56,7 @@
 // path, reason); nothing stops at the first problem, so a user fixes a file in one pass.
 #include "rimp/scenario/scenario.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
@@ -564,14 +565,45 @@ struct Parse {
   std::vector<std::pair<Region, Where>> regions;  // valid regions, for the workspace check
 };
 
+// Counts documents without building them. yaml-cpp 0.7's LoadAll() never ends on some malformed
+// streams (it yields empty documents forever; found by fuzzing), so stop at the second.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+std::optional<YAML::Mark> secondDocument(const std::string& text) {
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  DocumentCounter counter;
+  for (int documents = 0; documents < 2; ++documents)
+    if (!parser.HandleNextDocument(counter)) return std::nullopt;
+  if (counter.starts.size() < 2) return YAML::Mark::null_mark();
+  return counter.starts[1];
+}
+
 class Loader {
  public:
   explicit Loader(const std::string& file) : report_(file), file_(file) {}
 
   std::vector<Diagnostic> run(const std::string& text, ScenarioWithTruth* out) {
-    std::vector<YAML::Node> documents;
+    YAML::Node root;
+    std::optional<YAML::Mark> second_document;
     try {
-      documents = YAML::LoadAll(text);
+      root = YAML::Load(text);
+      second_document = secondDocument(text);
     } catch (const YAML::Exception& error) {
       Where where;
       if (!error.mark.is_null()) {
@@ -581,16 +613,15 @@ class Loader {
       report_.add(where, "YAML syntax error: " + error.msg);
       return report_.take();
     }
-    if (documents.empty() || documents[0].IsNull()) {
+    if (!root.IsDefined() || root.IsNull()) {
       report_.add(Where{}, "the file is empty; expected a scenario mapping");
       return report_.take();
     }
-    if (documents.size() > 1) {
-      report_.add(documents[1], "",
-                  "the file holds " + std::to_string(documents.size()) +
-                      " YAML documents; a scenario is exactly one");
+    if (second_document) {
+      report_.add(Where{second_document->line + 1, second_document->column + 1, ""},
+                  "the file holds more than one YAML document; a scenario is exactly one");
     }
-    parseTop(documents[0]);
+    parseTop(root);
     checkConsistency();
     if (out && report_.empty()) *out = std::move(parse_.scenario);
     return report_.take();
