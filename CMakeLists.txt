@@ -61,7 +61,7 @@ rimp_add_subdirs(common geometry scenario estimation logging)
 rimp_add_subdirs(. idl)
 rimp_add_subdirs(common dds)
 rimp_add_subdirs(. sim)
-rimp_add_subdirs(services symbolic informative reactive reactive/execution cli)
+rimp_add_subdirs(services symbolic informative reactive reactive/execution cli symbolic/app informative/app reactive/app)
 
 if(RIMP_BUILD_TESTS)
   enable_testing()

@@ -49,6 +49,7 @@ const char* toString(msg::FailureReason v) {
     case msg::FAILURE_NO_PLAN: return "FAILURE_NO_PLAN";
     case msg::FAILURE_GRIPPER: return "FAILURE_GRIPPER";
     case msg::FAILURE_ABORTED: return "FAILURE_ABORTED";
+    case msg::FAILURE_INVALID_ACTION: return "FAILURE_INVALID_ACTION";
   }
   return "?";
 }

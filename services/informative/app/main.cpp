@@ -1,0 +1,129 @@
+// rimp-informative: answers each PlanRequest with one WaypointBundle (paper §IV).
+//
+// Planning runs on a worker thread so the DDS loop stays responsive: a request that arrives
+// while planning interrupts the old one (which is answered PLAN_INTERRUPTED), and SIGTERM
+// interrupts too. No planning happens on Fast DDS threads.
+#include "convert.hpp"
+#include "rimp/dds/node.hpp"
+#include "rimp/informative/informative_planner.hpp"
+#include "rimp/scenario/scenario.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <condition_variable>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
+
+namespace {
+
+namespace rd = rimp::dds;
+namespace msg = rimp::msg;
+
+class PlannerWorker {
+ public:
+  PlannerWorker(const rimp::scenario::Knowledge& knowledge, std::shared_ptr<rd::Writer<msg::WaypointBundle>> writer)
+      : knowledge_(knowledge), writer_(std::move(writer)), thread_([this] { run(); }) {}
+
+  ~PlannerWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      closing_ = true;
+    }
+    interrupt_.store(true);
+    cv_.notify_all();
+    thread_.join();
+  }
+
+  void submit(const msg::PlanRequest& request) {
+    {
+      // Under the lock, so the flag can only hit the plan that was running before this one.
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending_ = request;
+      interrupt_.store(true);  // a newer request interrupts the one being planned
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  void run() {
+    rimp::informative::InformativePlanner planner;
+    for (;;) {
+      msg::PlanRequest request;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [this] { return closing_ || pending_.has_value(); });
+        if (closing_) return;
+        request = *pending_;
+        pending_.reset();
+        interrupt_.store(false);
+      }
+      const auto converted = rimp::informative_app::fromMsg(request, knowledge_);
+      spdlog::info("rimp-informative: request {} for object {} ({} objects, {} polygons, {} disks)",
+                   request.request_id(), request.object_id(), converted.objects.size(),
+                   converted.map.polygons.size(), converted.map.disks.size());
+      const auto result = planner.plan(converted, &interrupt_);
+      auto bundle = rimp::informative_app::toMsg(request.request_id(), request.object_id(), result);
+      spdlog::info("rimp-informative: request {}: {} ({} waypoints, cost {:.4g}, {} iterations, {:.1f} ms){}{}",
+                   request.request_id(), rimp::informative::toString(result.outcome), bundle.waypoints().size(),
+                   result.stats.cost, result.stats.iterations, 1e3 * result.stats.elapsed,
+                   result.reason.empty() ? "" : ": ", result.reason);
+      std::lock_guard<std::mutex> lock(publish_mutex_);
+      writer_->publish(bundle);
+    }
+  }
+
+  const rimp::scenario::Knowledge& knowledge_;
+  std::shared_ptr<rd::Writer<msg::WaypointBundle>> writer_;
+  std::mutex mutex_;
+  std::mutex publish_mutex_;
+  std::condition_variable cv_;
+  std::optional<msg::PlanRequest> pending_;
+  std::atomic<bool> interrupt_{false};
+  bool closing_{false};
+  std::thread thread_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  rd::SignalGuard signals;  // first: before any thread exists
+  if (argc != 2 || std::string(argv[1]).rfind("-", 0) == 0) {
+    std::cerr << "usage: rimp-informative SCENARIO.yaml\n";
+    return (argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) ? 0 : 2;
+  }
+  rimp::scenario::Knowledge knowledge;
+  try {
+    knowledge = rimp::scenario::loadKnowledge(argv[1]);  // no truth: the planner never sees it
+  } catch (const rimp::scenario::ScenarioError& e) {
+    std::cerr << e.what();
+    return 2;
+  }
+  try {
+    rimp::informative::installOmplSpdlogHandler();
+    rd::Node node("rimp-informative", rd::DdsSettings::fromEnvironment());
+    signals.onSignal([&node](int) { node.requestStop(); });
+    auto writer = node.createWriter(rd::topics::kWaypoints);
+    PlannerWorker worker(knowledge, writer);
+    std::set<std::uint64_t> handled;
+    node.subscribe(rd::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>(
+                                                 [&](const msg::PlanRequest& request) {
+      if (request.request_id() == 0) {
+        spdlog::warn("rimp-informative: ignoring a PlanRequest with request_id 0 (invalid)");
+        return;
+      }
+      // Transient-local history is replayed to a restarted planner: answer each id once.
+      if (!handled.insert(request.request_id()).second) return;
+      worker.submit(request);
+    }));
+    node.enableStatus();
+    node.setState(msg::NODE_READY, "planner for scenario " + knowledge.name);
+    node.spin();
+  } catch (const rd::DdsError& e) {
+    std::cerr << "rimp-informative: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
