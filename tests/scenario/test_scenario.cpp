@@ -393,8 +393,13 @@ TEST(Errors, YamlSyntaxErrorHasItsPosition) {
   const auto diagnostics = check(text);
   ASSERT_EQ(diagnostics.size(), 1u) << dump(diagnostics);
   EXPECT_NE(diagnostics[0].reason.find("YAML syntax error"), std::string::npos);
-  EXPECT_GT(diagnostics[0].line, 0);
-  EXPECT_GT(diagnostics[0].column, 0);
+  EXPECT_GT(diagnostics[0].line, positionOf(text, "[3.0").line - 1);
+  // A key indented under a scalar: yaml-cpp points at the offending ':'.
+  const std::string bad_indent = replaced(kBase, "  range: 3.0\n", "  range: 3.0\n   rays: 5\n");
+  const auto indent = check(bad_indent);
+  ASSERT_EQ(indent.size(), 1u) << dump(indent);
+  EXPECT_NE(indent[0].reason.find("YAML syntax error"), std::string::npos);
+  expectAt(indent[0], positionOf(bad_indent, ": 5"));
 }
 
 TEST(Errors, UnknownKeySuggestsTheNearestKnownKey) {
