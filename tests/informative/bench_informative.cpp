@@ -162,24 +162,103 @@ int main() {
               median(all_first), *std::max_element(all_first.begin(), all_first.end()), median(all_1pct),
               *std::max_element(all_1pct.begin(), all_1pct.end()));
 
-  std::printf("\nscaling with the number of objects (problem B-3, block-diagonal prior, %d seeds)\n", kSeeds);
+  std::printf("\nscaling with the number of objects (problem B-3, block-diagonal prior, %d seeds x 5 rounds)\n", kSeeds);
   std::printf("%5s %12s %12s %10s %10s\n", "N", "t_first[ms]", "t_total[ms]", "nodes", "J_final");
-  double reference_total = 0.0;
-  for (int n : {1, 10, 30, 60, 100}) {
-    std::vector<double> first_time, total_time, nodes, cost;
-    for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
-      PlanRequest request = withObjects(problems[1].request, n, seed);
+  // Interleaved over N so that load drift on a shared machine hits every N alike.
+  const std::vector<int> counts{1, 10, 30, 60, 100};
+  std::vector<std::vector<double>> first_time(counts.size()), total_time(counts.size()), nodes(counts.size()),
+      cost(counts.size());
+  for (int round = 0; round < 5; ++round)
+    for (std::uint64_t seed = 1; seed <= kSeeds; ++seed)
+      for (std::size_t c = 0; c < counts.size(); ++c) {
+        PlanRequest request = withObjects(problems[1].request, counts[c], seed);
+        request.params.seed = seed;
+        const PlanResult result = planner.plan(request);
+        if (result.outcome != PlanOutcome::found) continue;
+        first_time[c].push_back(1e3 * result.stats.time_to_first_solution);
+        total_time[c].push_back(1e3 * result.stats.elapsed);
+        nodes[c].push_back(static_cast<double>(result.stats.nodes));
+        cost[c].push_back(result.stats.cost);
+      }
+  for (std::size_t c = 0; c < counts.size(); ++c)
+    std::printf("%5d %12.2f %12.2f %10.0f %10.4f   (%.2fx of N = 1)\n", counts[c], median(first_time[c]),
+                median(total_time[c]), median(nodes[c]), median(cost[c]), median(total_time[c]) / median(total_time[0]));
+
+  // Cluttered scenes: 20 m x 20 m, 15 random walls, range 3, start and mean drawn free.
+  std::printf("\ncluttered 20 m x 20 m scenes (15 random walls, range 3 m, default budget)\n");
+  std::printf("%5s %10s %10s %10s %12s %12s %10s %6s\n", "scene", "J*", "J_first", "J_final", "t_first[ms]",
+              "t_total[ms]", "nodes", "exh");
+  std::vector<double> clutter_first;
+  int within_1pct = 0;
+  int clutter_found = 0;
+  for (std::uint64_t scene = 1; scene <= 10; ++scene) {
+    std::mt19937_64 rng(1000 + scene);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    PlanRequest request = problems[0].request;
+    request.map.boundary = testing::rectangle(0, 0, 20, 20);
+    request.map.polygons.clear();
+    for (int k = 0; k < 15; ++k) {
+      const double x = 1.0 + 17.0 * unit(rng);
+      const double y = 1.0 + 17.0 * unit(rng);
+      const double length = 2.0 + 4.0 * unit(rng);
+      request.map.polygons.push_back(unit(rng) < 0.5 ? testing::rectangle(x, y, x + 0.3, std::min(20.0, y + length))
+                                                     : testing::rectangle(x, y, std::min(20.0, x + length), y + 0.3));
+    }
+    const CollisionMap map(request.map);
+    const auto draw = [&] {
+      for (;;) {
+        const Vec2 p(0.5 + 19.0 * unit(rng), 0.5 + 19.0 * unit(rng));
+        if (map.isDiskFree(p, request.robot_radius)) return p;
+      }
+    };
+    request.start.position = draw();
+    request.objects[0].mean = draw();
+    request.params.seed = scene;
+    const PlanningContext context(request);
+    const OracleResult oracle = solveExactly(context);
+    const PlanResult result = planner.plan(request);
+    if (result.outcome != PlanOutcome::found) {
+      std::printf("%5llu  %s: %s\n", static_cast<unsigned long long>(scene), toString(result.outcome),
+                  result.reason.c_str());
+      continue;
+    }
+    ++clutter_found;
+    clutter_first.push_back(1e3 * result.stats.time_to_first_solution);
+    within_1pct += result.stats.cost <= 1.01 * oracle.cost;
+    std::printf("%5llu %10.4f %10.4f %10.4f %12.2f %12.2f %10ld %6d\n", static_cast<unsigned long long>(scene),
+                oracle.cost, result.stats.first_solution_cost, result.stats.cost,
+                1e3 * result.stats.time_to_first_solution, 1e3 * result.stats.elapsed, result.stats.nodes,
+                result.stats.tree_exhausted ? 1 : 0);
+  }
+  std::printf("cluttered: %d/10 found, %d within 1 %% of J*, first solution median %.2f ms\n", clutter_found,
+              within_1pct, median(clutter_first));
+
+  // A correlated prior (slow path: the joint of the target and a coupled neighbour per node).
+  {
+    PlanRequest request = problems[1].request;
+    PriorObject other;
+    other.id = 2;
+    other.radius = 0.1;
+    other.mean = Vec2(2.0, 2.0);
+    request.objects.push_back(other);
+    Eigen::MatrixXd joint = Eigen::MatrixXd::Identity(4, 4);
+    joint.block<2, 2>(0, 2) = joint.block<2, 2>(2, 0) = 0.95 * Eigen::Matrix2d::Identity();
+    request.joint_covariance = joint;
+    const PlanningContext context(request);
+    const auto t_oracle = Clock::now();
+    const OracleResult oracle = solveExactly(context);
+    const double oracle_ms = 1e3 * seconds(t_oracle);
+    std::vector<double> first, final_cost;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
       request.params.seed = seed;
       const PlanResult result = planner.plan(request);
       if (result.outcome != PlanOutcome::found) continue;
-      first_time.push_back(1e3 * result.stats.time_to_first_solution);
-      total_time.push_back(1e3 * result.stats.elapsed);
-      nodes.push_back(static_cast<double>(result.stats.nodes));
-      cost.push_back(result.stats.cost);
+      first.push_back(1e3 * result.stats.time_to_first_solution);
+      final_cost.push_back(result.stats.cost);
     }
-    if (n == 1) reference_total = median(total_time);
-    std::printf("%5d %12.2f %12.2f %10.0f %10.4f   (%.2fx of N = 1)\n", n, median(first_time), median(total_time),
-                median(nodes), median(cost), median(total_time) / reference_total);
+    std::printf("\ncorrelated prior (B-3 + coupled neighbour, 5 seeds): J* %.4f (oracle %.0f ms), found %zu/5, "
+                "first solution median %.2f ms, final J median %.4f\n",
+                oracle.cost, oracle_ms, first.size(), median(first), median(final_cost));
   }
   return 0;
 }

@@ -6,7 +6,7 @@
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
-#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/math/bv/AABB.h>
 #include <fcl/narrowphase/collision.h>
 
 #include <ompl/base/SpaceInformation.h>
@@ -20,7 +20,8 @@ namespace {
 constexpr double kWallHalfHeight = 1.0;
 
 // One collision object per edge, so that the broadphase culls far edges of a large polygon (the
-// boundary's bounding box is the whole workspace).
+// boundary's bounding box is the whole workspace). AABB bounding volumes: FCL fits the query
+// shape into the mesh's BV type on every query, and fitting an OBB costs an eigen-decomposition.
 std::vector<std::shared_ptr<fcl::CollisionGeometryd>> wallsOf(const Polygon& polygon) {
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> walls;
   const std::size_t n = polygon.size();
@@ -32,7 +33,7 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> wallsOf(const Polygon& pol
                                               {b.x(), b.y(), kWallHalfHeight},
                                               {a.x(), a.y(), kWallHalfHeight}};
     const std::vector<fcl::Triangle> triangles{{0, 1, 2}, {0, 2, 3}};
-    auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    auto model = std::make_shared<fcl::BVHModel<fcl::AABBd>>();
     model->beginModel();
     model->addSubModel(vertices, triangles);
     model->endModel();
@@ -46,6 +47,14 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> wallsOf(const Polygon& pol
 struct CollisionMap::Fcl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
   fcl::DynamicAABBTreeCollisionManagerd manager;
+  // Query shapes kept between calls (the planner makes thousands of queries per request):
+  // re-created only when the radius or the motion length changes.
+  std::vector<std::pair<Vec2, Vec2>> boxes;  // bounding box of each obstacle polygon
+  std::unique_ptr<fcl::CollisionObjectd> sphere;
+  double sphere_radius{-1.0};
+  std::unique_ptr<fcl::CollisionObjectd> capsule;
+  double capsule_radius{-1.0};
+  double capsule_length{-1.0};
 
   bool collides(fcl::CollisionObjectd& query) {
     query.computeAABB();
@@ -63,9 +72,11 @@ CollisionMap::CollisionMap(const PlanningMap& map) : map_(map), fcl_(std::make_u
   };
   if (map_.boundary.size() >= 3)
     for (auto& wall : wallsOf(map_.boundary)) add(wall, fcl::Transform3d::Identity());
-  for (const Polygon& polygon : map_.polygons)
+  for (const Polygon& polygon : map_.polygons) {
+    fcl_->boxes.push_back(polygon.empty() ? std::make_pair(Vec2(1, 1), Vec2(0, 0)) : geometry::boundingBox(polygon));
     if (polygon.size() >= 3)
       for (auto& wall : wallsOf(polygon)) add(wall, fcl::Transform3d::Identity());
+  }
   for (const Disk& disk : map_.disks) {
     fcl::Transform3d pose = fcl::Transform3d::Identity();
     pose.translation() = fcl::Vector3d(disk.center.x(), disk.center.y(), 0.0);
@@ -79,17 +90,29 @@ CollisionMap::~CollisionMap() = default;
 
 bool CollisionMap::isDiskFree(const Vec2& c, double r) const {
   if (!c.allFinite()) return false;
+  // The walls (FCL) first; a disk touching no wall is inside a polygon iff its centre is, which
+  // needs the point-in-polygon test only where the polygon's bounding box holds the centre.
+  if (!fcl_->sphere || fcl_->sphere_radius != r) {
+    fcl_->sphere = std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Sphered>(r));
+    fcl_->sphere_radius = r;
+  }
+  fcl_->sphere->setTranslation(fcl::Vector3d(c.x(), c.y(), 0.0));
+  if (fcl_->collides(*fcl_->sphere)) return false;
   if (map_.boundary.size() >= 3 && !geometry::contains(map_.boundary, c)) return false;
-  for (const Polygon& polygon : map_.polygons)
-    if (geometry::contains(polygon, c)) return false;
-  fcl::Transform3d pose = fcl::Transform3d::Identity();
-  pose.translation() = fcl::Vector3d(c.x(), c.y(), 0.0);
-  fcl::CollisionObjectd robot(std::make_shared<fcl::Sphered>(r), pose);
-  return !fcl_->collides(robot);
+  for (std::size_t k = 0; k < map_.polygons.size(); ++k) {
+    const auto& [lower, upper] = fcl_->boxes[k];
+    if (c.x() < lower.x() || c.y() < lower.y() || c.x() > upper.x() || c.y() > upper.y()) continue;
+    if (geometry::contains(map_.polygons[k], c)) return false;
+  }
+  return true;
 }
 
 bool CollisionMap::isSweptDiskFree(const Vec2& a, const Vec2& b, double r) const {
-  if (!isDiskFree(a, r) || !isDiskFree(b, r)) return false;
+  return isDiskFree(a, r) && isSweepFromFreeStartFree(a, b, r);
+}
+
+bool CollisionMap::isSweepFromFreeStartFree(const Vec2& a, const Vec2& b, double r) const {
+  if (!isDiskFree(b, r)) return false;
   const Vec2 delta = b - a;
   const double length = delta.norm();
   if (length < 1e-12) return true;
@@ -102,8 +125,13 @@ bool CollisionMap::isSweptDiskFree(const Vec2& a, const Vec2& b, double r) const
                       .toRotationMatrix();
   const Vec2 middle = 0.5 * (a + b);
   pose.translation() = fcl::Vector3d(middle.x(), middle.y(), 0.0);
-  fcl::CollisionObjectd swept(std::make_shared<fcl::Capsuled>(r, length), pose);
-  return !fcl_->collides(swept);
+  if (!fcl_->capsule || fcl_->capsule_radius != r || fcl_->capsule_length != length) {
+    fcl_->capsule = std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Capsuled>(r, length));
+    fcl_->capsule_radius = r;
+    fcl_->capsule_length = length;
+  }
+  fcl_->capsule->setTransform(pose);
+  return !fcl_->collides(*fcl_->capsule);
 }
 
 Vec2 toVec2(const ompl::base::State* state) {
@@ -131,7 +159,8 @@ SweptDiskMotionValidator::SweptDiskMotionValidator(const ompl::base::SpaceInform
     : ompl::base::MotionValidator(si), map_(std::move(map)), radius_(robot_radius) {}
 
 bool SweptDiskMotionValidator::checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const {
-  const bool free = map_->isSweptDiskFree(toVec2(s1), toVec2(s2), radius_);
+  // OMPL's contract: s1 is valid.
+  const bool free = map_->isSweepFromFreeStartFree(toVec2(s1), toVec2(s2), radius_);
   if (free) ++valid_; else ++invalid_;
   return free;
 }

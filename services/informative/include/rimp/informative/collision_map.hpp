@@ -29,6 +29,7 @@ struct PlanningMap {
   std::vector<Disk> disks;
 };
 
+/// Not thread-safe: queries reuse their FCL shapes (one map per planning call).
 class CollisionMap {
  public:
   explicit CollisionMap(const PlanningMap& map);
@@ -42,6 +43,8 @@ class CollisionMap {
   bool isDiskFree(const Vec2& c, double r) const;
   /// The disk swept along [a, b] is free (both ends and everything in between).
   bool isSweptDiskFree(const Vec2& a, const Vec2& b, double r) const;
+  /// The same when the disk at a is known to be free (OMPL's motion-validator contract).
+  bool isSweepFromFreeStartFree(const Vec2& a, const Vec2& b, double r) const;
 
  private:
   struct Fcl;
