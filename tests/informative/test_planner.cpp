@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
 #include <ompl/base/samplers/UniformValidStateSampler.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
@@ -420,6 +422,49 @@ TEST(InformationTree, ParametersAreDeclaredByNameAndPrintable) {
   tree.printParameters(out);
   EXPECT_NE(out.str().find("p_v = 0.55"), std::string::npos) << out.str();
   EXPECT_NE(out.str().find("step = 0.5"), std::string::npos) << out.str();
+}
+
+TEST(InformationTree, SolvesAsAnOmplPlannerAndStoresThePathInTheProblemDefinition) {
+  const PlanRequest request = testing::referenceProblems()[2].request;  // C-3
+  auto context = std::make_shared<PlanningContext>(request);
+  const auto& si = context->spaceInformation();
+  auto pdef = std::make_shared<ompl::base::ProblemDefinition>(si);
+  ompl::base::ScopedState<> start(si);
+  fromVec2(request.start.position, start.get());
+  pdef->addStartState(start);
+  pdef->setGoal(std::make_shared<InformationGoal>(si));
+  InformationTree tree(si, context);
+  tree.setProblemDefinition(pdef);
+  tree.setup();
+  const ompl::base::PlannerStatus status = tree.solve(1.0);
+  ASSERT_EQ(status, ompl::base::PlannerStatus::EXACT_SOLUTION);
+  ASSERT_TRUE(pdef->hasSolution());
+  const auto* path = pdef->getSolutionPath()->as<ompl::geometric::PathGeometric>();
+  const std::vector<int> best = tree.bestPath();
+  ASSERT_EQ(path->getStateCount(), best.size());
+  for (std::size_t k = 0; k < best.size(); ++k)
+    EXPECT_EQ(toVec2(path->getState(k)), context->lattice().position(tree.groups()[tree.nodes()[best[k]].group].cell));
+  EXPECT_NEAR(tree.bestCost(), 23.0004, 1e-4);
+  EXPECT_TRUE(path->check());  // OMPL's own validity and motion checks agree with the tree's
+}
+
+TEST(InformationTree, ZeroCrossCovariancesTakeTheFastPathWithTheSameResult) {
+  PlanRequest request = testing::referenceProblems()[7].request;  // B-5
+  PriorObject other;
+  other.id = 2;
+  other.radius = 0.1;
+  other.mean = Vec2(2.0, 2.0);
+  request.objects.push_back(other);
+  PlanRequest with_joint = request;
+  with_joint.joint_covariance = Eigen::MatrixXd::Identity(4, 4);
+  EXPECT_TRUE(PlanningContext(with_joint).blockPath());
+  const PlanResult a = InformativePlanner().plan(request);
+  const PlanResult b = InformativePlanner().plan(with_joint);
+  ASSERT_EQ(a.outcome, PlanOutcome::found);
+  ASSERT_EQ(b.outcome, PlanOutcome::found);
+  EXPECT_EQ(a.stats.cost, b.stats.cost);
+  ASSERT_EQ(a.waypoints.size(), b.waypoints.size());
+  for (std::size_t k = 0; k < a.waypoints.size(); ++k) EXPECT_EQ(a.waypoints[k].position, b.waypoints[k].position);
 }
 
 TEST(InformationTree, ExportsTheTreeAsGraphMLCsvAndJsonWithDetPerNode) {

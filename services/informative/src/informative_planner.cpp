@@ -26,14 +26,6 @@ class SpdlogOutputHandler : public ompl::msg::OutputHandler {
   }
 };
 
-// The goal of problem (2) lives in information space (det Sigma_i <= eps), which a state alone
-// cannot decide; the tree tests it on nodes. This goal only completes OMPL's problem definition.
-class InformationGoal : public ompl::base::Goal {
- public:
-  using ompl::base::Goal::Goal;
-  bool isSatisfied(const ompl::base::State*) const override { return false; }
-};
-
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }

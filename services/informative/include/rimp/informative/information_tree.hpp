@@ -13,6 +13,7 @@
 
 #include "rimp/informative/planning_context.hpp"
 
+#include <ompl/base/Goal.h>
 #include <ompl/base/Planner.h>
 #include <ompl/base/StateSampler.h>
 #include <ompl/datastructures/NearestNeighbors.h>
@@ -29,6 +30,14 @@
 #include <vector>
 
 namespace rimp::informative {
+
+/// The goal of problem (2) lives in information space (det Sigma_i <= eps), which a state alone
+/// cannot decide; the tree tests it on nodes. This goal completes OMPL's problem definition.
+class InformationGoal : public ompl::base::Goal {
+ public:
+  using ompl::base::Goal::Goal;
+  bool isSatisfied(const ompl::base::State*) const override { return false; }
+};
 
 class InformationTree : public ompl::base::Planner {
  public:
@@ -57,6 +66,7 @@ class InformationTree : public ompl::base::Planner {
 
   void setup() override;
   void clear() override;
+  using ompl::base::Planner::solve;  // solve(seconds) as well
   ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
   void getPlannerData(ompl::base::PlannerData& data) const override;
 
