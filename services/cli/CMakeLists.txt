@@ -1,5 +1,5 @@
 # rimp: the command for people.
-set(rimp_cli_sources src/main.cpp src/parse.cpp src/topics.cpp src/echo.cpp src/pub.cpp src/scenario.cpp)
+set(rimp_cli_sources src/main.cpp src/parse.cpp src/topics.cpp src/echo.cpp src/pub.cpp src/scenario.cpp src/monitor.cpp)
 if(TARGET rimp_symbolic)
   list(APPEND rimp_cli_sources src/ltl2ba.cpp)
 else()

@@ -159,7 +159,7 @@ json toJson(const msg::TaskStatus& m) {
           {"distance", m.distance()}, {"phase", toString(m.phase())},
           {"current_action_id", m.current_action_id()}, {"current_action", m.current_action()},
           {"blocked_actions", m.blocked_actions()}, {"message", m.message()},
-          {"last_result_id", m.last_result_id()}};
+          {"last_result_id", m.last_result_id()}, {"controller_state", m.controller_state()}};
 }
 json toJson(const msg::PlanRequest& m) {
   json priors = json::array();

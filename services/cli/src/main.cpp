@@ -30,6 +30,8 @@ void usage(std::ostream& out) {
          "  pub cmd_vel V OMEGA [--duration S]     drive the robot: answer every RobotState with (V, OMEGA)\n"
          "  pub gripper grasp|release ID           one gripper command; prints the simulator's answer\n"
          "  scenario check FILE...                 validate scenario files (exit 2 on the first invalid one)\n"
+         "  wait NODE... [--timeout S]             until each named process reports ready (exit 1 on time-out)\n"
+         "  monitor [--time-limit S] [--quiet]     live progress line; exit 0 accomplished, 1 infeasible, 3 time limit\n"
          "  ltl2ba [--hoa|--spin|--dot] [--task] FORMULA\n"
          "                                         translate an LTL formula to a Buchi automaton\n\n"
          "environment: RIMP_DOMAIN_ID (0..232, default 0), RIMP_DDS_PROFILE (loopback|lan|discovery_server),\n"
@@ -54,7 +56,8 @@ int main(int argc, char** argv) {
   const rimp::cli::Args args(argv + 2, argv + argc);
   const std::map<std::string, int (*)(const rimp::cli::Args&)> commands{
       {"topics", rimp::cli::topics}, {"echo", rimp::cli::echo}, {"pub", rimp::cli::pub},
-      {"scenario", rimp::cli::scenario}, {"ltl2ba", rimp::cli::ltl2ba}};
+      {"scenario", rimp::cli::scenario}, {"ltl2ba", rimp::cli::ltl2ba},
+      {"wait", rimp::cli::wait}, {"monitor", rimp::cli::monitor}};
   auto it = commands.find(command);
   if (it == commands.end()) {
     std::cerr << "rimp: unknown command '" << command << "'\n\n";

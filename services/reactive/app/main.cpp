@@ -28,7 +28,6 @@ class ReactiveProcess {
  public:
   ReactiveProcess(const rimp::scenario::Knowledge& knowledge, rd::Node& node)
       : knowledge_(knowledge), node_(node), executor_(knowledge) {
-    cmd_ = node_.createWriter(rd::topics::kCmdVel);
     gripper_ = node_.createWriter(rd::topics::kGripper);
     plan_ = node_.createWriter(rd::topics::kPlanRequest);
     belief_ = node_.createWriter(rd::topics::kBelief);
@@ -36,6 +35,11 @@ class ReactiveProcess {
     result_ = node_.createWriter(rd::topics::kResult);
     node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
                                              [this](const msg::SymbolicAction& a) { onAction(a); }));
+    // The velocity writer appears only once a task is live (the symbolic controller's first
+    // TaskStatus): until then rimp-sim sees no controller and, in lockstep, holds time still, so
+    // no sim time passes while the processes are still starting.
+    node_.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
+                                                 [this](const msg::TaskStatus&) { engage(); }));
     node_.subscribe(rd::topics::kWaypoints, std::function<void(const msg::WaypointBundle&)>(
                                                 [this](const msg::WaypointBundle& b) {
       executor_.onPlan(b.request_id(), rimp::reactive_app::fromMsg(b));
@@ -66,7 +70,7 @@ class ReactiveProcess {
     }));
     if (!node_.settings().lockstep) {
       node_.addTimer(std::chrono::milliseconds(100), [this] {
-        if (Clock::now() - last_state_at_ > kStaleState) publishCommand(last_step_, 0.0, 0.0);
+        if (cmd_ && Clock::now() - last_state_at_ > kStaleState) publishCommand(last_step_, 0.0, 0.0);
       });
     }
     // Publish the prior beliefs once, so observers see every object from the start.
@@ -77,7 +81,12 @@ class ReactiveProcess {
   }
 
  private:
+  void engage() {
+    if (!cmd_) cmd_ = node_.createWriter(rd::topics::kCmdVel);
+  }
+
   void onAction(const msg::SymbolicAction& a) {
+    engage();
     if (!handled_actions_.insert(a.action_id()).second) return;  // transient-local replay
     const std::string problem = rimp::reactive_app::checkAction(a, knowledge_);
     if (!problem.empty()) {
@@ -94,7 +103,7 @@ class ReactiveProcess {
   }
 
   void tryStep() {
-    if (states_.empty()) return;
+    if (states_.empty() || !cmd_) return;
     if (node_.settings().lockstep) {
       // The oldest step with every sensor in.
       for (auto it = states_.begin(); it != states_.end();) {

@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Runs one scenario with the four processes: rimp-sim, rimp-informative, rimp-reactive,
+# rimp-symbolic, started in that order (each waits for the previous to report ready), stopped in
+# reverse order when the task is accomplished, reported impossible, or the time limit passes.
+# Exit code: 0 accomplished, 1 infeasible, 3 time limit, 2 bad usage or input, 4 stopped.
+#
+# usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
+#                                    [--lan | --discovery-server IP:PORT]
+set -uo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${RIMP_BUILD_DIR:-$top/build}
+rimp="$build/services/cli/rimp"
+
+usage() { sed -n '2,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[[ $# -ge 1 ]] || usage
+scenario=$1; shift
+[[ -f "$scenario" ]] || { echo "run: no scenario file '$scenario'" >&2; exit 2; }
+seed=""; realtime=""; time_limit=600; out=""; profile=loopback; server=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --seed) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "run: --seed needs a non-negative integer" >&2; exit 2; }; seed=$2; shift 2 ;;
+    --realtime) realtime=--realtime; shift ;;
+    --time-limit) [[ $# -ge 2 && "$2" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "run: --time-limit needs seconds" >&2; exit 2; }; time_limit=$2; shift 2 ;;
+    --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
+    --lan) profile=lan; shift ;;
+    --discovery-server) [[ $# -ge 2 ]] || usage; profile=discovery_server; server=$2; shift 2 ;;
+    -h|--help) usage ;;
+    *) echo "run: unknown argument '$1'" >&2; usage ;;
+  esac
+done
+for exe in "$build/sim/rimp-sim" "$build/services/informative/app/rimp-informative" \
+           "$build/services/reactive/app/rimp-reactive" "$build/services/symbolic/app/rimp-symbolic" "$rimp"; do
+  [[ -x "$exe" ]] || { echo "run: $exe is missing: build first (deploy/build.sh)" >&2; exit 2; }
+done
+"$rimp" scenario check "$scenario" >/dev/null || exit 2
+
+export RIMP_DDS_PROFILE=$profile RIMP_DDS_DIR="$top/deploy/dds"
+[[ -n "$server" ]] && export RIMP_DISCOVERY_SERVER=$server
+if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_CLOCK_MODE=lockstep; fi
+
+# A free domain: one where nothing answers discovery.
+if [[ -z "${RIMP_DOMAIN_ID:-}" ]]; then
+  for try in $(seq 0 20); do
+    candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
+    if RIMP_DOMAIN_ID=$candidate "$rimp" topics --timeout 0.6 | grep -q "^no topics"; then
+      export RIMP_DOMAIN_ID=$candidate; break
+    fi
+  done
+  [[ -n "${RIMP_DOMAIN_ID:-}" ]] || { echo "run: no free DDS domain found" >&2; exit 1; }
+fi
+
+name=$(basename "$scenario" .yaml)
+out=${out:-$top/runs/$(date +%Y%m%d-%H%M%S)-$name}
+mkdir -p "$out"
+command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
+
+pids=(); names=()
+stop_all() {
+  for (( i=${#pids[@]}-1; i>=0; i-- )); do kill -INT "${pids[$i]}" 2>/dev/null || true; wait "${pids[$i]}" 2>/dev/null || true; done
+  pids=()
+  command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
+}
+trap 'echo; echo "run: interrupted"; stop_all; exit 4' INT TERM
+
+start() {  # start NAME EXE ARGS...: start it, wait until it reports ready
+  local name=$1; shift
+  "$@" >"$out/$name.log" 2>&1 &
+  pids+=($!); names+=("$name")
+  if ! "$rimp" wait "$name" --timeout 30 2>>"$out/$name.log"; then
+    echo "run: $name did not become ready (see $out/$name.log)" >&2; tail -5 "$out/$name.log" >&2; stop_all; exit 1
+  fi
+}
+echo "run: $name on DDS domain $RIMP_DOMAIN_ID ($profile, $RIMP_CLOCK_MODE); output in $out"
+start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" --time-limit "$time_limit" ${seed:+--seed "$seed"} $realtime
+start rimp-informative "$build/services/informative/app/rimp-informative" "$scenario"
+start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario"
+start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario"
+
+"$rimp" monitor --time-limit "$time_limit" | tee "$out/outcome.txt"
+code=${PIPESTATUS[0]}
+stop_all
+trap - INT TERM
+case $code in
+  0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; *) outcome=stopped ;;
+esac
+printf '{"scenario": "%s", "outcome": "%s", "exit_code": %d, "domain": %d}\n' "$name" "$outcome" "$code" "$RIMP_DOMAIN_ID" >"$out/outcome.json"
+echo "run: $outcome; summary in $out/summary.json"
+exit "$code"

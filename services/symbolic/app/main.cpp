@@ -1,0 +1,212 @@
+// rimp-symbolic: the symbolic controller process (paper §III). Translates the scenario's task
+// once, then commands one manipulation action at a time and follows the automaton on results.
+//
+// Restart-safe: every TaskStatus carries the controller's state; a restarted rimp-symbolic reads
+// the last one (transient-local) and resumes from it instead of starting over. Results are
+// matched by action id, so duplicates and stale results are ignored.
+#include "rimp/dds/convert.hpp"
+#include "rimp/dds/node.hpp"
+#include "rimp/scenario/scenario.hpp"
+#include "rimp/symbolic/controller.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <map>
+#include <optional>
+
+namespace {
+
+namespace rd = rimp::dds;
+namespace msg = rimp::msg;
+namespace sym = rimp::symbolic;
+using Clock = std::chrono::steady_clock;
+
+constexpr auto kResumeWindow = std::chrono::milliseconds(1500);  // wait for a previous TaskStatus
+
+class SymbolicProcess {
+ public:
+  SymbolicProcess(const rimp::scenario::Knowledge& knowledge, sym::SymbolicController controller, rd::Node& node)
+      : knowledge_(knowledge), controller_(std::move(controller)), node_(node) {
+    action_ = node_.createWriter(rd::topics::kAction);
+    status_ = node_.createWriter(rd::topics::kTaskStatus);
+    node_.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
+                                                 [this](const msg::TaskStatus& s) { onPreviousStatus(s); }));
+    node_.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>(
+                                             [this](const msg::ActionResult& r) { onResult(r); }));
+    node_.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>(
+                                                 [this](const msg::RobotState& s) {
+      robot_ = rd::fromMsg(s.pose()).position;
+      node_.setSimTime(s.header().stamp());
+    }));
+    node_.subscribe(rd::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(
+                                             [this](const msg::ObjectBelief& b) { means_[b.object_id()] = rd::fromMsg(b.mean()); }));
+    started_at_ = Clock::now();
+    node_.addTimer(std::chrono::milliseconds(50), [this] { tick(); });
+  }
+
+ private:
+  // A TaskStatus written by an earlier incarnation of this process (ours are skipped).
+  void onPreviousStatus(const msg::TaskStatus& s) {
+    if (resumed_ || decided_once_ || s.header().seq() == 0) return;
+    if (own_statuses_ > 0) return;
+    previous_ = s;
+  }
+
+  void tick() {
+    if (!decided_once_) {
+      if (!previous_ && Clock::now() - started_at_ < kResumeWindow) return;
+      if (previous_) resume(*previous_);
+      decided_once_ = true;
+      decide();
+    }
+  }
+
+  void resume(const msg::TaskStatus& s) {
+    try {
+      controller_.restore(sym::ControllerState::parse(s.controller_state()));
+      next_action_id_ = std::max(next_action_id_, s.current_action_id() + 1);
+      last_result_id_ = s.last_result_id();
+      resumed_ = true;
+      spdlog::info("rimp-symbolic: resuming from automaton state {} (last action {})", s.automaton_state(),
+                   s.current_action_id());
+      // An action still running when we stopped is sent again under a new id: its old result,
+      // if it ever comes, is stale.
+    } catch (const std::invalid_argument& e) {
+      spdlog::warn("rimp-symbolic: previous TaskStatus unusable ({}); starting over", e.what());
+    }
+  }
+
+  double cost(const sym::CandidateAction& a) const {
+    if (!a.action || !robot_) return 0.0;
+    if (a.action->kind == sym::ActionPredicate::Kind::Grasp) {
+      auto it = means_.find(a.action->object);
+      const auto* prior = knowledge_.object(a.action->object);
+      const Vec2 mean = it != means_.end() ? it->second : (prior != nullptr ? prior->mean : *robot_);
+      return (mean - *robot_).norm();
+    }
+    const auto* region = knowledge_.region(a.action->region);
+    return region != nullptr ? (region->centroid() - *robot_).norm() : 0.0;
+  }
+
+  void decide() {
+    const auto d = controller_.next([this](const sym::CandidateAction& a) { return cost(a); });
+    msg::TaskStatus s;
+    s.automaton_state(static_cast<uint32_t>(std::max(0, controller_.state().automaton_state)));
+    s.distance(d.distance);
+    s.last_result_id(last_result_id_);
+    if (d.kind == sym::DecisionKind::Command && d.action.action) {
+      const auto& a = *d.action.action;
+      msg::SymbolicAction m;
+      m.action_id(next_action_id_++);
+      m.kind(a.kind == sym::ActionPredicate::Kind::Grasp ? msg::ACTION_GRASP_OBJECT : msg::ACTION_RELEASE_OBJECT);
+      m.object_id(a.object);
+      m.region(a.region);
+      if (const auto* region = knowledge_.region(a.region)) m.target(rd::toMsg(region->centroid()));
+      m.automaton_state(static_cast<uint32_t>(std::max(0, d.automaton_from)));
+      m.next_state(static_cast<uint32_t>(std::max(0, d.automaton_to)));
+      current_action_id_ = m.action_id();
+      current_text_ = a.toString();
+      action_->publish(m);
+      spdlog::info("rimp-symbolic: action {} {} (d_F {} -> {}{})", m.action_id(), current_text_, d.distance,
+                   d.next_distance, d.fallback_level > 0 ? ", fallback level " + std::to_string(d.fallback_level) : "");
+      s.phase(msg::TASK_RUNNING);
+      s.message(d.fallback_level > 0 ? "fallback level " + std::to_string(d.fallback_level) : "");
+    } else if (d.kind == sym::DecisionKind::Accomplished) {
+      current_text_.clear();
+      s.phase(msg::TASK_ACCOMPLISHED);
+      s.message("task accomplished");
+      spdlog::info("rimp-symbolic: task accomplished");
+    } else {
+      current_text_.clear();
+      s.phase(msg::TASK_INFEASIBLE);
+      s.message("task cannot be accomplished: " + d.message);
+      spdlog::error("rimp-symbolic: task cannot be accomplished: {}", d.message);
+    }
+    s.current_action_id(current_action_id_);
+    s.current_action(current_text_);
+    std::string blocked;
+    for (const auto& b : controller_.blocks()) blocked += (blocked.empty() ? "" : ", ") + b.predicate;
+    s.blocked_actions(blocked);
+    s.controller_state(controller_.state().serialize());
+    ++own_statuses_;
+    status_->publish(s);
+    node_.setState(msg::NODE_ACTIVE, s.message());
+  }
+
+  void onResult(const msg::ActionResult& r) {
+    if (!decided_once_) return;
+    if (r.action_id() != current_action_id_ || current_action_id_ == 0 || !controller_.hasPending()) {
+      spdlog::debug("rimp-symbolic: ignoring result of action {} (current {})", r.action_id(), current_action_id_);
+      return;  // duplicate or stale
+    }
+    last_result_id_ = r.action_id();
+    if (r.outcome() == msg::OUTCOME_SUCCEEDED) {
+      spdlog::info("rimp-symbolic: action {} {} succeeded", r.action_id(), current_text_);
+      controller_.onSuccess();
+    } else {
+      spdlog::warn("rimp-symbolic: action {} {} failed: {}", r.action_id(), current_text_, r.message());
+      controller_.onFailure();
+    }
+    decide();
+  }
+
+  using Vec2 = rimp::geometry::Vec2;
+  const rimp::scenario::Knowledge& knowledge_;
+  sym::SymbolicController controller_;
+  rd::Node& node_;
+  std::shared_ptr<rd::Writer<msg::SymbolicAction>> action_;
+  std::shared_ptr<rd::Writer<msg::TaskStatus>> status_;
+  std::optional<Vec2> robot_;
+  std::map<int, Vec2> means_;
+  std::optional<msg::TaskStatus> previous_;
+  bool resumed_{false};
+  bool decided_once_{false};
+  int own_statuses_{0};
+  Clock::time_point started_at_;
+  std::uint64_t next_action_id_{1};
+  std::uint64_t current_action_id_{0};
+  std::uint64_t last_result_id_{0};
+  std::string current_text_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  rd::SignalGuard signals;  // first: before any thread exists
+  if (argc != 2 || std::string(argv[1]).rfind("-", 0) == 0) {
+    std::cerr << "usage: rimp-symbolic SCENARIO.yaml\n";
+    return (argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) ? 0 : 2;
+  }
+  rimp::scenario::Knowledge knowledge;
+  try {
+    knowledge = rimp::scenario::loadKnowledge(argv[1]);
+  } catch (const rimp::scenario::ScenarioError& e) {
+    std::cerr << e.what();
+    return 2;
+  }
+  std::optional<sym::SymbolicController> controller;
+  try {
+    sym::PredicateSet predicates;
+    for (const auto& o : knowledge.objects) predicates.objects.push_back(o.id);
+    for (const auto& r : knowledge.regions) predicates.regions.push_back(r.name);
+    controller.emplace(sym::SymbolicController::fromTask(knowledge.task, predicates));
+  } catch (const std::exception& e) {
+    std::cerr << argv[1] << ": task: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    rd::Node node("rimp-symbolic", rd::DdsSettings::fromEnvironment());
+    signals.onSignal([&node](int) { node.requestStop(); });
+    const auto explanation = controller->explain();
+    SymbolicProcess process(knowledge, std::move(*controller), node);
+    node.enableStatus();
+    node.setState(msg::NODE_READY, "task " + knowledge.task + " (" + std::to_string(explanation.automaton_states) +
+                                       " automaton states, d_F " + std::to_string(explanation.initial_distance) + ")");
+    node.spin();
+  } catch (const rd::DdsError& e) {
+    std::cerr << "rimp-symbolic: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
