@@ -237,6 +237,36 @@ TEST(InformationTree, CorrelatedPriorUsesTheJointComponentAndMatchesTheOracle) {
   EXPECT_LT(result.waypoints.front().det_sigma_offline, 0.2);  // object 2 seen from the start
 }
 
+TEST(InformationTree, FullyCorrelatedPriorOfSixtyObjectsStaysWithinItsBudget) {
+  PlanRequest request = testing::referenceProblems()[1].request;  // B-3
+  const int n = 60;
+  for (int k = 1; k < n; ++k) {
+    PriorObject object;
+    object.id = 1 + k;
+    object.radius = 0.1;
+    object.mean = Vec2(0.5 + 0.15 * k, 9.5 - 0.1 * k);
+    request.objects.push_back(object);
+  }
+  // Equicorrelated 0.2 between every pair of objects, per axis: SPD, one component of 60.
+  Eigen::MatrixXd joint = Eigen::MatrixXd::Identity(2 * n, 2 * n);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      if (a != b) joint.block(2 * a, 2 * b, 2, 2) = 0.2 * Eigen::Matrix2d::Identity();
+  request.joint_covariance = joint;
+  request.params.time_budget = 0.3;
+  const PlanResult result = InformativePlanner().plan(request);
+  EXPECT_TRUE(result.outcome == PlanOutcome::found || result.outcome == PlanOutcome::infeasible) << result.reason;
+  EXPECT_LT(result.stats.elapsed, 3.0);
+  RecordProperty("outcome", toString(result.outcome));
+  RecordProperty("cost", std::to_string(result.stats.cost));
+  RecordProperty("nodes", std::to_string(result.stats.nodes));
+  if (result.outcome == PlanOutcome::found) {
+    EXPECT_LE(result.waypoints[result.waypoints.size() - 2].det_sigma_offline, request.eps);
+  } else {
+    EXPECT_NE(result.reason.find("not proven infeasible"), std::string::npos) << result.reason;
+  }
+}
+
 TEST(InformationTree, UncorrelatedObjectsDoNotChangeThePlan) {
   PlanRequest one = testing::referenceProblems()[2].request;  // C-3
   PlanRequest many = one;

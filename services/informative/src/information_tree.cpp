@@ -322,8 +322,16 @@ ompl::base::PlannerStatus InformationTree::solve(const ompl::base::PlannerTermin
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   ompl::base::State* sample = si_->allocState();
   std::vector<int> candidates;
+  // The slow path stores a (2m x 2m) joint per node: cap its memory at about 512 MB.
+  const double joint_bytes = 8.0 * std::pow(2.0 * static_cast<double>(context_->component().size()), 2.0);
+  const std::size_t max_joints = static_cast<std::size_t>(std::max(1000.0, 512e6 / joint_bytes));
+  bool memory_capped = false;
   while (best_ < 0 || !first_solution_) {
     if (iterations_ >= max_iterations_ || ptc()) break;
+    if (!context_->blockPath() && joints_.size() >= max_joints) {
+      memory_capped = true;
+      break;
+    }
     const int preferred = pickPreferredNode();
     if (preferred < 0) {
       exhausted_ = true;  // every node expanded, dominated or bounded: best_ is lattice-optimal
@@ -365,8 +373,12 @@ ompl::base::PlannerStatus InformationTree::solve(const ompl::base::PlannerTermin
                  " iterations: no waypoint sequence on the lattice reaches det Sigma_i <= eps";
       return ompl::base::PlannerStatus::ABORT;
     }
-    failure_ = "no solution within the budget (" + std::to_string(iterations_) + " iterations, " +
-               std::to_string(nodes_.size()) + " nodes); not proven infeasible";
+    failure_ = std::string(memory_capped ? "node memory cap reached for the joint covariances of " +
+                                               std::to_string(context_->component().size()) +
+                                               " correlated objects"
+                                         : "no solution within the budget") +
+               " (" + std::to_string(iterations_) + " iterations, " + std::to_string(nodes_.size()) +
+               " nodes); not proven infeasible";
     return ompl::base::PlannerStatus::TIMEOUT;
   }
   if (pdef_) {
