@@ -33,7 +33,7 @@ struct RunResult {
 RunResult run(const ReactiveController& controller, const KinematicWorld& world,
               geometry::Pose2 pose, const Vec2& goal, int rays, double range_max, double dt,
               double time_limit, std::optional<double> carried = std::nullopt,
-              double fov = 2.0 * 3.14159265358979323846) {
+              double fov = 2.0 * 3.14159265358979323846, bool scanner_sees_carried = true) {
   RunResult r;
   std::vector<double> angles = testing::fullTurnAngles(rays);
   if (fov < 2.0 * 3.14159265358979323846) {  // rays over [-fov/2, fov/2], centred on the heading
@@ -46,7 +46,7 @@ RunResult run(const ReactiveController& controller, const KinematicWorld& world,
     o.target = goal;
     o.carried_radius = carried;
     KinematicWorld seen = world;
-    if (carried) seen.disks.push_back({pose.position + (rad + *carried) * Vec2(std::cos(pose.psi), std::sin(pose.psi)), *carried});
+    if (carried && scanner_sees_carried) seen.disks.push_back({pose.position + (rad + *carried) * Vec2(std::cos(pose.psi), std::sin(pose.psi)), *carried});
     o.scan = seen.scan(pose, angles, range_max);
     const Command c = controller.step(o);
     if (c.status == CommandStatus::kReached) {
@@ -230,6 +230,104 @@ TEST(ClosedLoopRandomWorldsLong, HundredWallWorldsNoCollisionAndAtLeast95Percent
   EXPECT_GE(s.reached, 95) << s.reached << "/" << s.worlds;
   std::cout << "random wall worlds (long): " << s.reached << "/" << s.worlds << " reached, "
             << s.collisions << " collisions, " << s.through_collars << " through collars\n";
+}
+
+}  // namespace
+}  // namespace rimp::reactive
+
+namespace rimp::reactive {
+namespace {
+
+// The geometry of deploy/scenarios/single_object.yaml between the known walls: an unknown disk
+// (the pillar) sits inside the collar of 'wall_south' for the carried body, where h is not the
+// identity, and leaves 0.93 m gaps on either side: too narrow for the enclosing disk of
+// reactive.md §4 (1.0 m), wide enough for the robot-object capsule going lengthwise.
+// Carrying past it from the north-west to r1 must keep positive clearance and arrive.
+struct CollarWorld {
+  KinematicWorld world;
+  Polygon wall{{4.0, 0.0}, {4.4, 0.0}, {4.4, 4.0}, {4.0, 4.0}};
+  Polygon wall_north{{6.0, 6.0}, {6.4, 6.0}, {6.4, 10.0}, {6.0, 10.0}};
+  CollarWorld() {
+    world.workspace = {Vec2(0, 0), Vec2(10, 0), Vec2(10, 10), Vec2(0, 10)};
+    world.polygons = {wall, wall_north};
+    world.disks = {{Vec2(5.2, 5.0), 0.35}};
+  }
+};
+
+RunResult carryPastThePillar(const ReactiveParams& params) {
+  CollarWorld w;
+  ReactiveController controller(w.world.workspace, 0.25, params);
+  controller.setFamiliarPolygons({w.wall, w.wall_north}, {0.25});
+  // As in the simulator, the scanner sees through the carried object (it would otherwise hide
+  // the pillar behind it).
+  return run(controller, w.world, {{3.0, 6.5}, -0.3}, Vec2(8.5, 1.75), 101, 3.0, 0.05, 200.0, 0.25,
+             2.0 * 3.14159265358979323846, false);
+}
+
+TEST(ClosedLoopCollar, CarryingPastAnUnknownDiskInsideACollarKeepsPositiveClearance) {
+  const RunResult r = carryPastThePillar(ReactiveParams{});
+  EXPECT_GT(r.min_clearance, 0.0);
+  EXPECT_TRUE(r.reached) << "stopped after " << r.time << " s";
+}
+
+TEST(ClosedLoopCollar, SafetyFilterAloneKeepsPositiveClearance) {
+  ReactiveParams p;
+  p.map_unknown_returns = false;  // the returns rebased as if h were the identity
+  const RunResult r = carryPastThePillar(p);
+  EXPECT_GT(r.min_clearance, 0.0);
+}
+
+TEST(SafetyFilter, LeavesTheLawUnchangedInOpenSpace) {
+  ReactiveController c(Polygon{{0, 0}, {10, 0}, {10, 10}, {0, 10}}, 0.25, ReactiveParams{});
+  KinematicWorld w{Polygon{{0, 0}, {10, 0}, {10, 10}, {0, 10}}, {}, {}};
+  Observation o;
+  o.pose = {{2.0, 5.0}, 0.3};
+  o.target = Vec2(8.0, 5.0);
+  o.scan = w.scan(o.pose, testing::fullTurnAngles(101), 3.0);
+  const Command cmd = c.step(o);
+  EXPECT_EQ(cmd.status, CommandStatus::kMoving);
+  EXPECT_DOUBLE_EQ(cmd.safety_scale, 1.0);
+  EXPECT_GT(cmd.v, 0.0);
+}
+
+Observation observeAt(const KinematicWorld& w, const geometry::Pose2& pose, std::optional<double> carried) {
+  Observation o;
+  o.pose = pose;
+  o.target = Vec2(9.0, 9.0);
+  o.carried_radius = carried;
+  o.scan = w.scan(pose, testing::fullTurnAngles(101), 3.0);
+  return o;
+}
+
+TEST(SafetyFilter, ScalesAFullSpeedCommandIntoAWallSoTheBodyStaysClear) {
+  const Polygon ws{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  ReactiveController c(ws, 0.25, ReactiveParams{});
+  KinematicWorld w{ws, {Polygon{{2.3, 4.0}, {2.6, 4.0}, {2.6, 6.0}, {2.3, 6.0}}}, {}};
+  const geometry::Pose2 pose{{2.0, 5.0}, 0.0};  // body surface 5 cm from the box
+  const Observation o = observeAt(w, pose, std::nullopt);
+  const double s = c.safetyScale(o, 0.4, 0.0);
+  EXPECT_LT(s, 1.0);
+  const auto next = testing::integrateUnicycle(pose, s * 0.4, 0.0, c.params().safety_horizon);
+  EXPECT_GT(w.clearance(next.position) - 0.25, 0.0);
+  EXPECT_DOUBLE_EQ(c.safetyScale(o, 0.0, 1.0), 1.0);  // turning in place sweeps nothing new
+  EXPECT_DOUBLE_EQ(c.safetyScale(observeAt(w, {{2.0, 5.0}, 3.14159}, std::nullopt), 0.4, 0.0), 1.0);
+}
+
+TEST(SafetyFilter, ChecksTheCarriedBodyNotOnlyTheRobot) {
+  const Polygon ws{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  ReactiveController c(ws, 0.25, ReactiveParams{});
+  c.setFamiliarPolygons({}, {0.25});
+  // The object (centre 0.5 m ahead, radius 0.25) is 5 cm from the box; the robot is 55 cm away.
+  KinematicWorld w{ws, {Polygon{{2.8, 4.0}, {3.1, 4.0}, {3.1, 6.0}, {2.8, 6.0}}}, {}};
+  const geometry::Pose2 pose{{2.0, 5.0}, 0.0};
+  const Observation o = observeAt(w, pose, 0.25);
+  const double s = c.safetyScale(o, 0.4, 0.0);
+  EXPECT_LT(s, 1.0);
+  const auto next = testing::integrateUnicycle(pose, s * 0.4, 0.0, c.params().safety_horizon);
+  EXPECT_GT(w.clearance(next.position + 0.5 * Vec2(1, 0)) - 0.25, 0.0);
+  Observation bare = o;
+  bare.carried_radius.reset();
+  EXPECT_DOUBLE_EQ(c.safetyScale(bare, 0.4, 0.0), 1.0);  // the robot alone has room
 }
 
 }  // namespace

@@ -67,7 +67,7 @@ TEST(ReactiveController, RebuildsOnlyWhenTheFamiliarPolygonsChange) {
   EXPECT_EQ(c.map(0.25), before);  // same object: nothing was rebuilt
   EXPECT_TRUE(c.setFamiliarPolygons({kL}, {0.3}));
   EXPECT_NE(c.map(0.25), before);
-  ASSERT_NE(c.map(0.55), nullptr);
+  ASSERT_NE(c.map(c.carriedBodyRadius(0.3)), nullptr);
   EXPECT_EQ(before->trees().size(), 1u);  // the old map stays valid for whoever holds it
 }
 
@@ -194,7 +194,7 @@ TEST(ReactiveControllerPullBack, CarryingCommandMovesTheCarriedCentreAlongTheMod
   ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
   const double rho = 0.2;
   c.setFamiliarPolygons({kL}, {rho});
-  const auto map = c.map(0.25 + rho);
+  const auto map = c.map(c.carriedBodyRadius(rho));
   KinematicWorld w{kWorkspace, {kL}, {}};
   const geometry::Pose2 pose{{3.0, 4.0}, 0.3};
   auto o = observe(w, pose, Vec2(9, 9));

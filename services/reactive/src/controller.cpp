@@ -90,6 +90,8 @@ void ReactiveParams::validate() const {
   if (!(omega_max > 0.0)) bad("omega_max must be > 0");
   if (!(controller.goal_tolerance > 0.0)) bad("goal_tolerance must be > 0");
   if (!(rebase_gap > 0.0)) bad("rebase_gap must be > 0");
+  if (!(safety_horizon > 0.0)) bad("safety_horizon must be > 0");
+  if (safety_samples < 1) bad("safety_samples must be >= 1");
   diffeo().validate();
 }
 
@@ -155,10 +157,16 @@ bool ReactiveController::setFamiliarPolygons(const std::vector<Polygon>& familia
   set->maps[radius_] = DiffeoMap::build(workspace_, familiar, radius_, params_.diffeo());
   for (double rho : carried_radii) {
     if (!(rho > 0.0)) throw std::invalid_argument("ReactiveController: carried radius must be > 0");
-    set->maps[radius_ + rho] = DiffeoMap::build(workspace_, familiar, radius_ + rho, params_.diffeo());
+    set->maps[carriedBodyRadius(rho)] =
+        DiffeoMap::build(workspace_, familiar, carriedBodyRadius(rho), params_.diffeo());
   }
   std::atomic_store(&maps_, std::shared_ptr<const MapSet>(std::move(set)));
   return true;
+}
+
+double ReactiveController::carriedBodyRadius(double rho) const {
+  return params_.carry_as_capsule ? std::min(radius_ + rho, std::max(radius_, rho) + params_.capsule_margin)
+                                  : radius_ + rho;
 }
 
 std::shared_ptr<const DiffeoMap> ReactiveController::map(double body_radius) const {
@@ -175,10 +183,11 @@ Command ReactiveController::step(const Observation& o) const {
     throw std::invalid_argument("ReactiveController::step: pose or target is not finite");
   }
   const double rho = o.carried_radius.value_or(0.0);
-  const auto m = map(radius_ + rho);
+  const double law_radius = o.carried_radius ? carriedBodyRadius(rho) : radius_;
+  const auto m = map(law_radius);
   if (!m) {
     std::ostringstream why;
-    why << "ReactiveController::step: no diffeomorphism built for body radius " << radius_ + rho
+    why << "ReactiveController::step: no diffeomorphism built for body radius " << law_radius
         << " (carrying an object of radius " << rho << "); pass it to setFamiliarPolygons";
     throw std::invalid_argument(why.str());
   }
@@ -196,7 +205,122 @@ Command ReactiveController::step(const Observation& o) const {
     c.model_position = body_centre;
     return c;
   }
-  return o.carried_radius ? stepCarrying(o, *m, rho) : stepUnicycle(o, *m);
+  Command c = o.carried_radius ? stepCarrying(o, *m, rho) : stepUnicycle(o, *m);
+  if (params_.safety_filter && c.status == CommandStatus::kMoving && (c.v != 0.0 || c.omega != 0.0)) {
+    c.safety_scale = safetyScale(o, c.v, c.omega);
+    if (c.safety_scale < params_.safety_turn_below && c.v != 0.0 && c.omega != 0.0) {
+      // (reconstruction) Nearly stopped by the filter: keep the law's turn alone if that is
+      // safe. The carried pair then lines up with the law's direction (its ω turns the heading
+      // towards u_c) instead of pressing its end against the obstacle; a turn in place cannot
+      // bring the bare robot closer to anything, and for the pair the filter checks it.
+      const double turn = safetyScale(o, 0.0, c.omega);
+      if (turn > c.safety_scale) {
+        c.v = 0.0;
+        c.omega *= turn;
+        c.safety_scale = turn;
+        c.safety_turn_only = true;
+        c.model_velocity.setZero();
+        c.model_omega = 0.0;
+        return c;
+      }
+    }
+    c.v *= c.safety_scale;
+    c.omega *= c.safety_scale;
+    c.model_velocity *= c.safety_scale;
+    c.model_omega *= c.safety_scale;
+  }
+  return c;
+}
+
+// The safety filter (reconstruction; see ReactiveParams::safety_filter). The law is provably
+// safe only under its assumptions (unknown obstacles convex and away from the collars; the
+// carried pair inside one disk); this check is made against the real scan in physical space
+// for the actual body, so it holds without them. Each disk of the body (the robot, r at x;
+// carrying, also the object, rho at x + (r + rho) e_psi) gets the Arslan–Koditschek local free
+// space of its own centre (robot: the scan; object: the returns rebased to its centre), a set
+// of centres from which that disk touches nothing sensed. The factor is the largest s in
+// [0, 1] (bisection) for which every sampled pose of the arc of (s v, s omega) over the
+// horizon keeps each centre inside its LF. s = 0 when a disk already touches something.
+double ReactiveController::safetyScale(const Observation& o, double v, double omega) const {
+  const Scan& scan = o.scan;
+  const double rmax = scan.range_max;
+  const std::size_t n = scan.ranges.size();
+  const Vec2 x = o.pose.position;
+  const double psi = o.pose.psi;
+  const double rho = o.carried_radius.value_or(0.0);
+  const bool carrying = o.carried_radius.has_value();
+  const double offset = radius_ + rho;  // robot centre to object centre
+  const Vec2 object_centre = x + offset * unit(psi);
+  const double dtheta = (scan.angles.back() - scan.angles.front()) / static_cast<double>(n - 1);
+
+  // Every return is a real obstacle except one on the carried object's own surface as a
+  // scanner at x would see it: within rho + margin of its centre and on the half facing x (the
+  // simulator's rays pass through the object, so this masks nothing there). Masking the whole
+  // ring instead would punch a hole into an obstacle the object touches, and the rebased scan
+  // would show free space through it.
+  Scan own = scan;
+  std::vector<Vec2> hits(n, Vec2(std::nan(""), std::nan("")));
+  std::vector<double> gaps(n, params_.rebase_gap);
+  for (std::size_t j = 0; j < n; ++j) {
+    const double rj = scan.ranges[j];
+    if (std::isnan(rj) || rj < scan.range_cutoff || rj >= rmax) continue;
+    const Vec2 p = x + rj * unit(psi + scan.angles[j]);
+    if (carrying && (p - object_centre).norm() < rho + params_.safety_carried_margin &&
+        (p - object_centre).dot(x - object_centre) > 0.0) {
+      own.ranges[j] = rmax;
+      continue;
+    }
+    hits[j] = p;
+    gaps[j] = std::max(params_.rebase_gap, 2.5 * rj * dtheta);
+  }
+  // The disks are inflated by safety_margin: the rebased chords between returns lie inside a
+  // convex obstacle's surface, and the scan is noisy.
+  const double margin = params_.safety_margin;
+  if (radius_ + rho + margin >= rmax) return 0.0;
+  const auto lf_robot = LocalFreeSpace::fromScan(o.pose, own, radius_ + margin);
+  if (lf_robot.empty()) return 0.0;
+  std::optional<LocalFreeSpace> lf_object;
+  if (carrying) {
+    Scan at_object;
+    bool full_turn = true;
+    at_object.angles = virtualAngles(scan, full_turn);
+    at_object.range_max = rmax;
+    at_object.range_cutoff = 0.0;
+    at_object.ranges = rebaseReturns(hits, gaps, object_centre, psi, at_object.angles, rmax, full_turn);
+    lf_object = LocalFreeSpace::fromScan(geometry::Pose2{object_centre, psi}, at_object, rho + margin);
+    if (lf_object->empty()) return 0.0;
+  }
+  const double horizon = params_.safety_horizon;
+  const int samples = params_.safety_samples;
+  auto safe = [&](double s) {
+    const double vs = s * v;
+    const double ws = s * omega;
+    for (int i = 1; i <= samples; ++i) {
+      const double t = horizon * static_cast<double>(i) / samples;
+      // Exact unicycle arc from (x, psi).
+      const double psi_t = psi + ws * t;
+      Vec2 x_t;
+      if (std::abs(ws * t) < 1e-9) {
+        x_t = x + vs * t * unit(psi);
+      } else {
+        x_t = x + (vs / ws) * Vec2(std::sin(psi_t) - std::sin(psi), std::cos(psi) - std::cos(psi_t));
+      }
+      if ((x_t - x).norm() > 1e-12 && !geometry::contains(lf_robot.polygon(), x_t)) return false;
+      if (lf_object) {
+        const Vec2 c_t = x_t + offset * unit(psi_t);
+        if ((c_t - object_centre).norm() > 1e-12 && !geometry::contains(lf_object->polygon(), c_t)) return false;
+      }
+    }
+    return true;
+  };
+  if (safe(1.0)) return 1.0;
+  double lo = 0.0;
+  double hi = 1.0;
+  for (int it = 0; it < 14; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (safe(mid) ? lo : hi) = mid;
+  }
+  return lo;
 }
 
 // §3: the bare robot, unicycle law in model space pulled back with Dh and D²h.
@@ -228,6 +352,16 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
     hits[j] = p;
     gaps[j] = std::max(params_.rebase_gap, 2.5 * ranges[j] * dtheta);
   }
+  // Unknown returns inside a collar move with h (reconstruction; h is the identity elsewhere).
+  bool hits_moved = false;
+  if (params_.map_unknown_returns) {
+    for (auto& p : hits) {
+      if (std::isnan(p.x())) continue;
+      const Vec2 hp = map.map(p);
+      if ((hp - p).norm() > 1e-12) hits_moved = true;
+      p = hp;
+    }
+  }
 
   // 3. h(x), Dh(x), D²h(x); model heading φ = angle of Dh e_ψ.
   const auto ev = map.evaluate(x, 2);
@@ -250,7 +384,7 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
   virt.angles = virtualAngles(scan, full_turn);
   virt.range_max = rmax;
   virt.range_cutoff = 0.0;
-  const bool identity_here = full_turn && (y - x).norm() < 1e-12 &&
+  const bool identity_here = full_turn && !hits_moved && (y - x).norm() < 1e-12 &&
                              std::abs(geometry::wrapAngle(phi - psi)) < 1e-12;
   virt.ranges = identity_here
                     ? ranges
@@ -328,7 +462,7 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
   const double psi = o.pose.psi;
   const Vec2 e = unit(psi);
   const Vec2 eperp(-e.y(), e.x());
-  const double body = radius_ + rho;
+  const double body = carriedBodyRadius(rho);
   const Vec2 xc = x + rho * e;
   const Vec2 object_centre = x + (radius_ + rho) * e;
   const Scan& scan = o.scan;
@@ -348,7 +482,7 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
       ++cmd.masked_rays;
       continue;
     }
-    hits[j] = p;
+    hits[j] = params_.map_unknown_returns ? map.map(p) : p;  // see stepUnicycle
     gaps[j] = std::max(params_.rebase_gap, 2.5 * rj * dtheta);
   }
   const auto ev = map.evaluate(xc, 1);

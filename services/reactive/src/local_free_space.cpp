@@ -146,10 +146,17 @@ LocalFreeSpace LocalFreeSpace::fromScan(const Pose2& pose, const Scan& scan, dou
       // Vertex of the parabola through the three rays (uniform spacing assumed locally).
       const double curv = ranges[km] - 2.0 * rk + ranges[kp];
       const double da = 0.5 * (geometry::wrapAngle(angles[kp] - angles[km]));
-      if (curv > 0.0 && da > 0.0) {
+      // Only where the profile is smooth: a neighbour across a depth discontinuity (another
+      // obstacle, a concave corner) says nothing about this surface's curvature.
+      const double smooth = std::max(0.02, rk * 2.0 * da);
+      if (curv > 0.0 && da > 0.0 && std::abs(ranges[km] - rk) <= smooth && std::abs(ranges[kp] - rk) <= smooth) {
         const double delta = std::clamp(0.5 * (ranges[km] - ranges[kp]) / curv, -0.5, 0.5);
         a += delta * da;
-        rk = std::min(rk, rk - 0.25 * (ranges[km] - ranges[kp]) * delta);
+        // The parabola's value at delta (its vertex unless clamped), never below what a flat
+        // surface between the two rays could be: R_k cos(da) (the nearest ray is at most da
+        // from the closest point). That floor keeps the max-margin line off the robot centre.
+        const double at = rk + 0.5 * delta * (ranges[kp] - ranges[km]) + 0.5 * delta * delta * curv;
+        rk = std::max(std::min(rk, at), rk * std::cos(da));
       }
     }
     const Vec2 u(std::cos(a), std::sin(a));

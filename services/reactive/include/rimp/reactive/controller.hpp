@@ -29,6 +29,38 @@ struct ReactiveParams {
   double rebase_gap{0.3};
   /// Rays ending within this distance of the carried object's disk are masked [m].
   double carried_mask_margin{0.05};
+  /// (reconstruction) Unknown-obstacle returns are mapped through h before they enter the
+  /// model-space scan. Where h is the identity (the cited assumption: unknown obstacles away
+  /// from every collar) this changes nothing; where an unknown obstacle sits inside a collar,
+  /// rebasing its returns unchanged would place it wrongly relative to h(x).
+  bool map_unknown_returns{true};
+  /// (reconstruction) Safety filter: the command (v, omega) is multiplied by the largest
+  /// s in [0, 1] for which the actual body (robot disk r at x; when carrying, also the object
+  /// disk rho at x + (r + rho) e_psi) stays, over safety_horizon, inside the physical-space
+  /// local free space built from the real scan (only rays inside the carried object masked).
+  /// A positive scalar on the whole field keeps its direction; s = 1 whenever the provable
+  /// law already keeps the body in the sensed free space.
+  bool safety_filter{true};
+  /// (reconstruction) Carrying, the robot and the object form a capsule of half-width
+  /// max(r, rho) and length 2 (r + rho); the enclosing disk r + rho of reactive.md §4 is too
+  /// wide for gaps the capsule passes lengthwise (single_object.yaml: 0.93 m on either side of
+  /// the pillar for a 1.0 m disk). With this option the law moves x_c = x + rho e_psi as a disk
+  /// of radius max(r, rho) + capsule_margin (familiar polygons dilated by that, unknown returns
+  /// avoided with it); the fully actuated law turns the heading along x_c's velocity, so the
+  /// capsule goes lengthwise, and its two ends are guarded by the safety filter, which checks
+  /// the robot disk and the object disk themselves.
+  bool carry_as_capsule{true};
+  double capsule_margin{0.05};  ///< [m]
+  double safety_horizon{0.1};  ///< [s], at least one control period
+  int safety_samples{4};       ///< poses checked along the arc of the horizon
+  /// The filter ignores returns within rho + this of the carried object's centre (a scanner
+  /// that sees the object reads its surface; the simulator's rays pass through it) [m].
+  double safety_carried_margin{0.01};
+  /// The filter's disks are inflated by this [m] (chords between returns, scan noise).
+  double safety_margin{0.01};
+  /// Below this factor the filter tries the law's turn alone (v = 0), which lines the carried
+  /// pair up with the law's direction instead of pressing it against an obstacle.
+  double safety_turn_below{0.1};
 
   static ReactiveParams fromScenario(const scenario::RobotSpec& robot,
                                      const scenario::ControllerParams& controller);
@@ -66,6 +98,9 @@ struct Command {
   /// d/dt h(x_c)) and, for the unicycle, φ̇ = ω̂.
   Vec2 model_velocity{0.0, 0.0};
   double model_omega{0.0};
+  /// The safety filter's scalar s in [0, 1] applied to (v, omega) (1 when it did not act).
+  double safety_scale{1.0};
+  bool safety_turn_only{false};  ///< the filter kept only the law's turn (v = 0)
 };
 
 class ReactiveController {
@@ -80,10 +115,18 @@ class ReactiveController {
                            const std::vector<double>& carried_radii = {});
   /// The map in use for a body radius (nullptr when none was built for it).
   std::shared_ptr<const DiffeoMap> map(double body_radius) const;
+  /// The disk radius the carrying law uses for an object of radius rho (r + rho, or the
+  /// capsule's half-width plus margin with ReactiveParams::carry_as_capsule).
+  double carriedBodyRadius(double rho) const;
 
   /// One control step. Throws std::invalid_argument for a malformed observation or when no map
   /// was built for the carried radius.
   Command step(const Observation& observation) const;
+
+  /// The safety filter's scalar s in [0, 1] for the command (v, omega) at observation o
+  /// (ReactiveParams::safety_filter): the largest s keeping the actual body in its sensed
+  /// physical local free space over the horizon. step() applies it; public for tests.
+  double safetyScale(const Observation& o, double v, double omega) const;
 
   const ReactiveParams& params() const { return params_; }
   double bodyRadius() const { return radius_; }
