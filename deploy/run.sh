@@ -52,6 +52,7 @@ fi
 name=$(basename "$scenario" .yaml)
 out=${out:-$top/runs/$(date +%Y%m%d-%H%M%S)-$name}
 mkdir -p "$out"
+cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the run folder
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 
 pids=(); names=()
@@ -72,9 +73,11 @@ start() {  # start NAME EXE ARGS...: start it, wait until it reports ready
 }
 echo "run: $name on DDS domain $RIMP_DOMAIN_ID ($profile, $RIMP_CLOCK_MODE); output in $out"
 start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" --time-limit "$time_limit" ${seed:+--seed "$seed"} $realtime
+start rimp-record "$rimp" record --out "$out/recording.mcap"
+pids=("${pids[1]}" "${pids[0]}"); names=("${names[1]}" "${names[0]}")  # the recorder stops last, after rimp-sim
 start rimp-informative "$build/services/informative/app/rimp-informative" "$scenario"
 start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario"
-start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario"
+start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario" --state "$out/symbolic_state.json"
 
 "$rimp" monitor --time-limit "$time_limit" | tee "$out/outcome.txt"
 code=${PIPESTATUS[0]}
@@ -84,5 +87,6 @@ case $code in
   0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; *) outcome=stopped ;;
 esac
 printf '{"scenario": "%s", "outcome": "%s", "exit_code": %d, "domain": %d}\n' "$name" "$outcome" "$code" "$RIMP_DOMAIN_ID" >"$out/outcome.json"
+"$rimp" render "$out" >"$out/render.log" 2>&1 || echo "run: rendering failed (see $out/render.log)" >&2
 echo "run: $outcome; summary in $out/summary.json"
 exit "$code"

@@ -1,11 +1,24 @@
 # Process-level tests: the real executables on their own DDS domains, loopback profile.
-add_executable(test_process test_sim_process.cpp test_cli_process.cpp)
+add_executable(test_process test_sim_process.cpp test_cli_process.cpp test_services_process.cpp)
 target_link_libraries(test_process PRIVATE rimp::dds GTest::gtest_main nlohmann_json::nlohmann_json rimp_warnings)
-set(rimp_extra_processes "\"\"")
 target_compile_definitions(test_process PRIVATE
   RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   RIMP_SIM_EXE="$<TARGET_FILE:rimp-sim>"
-  RIMP_CLI_EXE="$<TARGET_FILE:rimp>"
-  RIMP_EXTRA_PROCESSES=${rimp_extra_processes})
+  RIMP_CLI_EXE="$<TARGET_FILE:rimp>")
 add_dependencies(test_process rimp-sim rimp)
+# The service processes join the shutdown test and get tests of their own when built.
+set(rimp_extra_processes "")
+foreach(exe symbolic informative reactive)
+  if(TARGET rimp-${exe})
+    string(TOUPPER ${exe} upper)
+    target_compile_definitions(test_process PRIVATE RIMP_${upper}_EXE="$<TARGET_FILE:rimp-${exe}>")
+    add_dependencies(test_process rimp-${exe})
+    list(APPEND rimp_extra_processes "\"$<TARGET_FILE:rimp-${exe}>\"")
+  endif()
+endforeach()
+list(JOIN rimp_extra_processes "," rimp_extra_joined)
+if(rimp_extra_joined STREQUAL "")
+  set(rimp_extra_joined "\"\"")
+endif()
+target_compile_definitions(test_process PRIVATE "RIMP_EXTRA_PROCESSES=${rimp_extra_joined}")
 gtest_discover_tests(test_process DISCOVERY_TIMEOUT 60 PROPERTIES LABELS process TIMEOUT 120)

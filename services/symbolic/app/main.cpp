@@ -1,17 +1,24 @@
 // rimp-symbolic: the symbolic controller process (paper §III). Translates the scenario's task
 // once, then commands one manipulation action at a time and follows the automaton on results.
 //
-// Restart-safe: every TaskStatus carries the controller's state; a restarted rimp-symbolic reads
-// the last one (transient-local) and resumes from it instead of starting over. Results are
-// matched by action id, so duplicates and stale results are ignored.
+// Restart-safe: every TaskStatus carries the controller's state. Transient-local history lives
+// only as long as its writer, so a restarted rimp-symbolic cannot get its own last TaskStatus
+// back from DDS once it died; with --state FILE it also keeps that last TaskStatus (JSON) in a
+// file and resumes from it instead of starting over. A TaskStatus still held by a live writer
+// on the domain is used too. Results are matched by action id, so duplicates and stale results
+// are ignored.
 #include "rimp/dds/convert.hpp"
+#include "rimp/dds/json.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
 #include "rimp/symbolic/controller.hpp"
 
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <map>
 #include <optional>
 
@@ -26,8 +33,10 @@ constexpr auto kResumeWindow = std::chrono::milliseconds(1500);  // wait for a p
 
 class SymbolicProcess {
  public:
-  SymbolicProcess(const rimp::scenario::Knowledge& knowledge, sym::SymbolicController controller, rd::Node& node)
-      : knowledge_(knowledge), controller_(std::move(controller)), node_(node) {
+  SymbolicProcess(const rimp::scenario::Knowledge& knowledge, sym::SymbolicController controller, rd::Node& node,
+                  std::string state_file)
+      : knowledge_(knowledge), controller_(std::move(controller)), node_(node), state_file_(std::move(state_file)) {
+    loadStateFile();
     action_ = node_.createWriter(rd::topics::kAction);
     status_ = node_.createWriter(rd::topics::kTaskStatus);
     node_.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
@@ -60,6 +69,44 @@ class SymbolicProcess {
       decided_once_ = true;
       decide();
     }
+  }
+
+  // The TaskStatus a previous run of this process published last, kept in --state FILE.
+  void loadStateFile() {
+    if (state_file_.empty()) return;
+    std::ifstream in(state_file_);
+    if (!in) return;  // first run
+    try {
+      const auto j = nlohmann::json::parse(in);
+      msg::TaskStatus s;
+      s.header().seq(j.at("header").at("seq").get<std::uint64_t>());
+      s.automaton_state(j.at("automaton_state").get<uint32_t>());
+      s.current_action_id(j.at("current_action_id").get<std::uint64_t>());
+      s.last_result_id(j.at("last_result_id").get<std::uint64_t>());
+      s.controller_state(j.at("controller_state").get<std::string>());
+      const std::string phase = j.at("phase").get<std::string>();
+      if (phase == "TASK_ACCOMPLISHED" || phase == "TASK_INFEASIBLE") {
+        spdlog::info("rimp-symbolic: {} records a finished task ({}); starting over", state_file_, phase);
+        return;
+      }
+      previous_ = s;
+    } catch (const std::exception& e) {
+      spdlog::warn("rimp-symbolic: ignoring unreadable state file {}: {}", state_file_, e.what());
+    }
+  }
+
+  void saveStateFile(const msg::TaskStatus& s) const {
+    if (state_file_.empty()) return;
+    const std::string tmp = state_file_ + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << rd::toJson(s).dump() << "\n";
+      if (!out) {
+        spdlog::error("rimp-symbolic: cannot write {}", tmp);
+        return;
+      }
+    }
+    std::rename(tmp.c_str(), state_file_.c_str());  // atomic: never a half-written state
   }
 
   void resume(const msg::TaskStatus& s) {
@@ -131,6 +178,7 @@ class SymbolicProcess {
     s.controller_state(controller_.state().serialize());
     ++own_statuses_;
     status_->publish(s);
+    saveStateFile(s);
     node_.setState(msg::NODE_ACTIVE, s.message());
   }
 
@@ -168,19 +216,35 @@ class SymbolicProcess {
   std::uint64_t current_action_id_{0};
   std::uint64_t last_result_id_{0};
   std::string current_text_;
+  std::string state_file_;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
-  if (argc != 2 || std::string(argv[1]).rfind("-", 0) == 0) {
-    std::cerr << "usage: rimp-symbolic SCENARIO.yaml\n";
-    return (argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) ? 0 : 2;
+  std::string scenario_path, state_file;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << "usage: rimp-symbolic SCENARIO.yaml [--state FILE]\n";
+      return 0;
+    } else if (a == "--state" && i + 1 < argc) {
+      state_file = argv[++i];
+    } else if (a.rfind("-", 0) != 0 && scenario_path.empty()) {
+      scenario_path = a;
+    } else {
+      std::cerr << "rimp-symbolic: unexpected argument '" << a << "'\nusage: rimp-symbolic SCENARIO.yaml [--state FILE]\n";
+      return 2;
+    }
+  }
+  if (scenario_path.empty()) {
+    std::cerr << "usage: rimp-symbolic SCENARIO.yaml [--state FILE]\n";
+    return 2;
   }
   rimp::scenario::Knowledge knowledge;
   try {
-    knowledge = rimp::scenario::loadKnowledge(argv[1]);
+    knowledge = rimp::scenario::loadKnowledge(scenario_path);
   } catch (const rimp::scenario::ScenarioError& e) {
     std::cerr << e.what();
     return 2;
@@ -192,14 +256,14 @@ int main(int argc, char** argv) {
     for (const auto& r : knowledge.regions) predicates.regions.push_back(r.name);
     controller.emplace(sym::SymbolicController::fromTask(knowledge.task, predicates));
   } catch (const std::exception& e) {
-    std::cerr << argv[1] << ": task: " << e.what() << "\n";
+    std::cerr << scenario_path << ": task: " << e.what() << "\n";
     return 2;
   }
   try {
     rd::Node node("rimp-symbolic", rd::DdsSettings::fromEnvironment());
     signals.onSignal([&node](int) { node.requestStop(); });
     const auto explanation = controller->explain();
-    SymbolicProcess process(knowledge, std::move(*controller), node);
+    SymbolicProcess process(knowledge, std::move(*controller), node, state_file);
     node.enableStatus();
     node.setState(msg::NODE_READY, "task " + knowledge.task + " (" + std::to_string(explanation.automaton_states) +
                                        " automaton states, d_F " + std::to_string(explanation.initial_distance) + ")");

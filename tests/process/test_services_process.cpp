@@ -1,0 +1,218 @@
+// rimp-symbolic, rimp-informative and rimp-reactive as processes, driven by the test acting as
+// their peers over DDS (own domain, loopback profile).
+#include "process_util.hpp"
+#include "rimp/dds/convert.hpp"
+#include "rimp/dds/node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+namespace rd = rimp::dds;
+namespace msg = rimp::msg;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kSingle = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
+
+std::vector<std::string> envFor(int domain) {
+  return {"RIMP_DOMAIN_ID=" + std::to_string(domain), "RIMP_DDS_PROFILE=loopback",
+          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep"};
+}
+
+rd::DdsSettings settingsFor(int domain) {
+  rd::DdsSettings s;
+  s.domain_id = domain;
+  s.profile_dir = RIMP_SOURCE_DIR "/deploy/dds";
+  return s;
+}
+
+template <class Pred>
+bool spinUntil(rd::Node& node, Pred pred, std::chrono::milliseconds timeout = 20000ms) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    node.spinOnce(5ms);
+    if (pred()) return true;
+  }
+  return false;
+}
+
+msg::ActionResult result(std::uint64_t id, bool ok) {
+  msg::ActionResult r;
+  r.action_id(id);
+  r.outcome(ok ? msg::OUTCOME_SUCCEEDED : msg::OUTCOME_FAILED);
+  r.reason(ok ? msg::FAILURE_NONE : msg::FAILURE_UNREACHABLE);
+  return r;
+}
+
+}  // namespace
+
+#ifdef RIMP_SYMBOLIC_EXE
+TEST(SymbolicProcess, CommandsFigureOneTaskIgnoresStaleResultsAndResumesAfterRestart) {
+  const int domain = 51;
+  std::vector<msg::SymbolicAction> actions;
+  std::vector<msg::TaskStatus> statuses;
+  rd::Node peer("test-reactive", settingsFor(domain));
+  peer.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
+                                          [&](const msg::SymbolicAction& a) { actions.push_back(a); }));
+  peer.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
+                                              [&](const msg::TaskStatus& s) { statuses.push_back(s); }));
+  auto results = peer.createWriter(rd::topics::kResult);
+  const std::string state = ::testing::TempDir() + "/symbolic_state.json";
+  std::remove(state.c_str());
+  {
+    rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle, "--state", state}, envFor(domain));
+    ASSERT_TRUE(spinUntil(peer, [&] { return actions.size() == 1; })) << "no first action";
+    EXPECT_EQ(actions[0].kind(), msg::ACTION_GRASP_OBJECT);
+    EXPECT_EQ(actions[0].object_id(), 1);
+    auto ok = result(actions[0].action_id(), true);
+    results->publish(ok);
+    ASSERT_TRUE(spinUntil(peer, [&] { return actions.size() == 2; })) << "no second action";
+    EXPECT_EQ(actions[1].kind(), msg::ACTION_RELEASE_OBJECT);
+    EXPECT_EQ(actions[1].region(), "r1");
+    EXPECT_NEAR(actions[1].target().x(), 8.5, 1e-9);  // r1's centroid
+    // A duplicate of the first result changes nothing.
+    auto dup = result(actions[0].action_id(), true);
+    results->publish(dup);
+    spinUntil(peer, [] { return false; }, 500ms);
+    EXPECT_EQ(actions.size(), 2u);
+    symbolic.signal(SIGTERM);
+    ASSERT_EQ(symbolic.waitExit(2s).value_or(-1), 0);
+  }
+  // Restarted, it resumes from its last TaskStatus: the release is due, not the grasp again.
+  actions.clear();
+  rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle, "--state", state}, envFor(domain));
+  ASSERT_TRUE(spinUntil(peer, [&] {
+    for (const auto& a : actions)
+      if (a.action_id() > 2) return true;
+    return false;
+  })) << "no action after the restart";
+  const auto& resumed = actions.back();
+  EXPECT_EQ(resumed.kind(), msg::ACTION_RELEASE_OBJECT);
+  EXPECT_GT(resumed.action_id(), 2u);  // a new id: a late result of the old action is stale
+  auto done = result(resumed.action_id(), true);
+  results->publish(done);
+  ASSERT_TRUE(spinUntil(peer, [&] { return !statuses.empty() && statuses.back().phase() == msg::TASK_ACCOMPLISHED; }));
+  symbolic.signal(SIGTERM);
+  EXPECT_EQ(symbolic.waitExit(2s).value_or(-1), 0);
+}
+
+TEST(SymbolicProcess, AReleaseThatAlwaysFailsEndsInfeasibleNamingIt) {
+  const int domain = 52;
+  std::vector<msg::SymbolicAction> actions;
+  std::vector<msg::TaskStatus> statuses;
+  rd::Node peer("test-reactive", settingsFor(domain));
+  peer.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
+                                          [&](const msg::SymbolicAction& a) { actions.push_back(a); }));
+  peer.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
+                                              [&](const msg::TaskStatus& s) { statuses.push_back(s); }));
+  auto results = peer.createWriter(rd::topics::kResult);
+  rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle}, envFor(domain));
+  std::size_t answered = 0;
+  ASSERT_TRUE(spinUntil(peer, [&] {
+    while (answered < actions.size()) {
+      const auto& a = actions[answered++];
+      auto r = result(a.action_id(), a.kind() == msg::ACTION_GRASP_OBJECT);
+      results->publish(r);
+    }
+    return !statuses.empty() && statuses.back().phase() == msg::TASK_INFEASIBLE;
+  })) << "never reported infeasible";
+  EXPECT_NE(statuses.back().message().find("ReleaseObject(1, r1)"), std::string::npos) << statuses.back().message();
+  symbolic.signal(SIGTERM);
+  EXPECT_EQ(symbolic.waitExit(2s).value_or(-1), 0);
+}
+
+TEST(SymbolicProcess, UnknownPredicateInTheTaskExitsWithTwo) {
+  const std::string bad = ::testing::TempDir() + "/bad_task.yaml";
+  {
+    std::ifstream in(kSingle);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("task: F(grasp_1 && F release_1_r1)"), 35, "task: F(grasp_7 && F release_1_r1)");
+    std::ofstream(bad) << text;
+  }
+  rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {bad}, envFor(53));
+  EXPECT_EQ(symbolic.waitExit(10s).value_or(-1), 2);
+}
+#endif
+
+#ifdef RIMP_INFORMATIVE_EXE
+TEST(InformativeProcess, AnswersValidRequestsAndRejectsInvalidOnesWithAReason) {
+  const int domain = 54;
+  rimp::test::Child planner(RIMP_INFORMATIVE_EXE, {kSingle}, envFor(domain));
+  rd::Node peer("test-reactive", settingsFor(domain));
+  std::map<std::uint64_t, msg::WaypointBundle> bundles;
+  peer.subscribe(rd::topics::kWaypoints, std::function<void(const msg::WaypointBundle&)>(
+                                             [&](const msg::WaypointBundle& b) { bundles[b.request_id()] = b; }));
+  auto requests = peer.createWriter(rd::topics::kPlanRequest);
+  msg::PlanRequest r;
+  r.request_id(1);
+  r.object_id(1);
+  r.start(rd::toMsg(rimp::geometry::Vec2(1.0, 1.0)));
+  r.robot_radius(0.25);
+  msg::ObjectPrior p;
+  p.object_id(1);
+  p.radius(0.25);
+  p.mean(rd::toMsg(rimp::geometry::Vec2(2.8, 7.1)));
+  p.covariance({0.6, 0.15, 0.15, 0.4});
+  r.priors().push_back(p);
+  r.world_map().boundary(rd::toMsg(rimp::geometry::Polygon{{0, 0}, {10, 0}, {10, 10}, {0, 10}}));
+  requests->publish(r);
+  ASSERT_TRUE(spinUntil(peer, [&] { return bundles.count(1); })) << "no answer to a valid request";
+  const auto& found = bundles[1];
+  ASSERT_EQ(found.outcome(), msg::PLAN_FOUND) << found.reason();
+  ASSERT_FALSE(found.waypoints().empty());
+  EXPECT_NEAR(found.waypoints()[0].position().x(), 1.0, 1e-9);  // w(0) = x(0)
+  // x* lies on the circle of radius r + rho_1 around mu_1.
+  const auto xs = rd::fromMsg(found.grasp_point());
+  EXPECT_NEAR((xs - rimp::geometry::Vec2(2.8, 7.1)).norm(), 0.5, 1e-6);
+  EXPECT_LE(found.waypoints().back().det_sigma_offline(), 1e-3);
+
+  // A covariance that is not positive definite.
+  r.request_id(2);
+  r.priors()[0].covariance({1.0, 2.0, 2.0, 1.0});
+  requests->publish(r);
+  // An unknown object.
+  r.request_id(3);
+  r.priors()[0].covariance({0.6, 0.15, 0.15, 0.4});
+  r.object_id(9);
+  requests->publish(r);
+  ASSERT_TRUE(spinUntil(peer, [&] { return bundles.count(2) && bundles.count(3); }));
+  EXPECT_EQ(bundles[2].outcome(), msg::PLAN_INVALID_REQUEST);
+  EXPECT_NE(bundles[2].reason().find("positive definite"), std::string::npos) << bundles[2].reason();
+  EXPECT_EQ(bundles[3].outcome(), msg::PLAN_INVALID_REQUEST);
+  EXPECT_NE(bundles[3].reason().find("9"), std::string::npos) << bundles[3].reason();
+  planner.signal(SIGTERM);
+  EXPECT_EQ(planner.waitExit(2s).value_or(-1), 0);
+}
+#endif
+
+#ifdef RIMP_REACTIVE_EXE
+TEST(ReactiveProcess, RejectsAnActionOnAnUnknownObjectOrRegion) {
+  const int domain = 55;
+  rimp::test::Child reactive(RIMP_REACTIVE_EXE, {kSingle}, envFor(domain));
+  rd::Node peer("test-symbolic", settingsFor(domain));
+  std::map<std::uint64_t, msg::ActionResult> got;
+  peer.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>(
+                                          [&](const msg::ActionResult& r) { got[r.action_id()] = r; }));
+  auto actions = peer.createWriter(rd::topics::kAction);
+  msg::SymbolicAction a;
+  a.action_id(1);
+  a.kind(msg::ACTION_GRASP_OBJECT);
+  a.object_id(4);
+  actions->publish(a);
+  a.action_id(2);
+  a.kind(msg::ACTION_RELEASE_OBJECT);
+  a.object_id(1);
+  a.region("r9");
+  actions->publish(a);
+  ASSERT_TRUE(spinUntil(peer, [&] { return got.size() == 2; }));
+  EXPECT_EQ(got[1].reason(), msg::FAILURE_INVALID_ACTION);
+  EXPECT_NE(got[1].message().find("object 4"), std::string::npos) << got[1].message();
+  EXPECT_EQ(got[2].reason(), msg::FAILURE_INVALID_ACTION);
+  EXPECT_NE(got[2].message().find("r9"), std::string::npos) << got[2].message();
+  reactive.signal(SIGTERM);
+  EXPECT_EQ(reactive.waitExit(2s).value_or(-1), 0);
+}
+#endif
