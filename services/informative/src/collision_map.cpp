@@ -6,7 +6,7 @@
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
-#include <fcl/math/bv/AABB.h>
+#include <fcl/math/bv/OBB.h>
 #include <fcl/narrowphase/collision.h>
 
 #include <ompl/base/SpaceInformation.h>
@@ -20,8 +20,9 @@ namespace {
 constexpr double kWallHalfHeight = 1.0;
 
 // One collision object per edge, so that the broadphase culls far edges of a large polygon (the
-// boundary's bounding box is the whole workspace). AABB bounding volumes: FCL fits the query
-// shape into the mesh's BV type on every query, and fitting an OBB costs an eigen-decomposition.
+// boundary's bounding box is the whole workspace). OBB bounding volumes: FCL fits the query shape
+// into the mesh's BV type on every query; for OBB that is closed form for spheres and capsules
+// (OBBRSS fits a point cloud with an eigen-decomposition, AABB copies and transforms the mesh).
 std::vector<std::shared_ptr<fcl::CollisionGeometryd>> wallsOf(const Polygon& polygon) {
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> walls;
   const std::size_t n = polygon.size();
@@ -33,7 +34,7 @@ std::vector<std::shared_ptr<fcl::CollisionGeometryd>> wallsOf(const Polygon& pol
                                               {b.x(), b.y(), kWallHalfHeight},
                                               {a.x(), a.y(), kWallHalfHeight}};
     const std::vector<fcl::Triangle> triangles{{0, 1, 2}, {0, 2, 3}};
-    auto model = std::make_shared<fcl::BVHModel<fcl::AABBd>>();
+    auto model = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
     model->beginModel();
     model->addSubModel(vertices, triangles);
     model->endModel();
