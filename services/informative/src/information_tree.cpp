@@ -288,12 +288,12 @@ void InformationTree::expand(int node, int input) {
   child.det = child.sigma.determinant();
   child.cost = parent.cost + child.det;
   child.solution = child.det <= context_->request().eps;
-  child.group = groupOf(next);
   if (best_ >= 0) {
-    // Branch and bound before storing anything.
+    // Branch and bound before storing anything (not even a new group).
     const double bound = child.solution ? child.cost : context_->lowerBound(next, child.cost, child.det);
     if (bound >= bestCost() - kCostTolerance) return;
   }
+  child.group = groupOf(next);
   addNode(child, context_->blockPath() ? nullptr : &joint);
 }
 
