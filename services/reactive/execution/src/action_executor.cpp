@@ -16,6 +16,29 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
 
+// Andrew's monotone chain: the convex hull of points, counter-clockwise, no collinear points.
+Polygon convexHull(std::vector<Vec2> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (pts.size() < 3) return Polygon(pts.begin(), pts.end());
+  auto cross = [](const Vec2& o, const Vec2& a, const Vec2& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Vec2> h(2 * pts.size());
+  std::size_t k = 0;
+  for (const auto& p : pts) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 1e-12) --k;
+    h[k++] = p;
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 1e-12) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k - 1);
+  return Polygon(h.begin(), h.end());
+}
+
 Eigen::Matrix2d rotation(double psi) {
   Eigen::Matrix2d r;
   r << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
@@ -185,6 +208,7 @@ void ActionExecutor::onGripperResult(std::uint64_t command_id, bool accepted, co
 StepOutput ActionExecutor::step(const StepInput& in) {
   StepOutput out;
   last_time_ = in.time;
+  last_pose_ = in.pose;
   if (pending_outcome_) {
     out.outcome = pending_outcome_;
     pending_outcome_.reset();
@@ -269,42 +293,65 @@ void ActionExecutor::updateSensedMap(const StepInput& in, StepOutput& out) {
   }
 }
 
+std::vector<ActionExecutor::SensedCluster> ActionExecutor::sensedClusters() const {
+  // Sensed points, less those that the current beliefs explain as movable objects, clustered
+  // over neighbouring grid cells. Unknown obstacles are convex (paper §II), so the convex hull
+  // of one obstacle's returns lies inside it, up to the scan noise.
+  std::map<std::pair<long, long>, std::pair<Vec2, double>> cells;
+  for (const auto& [cell, entry] : sensed_) {
+    bool object = false;
+    for (const auto& b : beliefs_)
+      if ((entry.first - b.mean).norm() < b.radius + 0.2) object = true;
+    if (!object) cells.emplace(cell, entry);
+  }
+  std::vector<SensedCluster> clusters;
+  std::set<std::pair<long, long>> done;
+  for (const auto& [start, first] : cells) {
+    if (done.count(start)) continue;
+    SensedCluster c;
+    c.newest = first.second;
+    std::vector<std::pair<long, long>> stack{start};
+    done.insert(start);
+    while (!stack.empty()) {
+      const auto cell = stack.back();
+      stack.pop_back();
+      const auto& entry = cells.at(cell);
+      c.points.push_back(entry.first);
+      c.newest = std::max(c.newest, entry.second);
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = -1; dy <= 1; ++dy) {
+          const std::pair<long, long> n{cell.first + dx, cell.second + dy};
+          if (cells.count(n) && done.insert(n).second) stack.push_back(n);
+        }
+    }
+    c.hull = convexHull(c.points);
+    clusters.push_back(std::move(c));
+  }
+  return clusters;
+}
+
 informative::PlanningMap ActionExecutor::planningMap(int except_object) const {
   informative::PlanningMap map;
   map.boundary = knowledge_.workspace.boundary;
   for (const auto& p : knowledge_.workspace.known) map.polygons.push_back(p.vertices);
   for (const auto& p : recognized_) map.polygons.push_back(p.vertices);
-  // Sensed points, less those that the current beliefs explain as movable objects, clustered
-  // over neighbouring grid cells into disks (an outer estimate of the seen surface).
-  std::map<std::pair<long, long>, Vec2> cells;
-  for (const auto& [cell, entry] : sensed_) {
-    bool object = false;
-    for (const auto& b : beliefs_)
-      if ((entry.first - b.mean).norm() < b.radius + 0.2) object = true;
-    if (!object) cells.emplace(cell, entry.first);
-  }
-  std::set<std::pair<long, long>> done;
-  for (const auto& [start, p0] : cells) {
-    if (done.count(start)) continue;
-    std::vector<Vec2> points;
-    std::vector<std::pair<long, long>> stack{start};
-    done.insert(start);
-    while (!stack.empty()) {
-      const auto c = stack.back();
-      stack.pop_back();
-      points.push_back(cells.at(c));
-      for (long dx = -1; dx <= 1; ++dx)
-        for (long dy = -1; dy <= 1; ++dy) {
-          const std::pair<long, long> n{c.first + dx, c.second + dy};
-          if (cells.count(n) && done.insert(n).second) stack.push_back(n);
-        }
+  // Each cluster of sensed points becomes the convex hull of its points, each point widened to
+  // a small square so that a face seen edge-on still has area. The robot stands where it
+  // stands: a hull that would reach its disk (noise, two obstacles merged) falls back to small
+  // disks at the points that keep clear of it, so the planner never sees its start in collision.
+  const double r = knowledge_.robot.radius;
+  const double w = params_.sensed_point_radius;
+  for (const auto& c : sensedClusters()) {
+    std::vector<Vec2> corners;
+    for (const auto& p : c.points)
+      for (const Vec2 d : {Vec2(w, w), Vec2(-w, w), Vec2(-w, -w), Vec2(w, -w)}) corners.push_back(p + d);
+    const Polygon hull = convexHull(corners);
+    if (hull.size() >= 3 && geometry::signedDistance(hull, last_pose_.position) > r + 0.01) {
+      map.polygons.push_back(hull);
+      continue;
     }
-    Vec2 centre = Vec2::Zero();
-    for (const auto& p : points) centre += p;
-    centre /= static_cast<double>(points.size());
-    double radius = 0.0;
-    for (const auto& p : points) radius = std::max(radius, (p - centre).norm());
-    map.disks.push_back(geometry::Disk{centre, std::max(0.1, radius + 0.05)});
+    for (const auto& p : c.points)
+      if ((p - last_pose_.position).norm() > r + w + 0.01) map.disks.push_back(geometry::Disk{p, w});
   }
   for (const auto& b : beliefs_) {
     if (b.id == except_object || b.held) continue;
@@ -333,8 +380,13 @@ bool ActionExecutor::freeForDisk(const Vec2& p, double radius, int ignore_object
 }
 
 bool ActionExecutor::nearSensedSince(const Vec2& p, double radius, double since) const {
+  // Condition (iii): w(k+1) inside an obstacle sensed since the plan: the robot's disk there
+  // would touch a sensed return, or w(k+1) lies inside the hull of a sensed obstacle (for a
+  // convex obstacle the hull of its returns is inside it); recognized polygons count as sensed.
   for (const auto& [cell, entry] : sensed_)
     if (entry.second > since && (entry.first - p).norm() < radius) return true;
+  for (const auto& c : sensedClusters())
+    if (c.newest > since && c.hull.size() >= 3 && geometry::contains(c.hull, p)) return true;
   for (const auto& poly : recognized_)
     if (geometry::signedDistance(poly.vertices, p) < radius) return true;
   return false;
@@ -559,15 +611,17 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
             const double deviation = (b->mean - w.mu_offline).norm();
             const Vec2 next = t.waypoints[t.k + 1].position;
             std::optional<PlanReason> trigger;
-            if (det_online > w.det_sigma_offline + th.eps_sigma) {
-              trigger = PlanReason::Uncertainty;
-              spdlog::info("reactive: replan (i) at w({}): det Sigma_online = {:.4g} > det Sigma_offline = {:.4g} + {:.1g}",
-                           t.k, det_online, w.det_sigma_offline, th.eps_sigma);
-            } else if (deviation > th.eps_mu) {
+            // (ii) is checked first: when the online mean has left the plan's, the plan's
+            // covariance was predicted at the wrong place too, so (ii) is the cause of both.
+            if (deviation > th.eps_mu) {
               trigger = PlanReason::MeanDeviation;
               spdlog::info("reactive: replan (ii) at w({}): |mu_online - mu_offline| = {:.3f} m > eps_mu = {:.2f} m",
                            t.k, deviation, th.eps_mu);
-            } else if (t.k + 1 < F && nearSensedSince(next, r + 0.05, t.plan_time)) {
+            } else if (det_online > w.det_sigma_offline + th.eps_sigma) {
+              trigger = PlanReason::Uncertainty;
+              spdlog::info("reactive: replan (i) at w({}): det Sigma_online = {:.4g} > det Sigma_offline = {:.4g} + {:.1g}",
+                           t.k, det_online, w.det_sigma_offline, th.eps_sigma);
+            } else if (t.k + 1 < F && nearSensedSince(next, r, t.plan_time)) {
               trigger = PlanReason::WaypointInObstacle;
               spdlog::info("reactive: replan (iii) at w({}): w({}) = {} lies in an obstacle sensed since the plan",
                            t.k, t.k + 1, geometry::toString(next));

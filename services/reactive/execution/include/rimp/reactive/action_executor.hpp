@@ -38,6 +38,7 @@ struct ExecutorParams {
   double stall_progress{0.05};      ///< less progress than this over stall_time is a stall [m]
   double sensed_cell{0.1};          ///< grid of sensed unknown-obstacle points [m]
   double fix_clearance{0.2};        ///< extra clearance of a Fix-mode drop point x** [m]
+  double sensed_point_radius{0.04}; ///< half-width a sensed return is widened by on the planning map [m]
 };
 
 /// What the reactive controller knows of one object (the online belief).
@@ -152,6 +153,12 @@ class ActionExecutor {
  private:
   struct Task;
   struct Current;
+  struct SensedCluster {
+    std::vector<Vec2> points;
+    Polygon hull;       ///< convex hull of the points (CCW)
+    double newest{0.0};  ///< when its newest point was first seen
+  };
+  std::vector<SensedCluster> sensedClusters() const;
 
   void updateBeliefs(const StepInput& in, StepOutput& out);
   void updateSensedMap(const StepInput& in, StepOutput& out);
@@ -181,6 +188,7 @@ class ActionExecutor {
   std::uint64_t next_gripper_id_{1};
   ExecutorStatus status_;
   double last_time_{0.0};
+  geometry::Pose2 last_pose_;
   bool familiar_built_{false};
 };
 
