@@ -95,3 +95,17 @@ TEST(CliUsage, BadArgumentsExitWithTwo) {
   EXPECT_EQ(runCli({"pub", "gripper", "grasp", "0"}, 42, "bad4").first, 2);
   EXPECT_EQ(runCli({"echo", "robot/state", "--count", "-3"}, 42, "bad5").first, 2);
 }
+
+TEST(CliSymbolic, TaskExplainGivesTheNominalSequenceOfFigureOne) {
+  const auto [rc, out] = runCli({"task", "explain", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml"}, 43, "explain");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("nominal actions: GraspObject(1) ReleaseObject(1, r1) (task accomplished)"), std::string::npos) << out;
+  EXPECT_NE(out.find("distance of the initial state: 2"), std::string::npos) << out;
+}
+
+TEST(CliSymbolic, Ltl2baRejectsNextInTaskModeWithExitTwo) {
+  EXPECT_EQ(runCli({"ltl2ba", "--task", "F(grasp_1 && X grasp_2)"}, 43, "ltl_bad").first, 2);
+  const auto [rc, out] = runCli({"ltl2ba", "--hoa", "GF a && GF b"}, 43, "ltl_ok");
+  ASSERT_EQ(rc, 0);
+  EXPECT_NE(out.find("HOA: v1"), std::string::npos) << out;
+}

@@ -1,0 +1,47 @@
+// rimp task explain SCENARIO: what the symbolic controller makes of the scenario's task —
+// automaton size before and after pruning, the distance of the initial state, and the nominal
+// action sequence if every action succeeds (ties broken by distance from the start pose).
+#include <iostream>
+
+#include "commands.hpp"
+#include "rimp/scenario/scenario.hpp"
+#include "rimp/symbolic/controller.hpp"
+
+namespace rimp::cli {
+
+int task(const Args& args) {
+  if (args.size() != 2 || args[0] != "explain") {
+    std::cerr << "usage: rimp task explain SCENARIO.yaml\n";
+    return 2;
+  }
+  scenario::Knowledge k;
+  try {
+    k = scenario::loadKnowledge(args[1]);
+  } catch (const scenario::ScenarioError& e) {
+    std::cerr << e.what();
+    return 2;
+  }
+  symbolic::PredicateSet predicates;
+  for (const auto& o : k.objects) predicates.objects.push_back(o.id);
+  for (const auto& r : k.regions) predicates.regions.push_back(r.name);
+  try {
+    auto controller = symbolic::SymbolicController::fromTask(k.task, predicates);
+    const auto start = k.robot.initial_pose.position;
+    const auto explanation = controller.explain([&](const symbolic::CandidateAction& a) {
+      if (!a.action) return 0.0;
+      if (a.action->kind == symbolic::ActionPredicate::Kind::Grasp) {
+        const auto* o = k.object(a.action->object);
+        return o != nullptr ? (o->mean - start).norm() : 0.0;
+      }
+      const auto* r = k.region(a.action->region);
+      return r != nullptr ? (r->centroid() - start).norm() : 0.0;
+    });
+    std::cout << "task: " << k.task << "\n" << explanation.toString();
+  } catch (const std::exception& e) {
+    std::cerr << args[1] << ": task: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace rimp::cli
