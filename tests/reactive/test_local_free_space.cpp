@@ -160,5 +160,29 @@ TEST(FeedbackLaws, UnicycleNeverReversesAndTurnsTowardsTheAngularGoal) {
   EXPECT_GT(unicycleLaw(c.pose.position, 1.5, g2, 0.4, 0.4).v, 0.0);
 }
 
+// Driving straight at an obstacle's closest point puts the max-margin vertex of LF exactly on
+// the heading ray (replan_hidden.yaml: heading pi/4 at a slab across the diagonal); the reach
+// along the heading must still be the distance to that vertex, not 0 (which stopped the robot).
+TEST(LocalFreeSpace, ReachAlongARayThroughAVertexIsNotZero) {
+  const Polygon ws{{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  const Polygon slab{{3.0, 3.0}, {3.4, 2.6}, {7.0, 6.2}, {6.6, 6.6}};  // across the diagonal
+  KinematicWorld w{ws, {geometry::counterClockwise(slab)}, {}};
+  std::vector<double> angles(101);
+  for (int i = 0; i < 101; ++i) angles[i] = -M_PI + 2.0 * M_PI * (i + 0.5) / 101.0;  // a ray at 0
+  const geometry::Pose2 pose{{5.0, 3.0}, 0.0};
+  // Pick the heading towards the closest point of the slab's face (normal (1, -1) / sqrt 2).
+  const Vec2 n = Vec2(-1.0, 1.0).normalized();
+  geometry::Pose2 p = pose;
+  p.psi = std::atan2(n.y(), n.x());
+  const Scan scan = w.scan(p, angles, 3.0);
+  LocalFreeSpaceOptions plain;
+  plain.refine_minima = false;
+  const auto lf = LocalFreeSpace::fromScan(p, scan, 0.25, plain);
+  ASSERT_FALSE(lf.empty());
+  const double range_ahead = scan.ranges[50];
+  ASSERT_LT(range_ahead, 3.0);
+  EXPECT_NEAR(lf.reach(n), 0.5 * (range_ahead - 0.25), 1e-6);
+}
+
 }  // namespace
 }  // namespace rimp::reactive

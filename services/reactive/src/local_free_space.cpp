@@ -186,8 +186,24 @@ Vec2 LocalFreeSpace::project(const Vec2& p) const {
 
 double LocalFreeSpace::reach(const Vec2& unit_direction) const {
   if (empty()) return 0.0;
-  const auto t = geometry::rayPolygonIntersection(center_, unit_direction, polygon_);
-  return t ? std::max(0.0, *t) : 0.0;
+  // Own ray cast with a tolerance on the edge parameter: a ray through a vertex exactly (the
+  // max-margin vertex lies on the heading when the robot drives straight at an obstacle's
+  // closest point) must not slip between the two edges that share it and report no exit.
+  const Vec2& o = center_;
+  const Vec2& d = unit_direction;
+  double best = std::numeric_limits<double>::infinity();
+  const std::size_t m = polygon_.size();
+  for (std::size_t i = 0; i < m; ++i) {
+    const Vec2& p = polygon_[i];
+    const Vec2 e = polygon_[(i + 1) % m] - p;
+    const double den = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(den) < 1e-15) continue;
+    const Vec2 w = p - o;
+    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
+    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
+    if (t > 1e-12 && u >= -1e-9 && u <= 1.0 + 1e-9) best = std::min(best, t);
+  }
+  return std::isfinite(best) ? best : 0.0;
 }
 
 Vec2 LocalFreeSpace::projectOnRay(const Vec2& direction, const Vec2& p) const {

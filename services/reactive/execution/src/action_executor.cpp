@@ -543,10 +543,16 @@ bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& tar
   }
   out.v = c.v;
   out.omega = c.omega;
-  spdlog::trace("reactive: t = {:.2f} x = {} psi = {:.2f} target {} -> v = {:.3f} omega = {:.3f} model {} -> {} det Dh {:.3f} masked {}",
+  spdlog::trace("reactive: t = {:.2f} x = {} psi = {:.2f} target {} -> v = {:.3f} omega = {:.3f} status {} safety {:.3f}{} model {} -> {} det Dh {:.3f} masked {}",
                 in.time, geometry::toString(in.pose.position), in.pose.psi, geometry::toString(target), c.v,
-                c.omega, geometry::toString(c.model_position), geometry::toString(c.model_target), c.det_Dh,
-                c.masked_rays);
+                c.omega, static_cast<int>(c.status), c.safety_scale, c.safety_turn_only ? " (turn only)" : "",
+                geometry::toString(c.model_position), geometry::toString(c.model_target), c.det_Dh, c.masked_rays);
+  if (spdlog::should_log(spdlog::level::trace)) {
+    const auto& rr = o.scan.ranges;
+    const auto it = std::min_element(rr.begin(), rr.end());
+    const std::size_t j = static_cast<std::size_t>(it - rr.begin());
+    spdlog::trace("reactive:   nearest return {:.3f} m at bearing {:.2f} rad", *it, o.scan.angles[j]);
+  }
   if (c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle) {
     spdlog::debug("reactive: control law stopped ({}) at {} towards {}",
                   c.status == CommandStatus::kBlocked ? "empty local free space" : "inside a familiar obstacle",
