@@ -57,11 +57,11 @@ function(rimp_add_subdirs parent)
   endforeach()
 endfunction()
 
-rimp_add_subdirs(common geometry scenario estimation logging)
+rimp_add_subdirs(common geometry scenario estimation logging mcap)
 rimp_add_subdirs(. idl)
 rimp_add_subdirs(common dds)
 rimp_add_subdirs(. sim)
-rimp_add_subdirs(services symbolic informative reactive reactive/execution cli symbolic/app informative/app reactive/app)
+rimp_add_subdirs(services symbolic informative reactive reactive/execution cli symbolic/app informative/app reactive/app viz)
 
 if(RIMP_BUILD_TESTS)
   enable_testing()

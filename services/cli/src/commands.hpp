@@ -30,6 +30,8 @@ int ltl2ba(const Args& args);
 int task(const Args& args);
 int wait(const Args& args);
 int monitor(const Args& args);
+int record(const Args& args);
+int render(const Args& args);
 
 /// Parses a number option value, printing "rimp <cmd>: <option> expects ..." on failure.
 bool parseDouble(const std::string& command, const std::string& option, const std::string& text,

@@ -1,0 +1,233 @@
+// rimp::viz: a synthetic recording (written with rimp::mcap as `rimp record` would) rendered
+// over single_object.yaml gives pictures of the right size that show what was recorded.
+#include "rimp/mcap/mcap.hpp"
+#include "rimp/viz/viz.hpp"
+
+#include <cairo.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using rimp::viz::Vec2;
+
+namespace {
+
+const std::string kScenario = std::string(RIMP_SOURCE_DIR) + "/deploy/scenarios/single_object.yaml";
+
+fs::path tempDir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("rimp_test_viz_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+json header(double t, std::uint64_t seq) { return {{"stamp", t}, {"seq", seq}}; }
+
+struct Recording {
+  rimp::mcap::Writer w;
+  std::map<std::string, std::uint16_t> channels;
+  std::uint32_t seq{0};
+  explicit Recording(const std::string& path) : w(path) {}
+  void put(const std::string& topic, double t, const json& j) {
+    auto it = channels.find(topic);
+    if (it == channels.end()) it = channels.emplace(topic, w.addChannel(0, topic, "json")).first;
+    w.write(it->second, ++seq, static_cast<std::uint64_t>(t * 1e9), 0, j.dump());
+  }
+};
+
+/// A grasp action; the robot drives from (1, 1) to (3, 1) in 10 s; one waypoint plan; one scan
+/// ray ends on rock_west at t = 5 s; one replan for the mean deviation at t = 6 s.
+void writeSynthetic(const std::string& path, bool with_path) {
+  Recording r(path);
+  r.put("rt/rimp/task/action", 0.0,
+        {{"header", header(0.0, 1)}, {"action_id", 1}, {"kind", "ACTION_GRASP_OBJECT"}, {"object_id", 1},
+         {"region", ""}, {"target", {{"x", 0.0}, {"y", 0.0}}}, {"automaton_state", 0}, {"next_state", 1}});
+  r.put("rt/rimp/plan/request", 0.1,
+        {{"header", header(0.1, 1)}, {"request_id", 1}, {"object_id", 1}, {"start", {{"x", 1.0}, {"y", 1.0}}},
+         {"robot_radius", 0.25}, {"priors", json::array()}, {"world_map", json::object()}, {"reason", "PLAN_INITIAL"}});
+  json waypoints = json::array();
+  for (const Vec2& w : {Vec2(1.0, 1.0), Vec2(1.5, 3.0), Vec2(1.2, 5.5), Vec2(2.0, 6.8)}) {
+    waypoints.push_back({{"position", {{"x", w.x()}, {"y", w.y()}}}, {"mu_offline", {{"x", 2.8}, {"y", 7.1}}},
+                         {"sigma_offline", {0.1, 0.0, 0.0, 0.1}}, {"det_sigma_offline", 0.01}});
+  }
+  r.put("rt/rimp/plan/waypoints", 0.2,
+        {{"header", header(0.2, 1)}, {"request_id", 1}, {"object_id", 1}, {"outcome", "PLAN_FOUND"}, {"reason", ""},
+         {"waypoints", waypoints}, {"grasp_point", {{"x", 2.3}, {"y", 7.0}}}, {"statistics", json::object()}});
+  for (int k = 0; k <= 200 && with_path; ++k) {
+    const double t = k * 0.05;
+    r.put("rt/rimp/robot/state", t,
+          {{"header", header(t, k + 1)}, {"step", k}, {"pose", {{"x", 1.0 + 0.2 * t}, {"y", 1.0}, {"psi", 0.0}}},
+           {"v", 0.2}, {"omega", 0.0}, {"gripper", "GRIPPER_OPEN"}, {"held_object", 0}, {"collisions", 0}});
+  }
+  r.put("rt/rimp/sensor/scan", 5.0,
+        {{"header", header(5.0, 1)}, {"step", 100}, {"pose", {{"x", 2.0}, {"y", 2.0}, {"psi", M_PI / 2}}},
+         {"angle_min", 0.0}, {"angle_increment", 0.1}, {"range_max", 3.0}, {"ranges", {1.55, 3.0}}});
+  for (int k = 0; k < 10; ++k) {
+    const double t = k;
+    const double det = 0.24 * std::pow(0.4, k);
+    r.put("rt/rimp/belief", t,
+          {{"header", header(t, k + 1)}, {"object_id", 1}, {"mean", {{"x", 2.8 - 0.03 * k}, {"y", 7.1 + 0.04 * k}}},
+           {"covariance", {std::sqrt(det), 0.0, 0.0, std::sqrt(det)}}, {"det_covariance", det},
+           {"localized", det < 1e-3}, {"held", false}, {"placed", false}});
+  }
+  r.put("rt/rimp/plan/request", 6.0,
+        {{"header", header(6.0, 2)}, {"request_id", 2}, {"object_id", 1}, {"start", {{"x", 2.2}, {"y", 1.0}}},
+         {"robot_radius", 0.25}, {"priors", json::array()}, {"world_map", json::object()},
+         {"reason", "PLAN_MEAN_DEVIATION"}});
+  r.w.close();
+}
+
+struct Image {
+  cairo_surface_t* s{nullptr};
+  explicit Image(const std::string& path) : s(cairo_image_surface_create_from_png(path.c_str())) {}
+  ~Image() { cairo_surface_destroy(s); }
+  bool ok() const { return cairo_surface_status(s) == CAIRO_STATUS_SUCCESS; }
+  int width() const { return cairo_image_surface_get_width(s); }
+  int height() const { return cairo_image_surface_get_height(s); }
+  /// (r, g, b) in 0..255 at pixel (x, y); ARGB32 is native-endian 0xAARRGGBB.
+  std::array<int, 3> rgb(double x, double y) const {
+    cairo_surface_flush(s);
+    const auto* data = cairo_image_surface_get_data(s);
+    const int stride = cairo_image_surface_get_stride(s);
+    const auto px = *reinterpret_cast<const std::uint32_t*>(data + static_cast<int>(y) * stride + 4 * static_cast<int>(x));
+    return {static_cast<int>((px >> 16) & 0xFF), static_cast<int>((px >> 8) & 0xFF), static_cast<int>(px & 0xFF)};
+  }
+};
+
+bool isWhite(const std::array<int, 3>& c) { return c[0] > 245 && c[1] > 245 && c[2] > 245; }
+
+}  // namespace
+
+TEST(Viz, ReadRecordingTurnsTopicsIntoTimeSeries) {
+  const auto dir = tempDir("read");
+  writeSynthetic((dir / "recording.mcap").string(), true);
+  const auto run = rimp::viz::readRecording((dir / "recording.mcap").string());
+  EXPECT_EQ(run.path.size(), 201U);
+  EXPECT_EQ(run.path.back().activity, rimp::viz::Activity::Grasp);
+  ASSERT_EQ(run.plans.size(), 1U);
+  EXPECT_EQ(run.plans[0].waypoints.size(), 4U);
+  ASSERT_EQ(run.requests.size(), 2U);
+  EXPECT_FALSE(run.requests[0].isReplan());
+  EXPECT_TRUE(run.requests[1].isReplan());
+  EXPECT_EQ(run.beliefs.size(), 10U);
+  EXPECT_DOUBLE_EQ(run.t_end, 10.0);
+  ASSERT_EQ(run.scan_hits.size(), 1U);  // the ray at range_max is no return
+  EXPECT_NEAR(run.scan_hits[0].point.y(), 3.55, 1e-9);
+  fs::remove_all(dir);
+}
+
+TEST(Viz, ObstacleCountsAsSensedOnlyFromTheFirstScanHitOnIt) {
+  const auto dir = tempDir("sensed");
+  writeSynthetic((dir / "recording.mcap").string(), true);
+  const auto s = rimp::scenario::loadScenarioWithTruth(kScenario);
+  const auto run = rimp::viz::readRecording((dir / "recording.mcap").string());
+  const auto sensed = rimp::viz::firstSensed(s.truth, run);
+  ASSERT_EQ(sensed.count("rock_west"), 1U);
+  EXPECT_DOUBLE_EQ(sensed.at("rock_west"), 5.0);
+  EXPECT_EQ(sensed.count("pillar"), 0U);
+  EXPECT_EQ(sensed.count("crate"), 0U);
+  fs::remove_all(dir);
+}
+
+TEST(Viz, RenderWritesPicturesOfTheRightSizeWithThePathDrawn) {
+  const auto dir = tempDir("render");
+  writeSynthetic((dir / "recording.mcap").string(), true);
+  const auto s = rimp::scenario::loadScenarioWithTruth(kScenario);
+  const auto run = rimp::viz::readRecording((dir / "recording.mcap").string());
+  rimp::viz::RenderOptions options;
+  options.snapshot_times = {1.0, 9.0};
+  const auto files = rimp::viz::renderRun(s, run, dir.string(), options);
+  EXPECT_EQ(files.size(), 6U);
+  for (const char* name : {"map.png", "map.svg", "det_sigma.png", "mu_deviation.png", "map_t1.png", "map_t9.png"}) {
+    EXPECT_TRUE(fs::exists(dir / name)) << name;
+    EXPECT_GT(fs::file_size(dir / name), 1000U) << name;
+  }
+  const auto frame = rimp::viz::mapFrame(s.knowledge.workspace.boundary, options.width);
+  Image map((dir / "map.png").string());
+  ASSERT_TRUE(map.ok());
+  // The 10 m x 10 m workspace: square pixels, so only the title band adds to the height.
+  EXPECT_EQ(map.width(), 800);
+  EXPECT_EQ(map.height() - static_cast<int>(frame.top), 800);
+  EXPECT_EQ(map.height(), frame.height);
+  // On the path (grasp: blue) halfway between start and end.
+  const auto on_path = map.rgb(frame.px(2.0), frame.py(1.0));
+  EXPECT_FALSE(isWhite(on_path));
+  EXPECT_GT(on_path[2], on_path[0] + 60) << "path pixel is not the grasp colour";
+  // Off the path, in free space, the background stays white.
+  EXPECT_TRUE(isWhite(map.rgb(frame.px(5.0), frame.py(2.0))));
+  Image det((dir / "det_sigma.png").string());
+  ASSERT_TRUE(det.ok());
+  EXPECT_EQ(det.width(), 800);
+  EXPECT_EQ(det.height(), 400);
+  // rock_west: grey before its first scan hit (t = 5 s), black after.
+  const Vec2 rock(2.06, 4.0);
+  Image before((dir / "map_t1.png").string());
+  Image after((dir / "map_t9.png").string());
+  const auto grey = before.rgb(frame.px(rock.x()), frame.py(rock.y()));
+  const auto black = after.rgb(frame.px(rock.x()), frame.py(rock.y()));
+  EXPECT_GT(grey[0], 120);
+  EXPECT_LT(grey[0], 220);
+  EXPECT_LT(black[0], 40);
+  fs::remove_all(dir);
+}
+
+TEST(Viz, WithoutRobotStatesThePathPixelsStayBackground) {
+  const auto dir = tempDir("nopath");
+  writeSynthetic((dir / "recording.mcap").string(), false);
+  const auto s = rimp::scenario::loadScenarioWithTruth(kScenario);
+  const auto run = rimp::viz::readRecording((dir / "recording.mcap").string());
+  rimp::viz::renderRun(s, run, dir.string());
+  const auto frame = rimp::viz::mapFrame(s.knowledge.workspace.boundary, 800);
+  Image map((dir / "map.png").string());
+  ASSERT_TRUE(map.ok());
+  EXPECT_TRUE(isWhite(map.rgb(frame.px(2.0), frame.py(1.0))));
+  fs::remove_all(dir);
+}
+
+TEST(Viz, MissingRecordingIsAClearError) {
+  try {
+    rimp::viz::readRecording("/nonexistent/recording.mcap");
+    FAIL();
+  } catch (const rimp::viz::VizError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/recording.mcap"), std::string::npos);
+  }
+}
+
+TEST(Viz, MessageThatIsNotTheTopicsJsonIsAClearError) {
+  const auto dir = tempDir("badjson");
+  {
+    rimp::mcap::Writer w((dir / "recording.mcap").string());
+    const auto ch = w.addChannel(0, "rt/rimp/belief", "json");
+    w.write(ch, 7, 0, 0, "{\"header\": {\"stamp\": 1.0}}");
+    w.close();
+  }
+  try {
+    rimp::viz::readRecording((dir / "recording.mcap").string());
+    FAIL();
+  } catch (const rimp::viz::VizError& e) {
+    EXPECT_NE(std::string(e.what()).find("rt/rimp/belief"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sequence 7"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+#ifdef RIMP_CLI
+TEST(Viz, RenderCommandExitsWith2OnAMissingRecording) {
+  const auto dir = tempDir("cli");
+  const std::string cmd = std::string(RIMP_CLI) + " render " + dir.string() + " 2>" + (dir / "err.txt").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::ifstream in(dir / "err.txt");
+  const std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(err.find("recording.mcap"), std::string::npos) << err;
+  fs::remove_all(dir);
+}
+#endif
