@@ -76,7 +76,7 @@ const char* toString(PlanReason reason) {
 // Grasp i] in front of a blocked Carry (DisassembleObject(j, x**), invisible to symbolic).
 struct ActionExecutor::Task {
   enum class Kind { Grasp, Carry, Release };
-  enum class Phase { Start, WaitPlan, Follow, Approach, Face, WaitGrip };
+  enum class Phase { Start, WaitPlan, Follow, Approach, Face, WaitGrip, BackOff };
   Kind kind{Kind::Grasp};
   int object{0};
   Vec2 target{0.0, 0.0};     // Carry: goal of the carried object's centre
@@ -93,6 +93,8 @@ struct ActionExecutor::Task {
   int grip_retries{0};
   std::uint64_t gripper_id{0};
   std::optional<std::pair<bool, std::string>> gripper_answer;
+  std::vector<Vec2> path;  // Carry: guiding grid path from the body to the goal
+  double path_time{-1e9};
   // Stall detection: best distance to the current target and when it was reached.
   Vec2 stall_target{kInf, kInf};
   double best_distance{kInf};
@@ -355,7 +357,11 @@ informative::PlanningMap ActionExecutor::planningMap(int except_object) const {
   }
   for (const auto& b : beliefs_) {
     if (b.id == except_object || b.held) continue;
-    map.disks.push_back(geometry::Disk{b.mean, b.radius});
+    // An object the robot touches (just released, or a mean off by the contact) is shrunk to
+    // clear the start by 1 cm: the planner refuses a start in collision.
+    const double room = (b.mean - last_pose_.position).norm() - r - 0.01;
+    const double radius = std::min(b.radius, room);
+    if (radius > 0.02) map.disks.push_back(geometry::Disk{b.mean, radius});
   }
   return map;
 }
@@ -436,28 +442,88 @@ std::optional<int> ActionExecutor::blockerOf(int carried, const Vec2& goal, cons
   return nearest;
 }
 
+std::vector<Vec2> ActionExecutor::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object) const {
+  // Breadth-first search over a grid of free centres for a disk of `radius` (the map as the
+  // executor knows it, without `ignore_object`): the way the blocked release has to go.
+  const auto box = geometry::boundingBox(knowledge_.workspace.boundary);
+  const double h = params_.corridor_cell;
+  const long nx = static_cast<long>(std::ceil((box.second.x() - box.first.x()) / h));
+  const long ny = static_cast<long>(std::ceil((box.second.y() - box.first.y()) / h));
+  auto centre = [&](long ix, long iy) { return Vec2(box.first.x() + (ix + 0.5) * h, box.first.y() + (iy + 0.5) * h); };
+  auto index = [&](const Vec2& p) {
+    return std::make_pair(std::clamp(static_cast<long>((p.x() - box.first.x()) / h), 0L, nx - 1),
+                          std::clamp(static_cast<long>((p.y() - box.first.y()) / h), 0L, ny - 1));
+  };
+  std::vector<signed char> free(static_cast<std::size_t>(nx * ny), -1);
+  auto isFree = [&](long ix, long iy) {
+    auto& f = free[static_cast<std::size_t>(iy * nx + ix)];
+    if (f < 0) f = freeForDisk(centre(ix, iy), radius, ignore_object) ? 1 : 0;
+    return f == 1;
+  };
+  const auto start = index(from);
+  const auto end = index(goal);
+  std::vector<long> parent(static_cast<std::size_t>(nx * ny), -2);
+  std::deque<std::pair<long, long>> queue{start};
+  parent[static_cast<std::size_t>(start.second * nx + start.first)] = -1;
+  bool found = false;
+  while (!queue.empty()) {
+    const auto c = queue.front();
+    queue.pop_front();
+    if (c == end) {
+      found = true;
+      break;
+    }
+    for (const auto& d : {std::make_pair(1L, 0L), std::make_pair(-1L, 0L), std::make_pair(0L, 1L), std::make_pair(0L, -1L)}) {
+      const long ix = c.first + d.first, iy = c.second + d.second;
+      if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
+      const auto k = static_cast<std::size_t>(iy * nx + ix);
+      if (parent[k] != -2) continue;
+      // The start and the goal cells may touch what the robot is next to.
+      if (!(std::make_pair(ix, iy) == end) && !isFree(ix, iy)) continue;
+      parent[k] = c.second * nx + c.first;
+      queue.emplace_back(ix, iy);
+    }
+  }
+  std::vector<Vec2> path;
+  if (!found) return {from, goal};  // no grid path: the straight segment is the best guess
+  for (long k = end.second * nx + end.first; k >= 0; k = parent[static_cast<std::size_t>(k)])
+    path.push_back(centre(k % nx, k / nx));
+  return path;
+}
+
 std::optional<Vec2> ActionExecutor::dropPoint(int object, const Vec2& robot, const Vec2& goal) const {
   const ObjectBeliefState* b = belief(object);
   if (b == nullptr) return std::nullopt;
   const double r = knowledge_.robot.radius;
   double rho_max = 0.0;
   for (const auto& o : beliefs_) rho_max = std::max(rho_max, o.radius);
+  // The way the blocked release goes (computed without j, paper Fix mode: x** must not block it).
+  const auto path = corridor(robot, goal, std::max(r, rho_max) + 0.05, object);
+  const double keep_off = 2.0 * (r + rho_max) + b->radius;
   std::optional<Vec2> best;
-  double best_distance = kInf;
-  for (double ring : {1.0, 1.5, 2.0, 2.5, 3.0, 3.5}) {
-    for (int a = 0; a < 16; ++a) {
-      const Vec2 c = b->mean + ring * heading(2.0 * M_PI * a / 16.0);
-      // Room for the carried object and the robot behind it, whichever way it arrives.
-      if (!freeForDisk(c, b->radius + 2.0 * r + params_.fix_clearance, object)) continue;
-      // Away from the corridor the blocked release needs.
-      if (geometry::distanceToSegment(robot, goal, c) < 2.0 * (r + rho_max) + b->radius) continue;
+  double best_cost = kInf;
+  for (double ring : {1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0}) {
+    for (int a = 0; a < 24; ++a) {
+      const Vec2 c = b->mean + ring * heading(2.0 * M_PI * a / 24.0);
+      // Room for the object, and for the robot on at least one side to set it down from.
+      if (!freeForDisk(c, b->radius + params_.fix_clearance, object)) continue;
+      bool approachable = false;
+      for (int k = 0; k < 8 && !approachable; ++k)
+        approachable = freeForDisk(c + (r + b->radius + 0.05) * heading(M_PI * k / 4.0), r + 0.1, object);
+      if (!approachable) continue;
+      if ((c - goal).norm() < keep_off) continue;
+      double to_path = kInf;
+      for (std::size_t k = 0; k + 1 < path.size(); ++k)
+        to_path = std::min(to_path, geometry::distanceToSegment(path[k], path[k + 1], c));
+      if (path.size() == 1) to_path = (path[0] - c).norm();
+      if (to_path < keep_off) continue;
       bool in_region = false;
       for (const auto& region : knowledge_.regions)
         if (geometry::signedDistance(region.polygon, c) < b->radius + 0.1) in_region = true;
       if (in_region) continue;
-      const double d = (c - b->mean).norm() + 0.2 * (c - robot).norm();
-      if (d < best_distance) {
-        best_distance = d;
+      const double cost = (c - b->mean).norm() + 0.2 * (c - robot).norm();
+      if (cost < best_cost) {
+        best_cost = cost;
         best = c;
       }
     }
@@ -510,7 +576,8 @@ void ActionExecutor::requestPlan(const StepInput& in, StepOutput& out, Task& t, 
   out.plan_request = req;
 }
 
-bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying) {
+bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying,
+                           std::optional<double> progress) {
   Observation o;
   o.pose = in.pose;
   o.scan = *in.scan;
@@ -520,7 +587,9 @@ bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& tar
     if (b != nullptr) o.carried_radius = b->radius;
   }
   Task& t = current_->agenda.front();
-  if ((t.stall_target - target).norm() > 1e-9) {
+  // With a progress measure given (the remaining length of a guiding path), the moving
+  // sub-target does not restart the stall clock.
+  if (!progress && (t.stall_target - target).norm() > 1e-9) {
     t.stall_target = target;
     t.best_distance = kInf;
     t.best_time = in.time;
@@ -528,7 +597,7 @@ bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& tar
   const Vec2 body = o.carried_radius
                         ? Vec2(in.pose.position + (knowledge_.robot.radius + *o.carried_radius) * heading(in.pose.psi))
                         : in.pose.position;
-  const double distance = (body - target).norm();
+  const double distance = progress ? *progress : (body - target).norm();
   if (distance < t.best_distance - params_.stall_progress) {
     t.best_distance = distance;
     t.best_time = in.time;
@@ -744,7 +813,32 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           current_->agenda.pop_front();
           continue;
         }
-        const bool stalled = drive(in, out, t.target, true);
+        // (reconstruction) The carried pair follows a grid path for its capsule (a disk of the
+        // law's carried radius plus margin, so there is room to turn it): the law avoids what
+        // it senses locally, the path gets it around dead ends the greedy law cannot leave
+        // (rotation.yaml: a pillar 0.7 m from the end of the bay wall). The law's target is a
+        // look-ahead point on the path, the goal itself on the last stretch.
+        const Vec2 xc = in.pose.position + b->radius * heading(in.pose.psi);
+        if (t.path.empty() || in.time - t.path_time > params_.carry_path_refresh) {
+          t.path = corridor(xc, t.target, controller_->carriedBodyRadius(b->radius) + params_.carry_path_margin, t.object);
+          std::reverse(t.path.begin(), t.path.end());  // from the body to the goal
+          t.path_time = in.time;
+        }
+        std::size_t nearest = 0;
+        for (std::size_t k = 0; k < t.path.size(); ++k)
+          if ((t.path[k] - xc).norm() < (t.path[nearest] - xc).norm()) nearest = k;
+        double remaining = (t.path[nearest] - xc).norm();
+        for (std::size_t k = nearest; k + 1 < t.path.size(); ++k) remaining += (t.path[k + 1] - t.path[k]).norm();
+        Vec2 sub = t.target;
+        double along = 0.0;
+        for (std::size_t k = nearest; k + 1 < t.path.size(); ++k) {
+          along += (t.path[k + 1] - t.path[k]).norm();
+          if (along >= params_.carry_lookahead) {
+            sub = t.path[k + 1];
+            break;
+          }
+        }
+        const bool stalled = drive(in, out, sub, true, remaining);
         if (t.release_goal) {
           if (const auto j = blockerOf(t.object, t.target, centre, stalled)) {
             // Fix mode: DisassembleObject(j, x**), then resume the release.
@@ -800,6 +894,29 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           return;
         }
         if (in.held_object == t.object) return;  // until RobotState shows the gripper open
+        if (t.phase == Task::Phase::WaitGrip) {
+          t.phase = Task::Phase::BackOff;
+          t.approach = in.pose.position;
+          t.best_time = in.time;
+        }
+        // (reconstruction) Back off: the released object touches the front of the body, so the
+        // local free space of the bare robot is empty (a range equal to r) and the law could
+        // not move. Reverse straight by back_off_distance while the rays behind show room for
+        // it (a disk reversing sweeps only the half-plane behind its centre).
+        const double moved = (in.pose.position - t.approach).norm();
+        bool room = true;
+        const Scan& sc = *in.scan;
+        for (std::size_t j = 0; j < sc.ranges.size(); ++j) {
+          const double rj = sc.ranges[j];
+          if (std::isnan(rj) || rj < sc.range_cutoff) continue;
+          if (std::cos(sc.angles[j]) < -0.2 && rj < r + params_.back_off_distance + 0.05) room = false;
+        }
+        if (moved < params_.back_off_distance && room && in.time - t.best_time < 5.0) {
+          status_.phase = "release " + std::to_string(t.object) + ": backing off";
+          out.v = -params_.back_off_speed;
+          out.omega = 0.0;
+          return;
+        }
         current_->agenda.pop_front();
         continue;
       }

@@ -39,6 +39,12 @@ struct ExecutorParams {
   double sensed_cell{0.1};          ///< grid of sensed unknown-obstacle points [m]
   double fix_clearance{0.2};        ///< extra clearance of a Fix-mode drop point x** [m]
   double sensed_point_radius{0.04}; ///< half-width a sensed return is widened by on the planning map [m]
+  double back_off_distance{0.15};   ///< reverse this far after a release [m]
+  double back_off_speed{0.1};       ///< [m/s]
+  double corridor_cell{0.1};        ///< grid of the corridor searches (Fix mode, carry path) [m]
+  double carry_path_margin{0.1};    ///< carry path: clearance beyond the law's carried radius [m]
+  double carry_lookahead{1.0};      ///< carry path: look-ahead of the law's sub-target [m]
+  double carry_path_refresh{5.0};   ///< carry path: recomputed this often (new sensed obstacles) [s]
 };
 
 /// What the reactive controller knows of one object (the online belief).
@@ -166,9 +172,11 @@ class ActionExecutor {
   void runAgenda(const StepInput& in, StepOutput& out);
   void finish(StepOutput& out, bool ok, FailureReason reason, const std::string& message);
   void requestPlan(const StepInput& in, StepOutput& out, Task& task, PlanReason reason);
-  bool drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying);
+  bool drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying,
+             std::optional<double> progress = std::nullopt);
   std::optional<Vec2> graspPoint(int object, const Vec2& from) const;
   std::optional<Vec2> dropPoint(int object, const Vec2& robot, const Vec2& goal) const;
+  std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object) const;
   std::optional<int> blockerOf(int carried, const Vec2& goal, const Vec2& carried_centre,
                               bool stalled) const;
   bool freeForDisk(const Vec2& p, double radius, int ignore_object) const;
