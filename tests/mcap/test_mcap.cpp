@@ -189,6 +189,24 @@ TEST(Mcap, CorruptSummaryFailsTheCrc) {
   std::remove(path.c_str());
 }
 
+TEST(Mcap, DataEndCarriesTheCrcOfEverythingBeforeIt) {
+  const auto path = writeSample("datacrc.mcap");
+  std::string b = slurp(path);
+  const std::size_t footer = b.size() - 8 - 29;
+  const std::size_t data_end = le64(b, footer + 9) - 13;
+  ASSERT_EQ(static_cast<unsigned char>(b[data_end]), 0x0F);
+  EXPECT_EQ(le32(b, data_end + 9), mc::crc32(b.data(), data_end));
+  // One flipped bit in a message payload is caught.
+  b[b.find("mean")] ^= 0x01;
+  try {
+    mc::readBytes(b, "flip.mcap");
+    FAIL() << "a corrupt data section was accepted";
+  } catch (const mc::McapError& e) {
+    EXPECT_NE(std::string(e.what()).find("data section CRC"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
 TEST(Mcap, RecordLengthPastTheEndIsRefusedWithItsOffset) {
   const auto path = writeSample("length.mcap");
   std::string b = slurp(path);

@@ -221,7 +221,12 @@ struct Parser {
         }
         case Op::DataEnd:
           if (chunk) c.fail("DataEnd inside a chunk");
-          c.le<std::uint32_t>("data_section_crc");
+          {
+            const auto crc = c.le<std::uint32_t>("data_section_crc");
+            if (crc != 0 && crc32(bytes.data(), pos) != crc)
+              throw McapError(what + ": byte " + std::to_string(pos) +
+                              ": data section CRC mismatch: the data section is corrupt");
+          }
           in_summary = true;
           break;
         default:
@@ -355,10 +360,9 @@ void Writer::write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64
 
 void Writer::close() {
   if (file_ == nullptr) return;
-  // The data-section CRC is optional (0 = not computed); we leave it out rather than risk a
-  // disagreement with readers over which bytes it covers.
+  // data_section_crc: CRC32 of every byte from the start of the file up to the DataEnd record.
   std::string data_end;
-  putLe<std::uint32_t>(data_end, 0);
+  putLe<std::uint32_t>(data_end, crc_);
   record(Op::DataEnd, data_end);
 
   const std::uint64_t summary_start = offset_;

@@ -135,8 +135,8 @@ struct File {
 };
 
 /// Reads a whole file. Throws McapError (naming the file, byte offset and problem) for bad
-/// magic, a record running past the end, a missing footer, malformed record content, a summary
-/// CRC mismatch, or a message on an undeclared channel. With tolerate_truncation, a file that
+/// magic, a record running past the end, a missing footer, malformed record content, a data
+/// section or summary CRC mismatch, or a message on an undeclared channel. With tolerate_truncation, a file that
 /// ends early (a recorder killed before close()) yields what was complete, with truncated set.
 File readFile(const std::string& path, bool tolerate_truncation = false);
 /// Same, from bytes in memory; `what` names them in messages.
