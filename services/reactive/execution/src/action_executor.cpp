@@ -275,6 +275,33 @@ void ActionExecutor::updateBeliefs(const StepInput& in, StepOutput& out) {
 void ActionExecutor::updateSensedMap(const StepInput& in, StepOutput& out) {
   const Scan& scan = *in.scan;
   const auto& boundary = knowledge_.workspace.boundary;
+  // (reconstruction) Free-space carving: a stored point that a ray now passes clearly beyond
+  // is gone (a movable object that was moved, or returns on an object recorded while its
+  // belief was still elsewhere); otherwise such phantoms block the corridors for good.
+  const std::size_t n = scan.angles.size();
+  const double dtheta = (scan.angles.back() - scan.angles.front()) / static_cast<double>(n - 1);
+  for (auto it = sensed_.begin(); it != sensed_.end();) {
+    const Vec2 d = it->second.first - in.pose.position;
+    const double dist = d.norm();
+    bool carved = false;
+    if (dist < scan.range_max - 0.2 && dist > 0.3) {
+      const double bearing = geometry::wrapAngle(std::atan2(d.y(), d.x()) - in.pose.psi);
+      const auto k = std::lower_bound(scan.angles.begin(), scan.angles.end(), bearing);
+      for (auto c : {k, k == scan.angles.begin() ? k : k - 1}) {
+        if (c == scan.angles.end()) continue;
+        const std::size_t j = static_cast<std::size_t>(c - scan.angles.begin());
+        const double lateral = dist * std::abs(geometry::wrapAngle(scan.angles[j] - bearing));
+        const double rj = std::isfinite(scan.ranges[j]) ? scan.ranges[j] : scan.range_max;
+        if (lateral < 0.5 * dist * dtheta + 1e-9 && rj > dist + 0.15) carved = true;
+      }
+    }
+    if (carved) {
+      it = sensed_.erase(it);
+      out.map_changed = true;
+    } else {
+      ++it;
+    }
+  }
   for (std::size_t j = 0; j < scan.ranges.size(); ++j) {
     const double range = scan.ranges[j];
     if (!std::isfinite(range) || range <= scan.range_cutoff || range >= scan.range_max - 1e-6) continue;
@@ -373,10 +400,13 @@ bool ActionExecutor::freeForDisk(const Vec2& p, double radius, int ignore_object
     if (geometry::signedDistance(poly.vertices, p) < radius) return false;
   for (const auto& poly : recognized_)
     if (geometry::signedDistance(poly.vertices, p) < radius) return false;
-  const ObjectBeliefState* ignored = belief(ignore_object);
   for (const auto& [cell, entry] : sensed_) {
-    if (ignored != nullptr && (entry.first - ignored->mean).norm() < ignored->radius + 0.15) continue;
-    if ((entry.first - p).norm() < radius) return false;
+    if ((entry.first - p).norm() >= radius) continue;
+    // Returns the beliefs explain as movable objects are checked as those objects below.
+    bool object = false;
+    for (const auto& b : beliefs_)
+      if (!b.held && (entry.first - b.mean).norm() < b.radius + 0.2) object = true;
+    if (!object) return false;
   }
   for (const auto& b : beliefs_) {
     if (b.id == ignore_object || b.held) continue;
@@ -819,10 +849,16 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         // (rotation.yaml: a pillar 0.7 m from the end of the bay wall). The law's target is a
         // look-ahead point on the path, the goal itself on the last stretch.
         const Vec2 xc = in.pose.position + b->radius * heading(in.pose.psi);
+        if (t.path.empty()) {  // this carry starts (again): restart the stall clock
+          t.best_distance = kInf;
+          t.best_time = in.time;
+        }
         if (t.path.empty() || in.time - t.path_time > params_.carry_path_refresh) {
           t.path = corridor(xc, t.target, controller_->carriedBodyRadius(b->radius) + params_.carry_path_margin, t.object);
           std::reverse(t.path.begin(), t.path.end());  // from the body to the goal
           t.path_time = in.time;
+          spdlog::debug("reactive: carry path from {} to {}: {} cells", geometry::toString(xc),
+                        geometry::toString(t.target), t.path.size());
         }
         std::size_t nearest = 0;
         for (std::size_t k = 0; k < t.path.size(); ++k)
@@ -859,6 +895,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
                          t.object, *j, geometry::toString(*drop));
             const int i = t.object;
             t.stall_target = Vec2(kInf, kInf);
+            t.path.clear();  // resumed later from elsewhere
             current_->agenda.push_front(Task::grasp(i, PlanReason::FixMode));
             current_->agenda.push_front(Task::release(*j));
             current_->agenda.push_front(Task::carry(*j, *drop, false));
