@@ -271,20 +271,44 @@ void drawMap(cairo_t* cr, const MapFrame& f, const scenario::ScenarioWithTruth& 
     cairo_stroke(cr);
   }
 
-  // Robot path up to t, coloured by the action being executed.
+  // Robot path up to t, coloured by the action being executed: one polyline per stretch of the
+  // same action, points closer than half a pixel merged (keeps the SVG small).
   const PathPoint* last = nullptr;
   cairo_set_line_width(cr, 2.5);
-  for (std::size_t i = 1; i < run.path.size(); ++i) {
-    const auto& a = run.path[i - 1];
-    const auto& b = run.path[i];
-    if (b.t > t) break;
-    last = &b;
-    if (!a.position.allFinite() || !b.position.allFinite()) continue;
-    colour(cr, activityColour(b.activity));
-    cairo_move_to(cr, f.px(a.position.x()), f.py(a.position.y()));
-    cairo_line_to(cr, f.px(b.position.x()), f.py(b.position.y()));
-    cairo_stroke(cr);
+  bool open = false;
+  Activity open_activity = Activity::Idle;
+  Vec2 drawn(std::nan(""), std::nan(""));
+  auto flush = [&] {
+    if (open) {
+      colour(cr, activityColour(open_activity));
+      cairo_stroke(cr);
+    }
+    open = false;
+  };
+  for (const auto& p : run.path) {
+    if (p.t > t) break;
+    if (!p.position.allFinite()) continue;
+    const Vec2 q(f.px(p.position.x()), f.py(p.position.y()));
+    if (open && p.activity != open_activity) {
+      flush();
+      // Continue from the last point so stretches join without a gap.
+      cairo_move_to(cr, drawn.x(), drawn.y());
+      open = true;
+      open_activity = p.activity;
+    }
+    if (!open) {
+      if (drawn.allFinite()) cairo_move_to(cr, drawn.x(), drawn.y());
+      else cairo_move_to(cr, q.x(), q.y());
+      open = true;
+      open_activity = p.activity;
+    }
+    if (!drawn.allFinite() || (q - drawn).norm() >= 0.5 || &p == &run.path.back()) {
+      cairo_line_to(cr, q.x(), q.y());
+      drawn = q;
+    }
+    last = &p;
   }
+  flush();
   if (last == nullptr && !run.path.empty() && run.path.front().t <= t) last = &run.path.front();
   const Vec2 robot = last != nullptr ? last->position : k.robot.initial_pose.position;
   const double psi = last != nullptr ? last->psi : k.robot.initial_pose.psi;
