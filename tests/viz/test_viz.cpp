@@ -191,6 +191,21 @@ TEST(Viz, WithoutRobotStatesThePathPixelsStayBackground) {
   fs::remove_all(dir);
 }
 
+TEST(Viz, RecordingOfAKilledRecorderIsDrawnUpToItsLastCompleteMessage) {
+  const auto dir = tempDir("killed");
+  const auto path = (dir / "recording.mcap").string();
+  writeSynthetic(path, true);
+  // Keep only the first two thirds: no summary, no footer, a message cut in half.
+  fs::resize_file(path, fs::file_size(path) * 2 / 3);
+  const auto run = rimp::viz::readRecording(path);
+  EXPECT_TRUE(run.truncated);
+  EXPECT_GT(run.path.size(), 10U);
+  EXPECT_LT(run.path.size(), 201U);
+  const auto s = rimp::scenario::loadScenarioWithTruth(kScenario);
+  EXPECT_NO_THROW(rimp::viz::renderRun(s, run, dir.string()));
+  fs::remove_all(dir);
+}
+
 TEST(Viz, MissingRecordingIsAClearError) {
   try {
     rimp::viz::readRecording("/nonexistent/recording.mcap");
