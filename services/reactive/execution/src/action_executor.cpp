@@ -67,6 +67,7 @@ const char* toString(PlanReason reason) {
     case PlanReason::MeanDeviation: return "(ii) mean deviates from the plan's";
     case PlanReason::WaypointInObstacle: return "(iii) next waypoint inside a sensed obstacle";
     case PlanReason::FixMode: return "Fix mode";
+    case PlanReason::Stalled: return "no progress towards the waypoint";
   }
   return "?";
 }
@@ -751,7 +752,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
                                                                   " cannot be reached");
               return;
             }
-            requestPlan(in, out, t, PlanReason::WaypointInObstacle);
+            requestPlan(in, out, t, PlanReason::Stalled);
           }
           return;
         }

@@ -78,7 +78,10 @@ struct ActionOutcome {
   std::string message;
 };
 
-enum class PlanReason { Initial, Uncertainty, MeanDeviation, WaypointInObstacle, FixMode };
+/// Why a plan was requested. (i)-(iii) are the paper's replanning conditions (§V-B), checked at
+/// the waypoints; Stalled is ours: the law made no progress towards w(k) for stall_time (not
+/// one of the paper's conditions, so reported apart from them).
+enum class PlanReason { Initial, Uncertainty, MeanDeviation, WaypointInObstacle, FixMode, Stalled };
 const char* toString(PlanReason reason);
 
 struct PlanRequestOut {
