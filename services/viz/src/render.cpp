@@ -335,6 +335,7 @@ void drawMap(cairo_t* cr, const MapFrame& f, const scenario::ScenarioWithTruth& 
 
   // Replans: red marker where the robot asked, with the reason.
   int n_replans = 0;
+  std::vector<Vec2> labels;  // replans asked from about the same place get stacked labels
   for (const auto& r : run.requests) {
     if (r.t > t || !r.isReplan() || !r.start.allFinite()) continue;
     ++n_replans;
@@ -342,7 +343,18 @@ void drawMap(cairo_t* cr, const MapFrame& f, const scenario::ScenarioWithTruth& 
     cairo_set_line_width(cr, 2.5);
     cross(cr, f.px(r.start.x()), f.py(r.start.y()), 7.0);
     cairo_stroke(cr);
-    text(cr, f.px(r.start.x()) + 8, f.py(r.start.y()) + 14, "replan " + std::to_string(n_replans) + ": " + shortReason(r.reason), 10.0);
+    Vec2 at(f.px(r.start.x()) + 8, f.py(r.start.y()) + 14);
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const auto& l : labels) {
+        if (std::abs(l.x() - at.x()) < 110 && std::abs(l.y() - at.y()) < 12) {
+          at.y() = l.y() + 12;
+          moved = true;
+        }
+      }
+    }
+    labels.push_back(at);
+    text(cr, at.x(), at.y(), "replan " + std::to_string(n_replans) + ": " + shortReason(r.reason), 10.0);
   }
 
   cairo_restore(cr);  // the clip
@@ -460,7 +472,8 @@ void drawReplanLines(cairo_t* cr, const PlotFrame& p, const RunRecord& run) {
   }
 }
 
-const Rgb kSeries[] = {kBlue, kGreen, kPurple, kOrange, kCyan};
+// Object series avoid green, which marks the plans' offline predictions.
+const Rgb kSeries[] = {kBlue, kOrange, kPurple, Rgb{0.55, 0.35, 0.15}, Rgb{0.1, 0.55, 0.6}};
 
 /// det Sigma_i(t) on a log axis, with eps (the localization threshold) and the replans.
 void plotDetSigma(const scenario::ScenarioWithTruth& s, const RunRecord& run, const std::string& path) {
