@@ -37,10 +37,13 @@ std::uint32_t le32(const std::string& b, std::size_t at) {
   return v;
 }
 
-/// Two channels, one schema, messages out of log-time order.
-std::string writeSample(const std::string& name) {
+/// Two channels, one schema, messages out of log-time order. chunk_size 0: no chunks.
+std::string writeSample(const std::string& name, std::size_t chunk_size = 0) {
   const std::string path = tempPath(name);
-  mc::Writer w(path, "", "rimp-test");
+  mc::WriterOptions options;
+  options.library = "rimp-test";
+  options.chunk_size = chunk_size;
+  mc::Writer w(path, options);
   const auto schema = w.addSchema("rimp::msg::RobotState", "jsonschema", R"({"type":"object"})");
   const auto a = w.addChannel(schema, "rt/rimp/robot/state", "json", {{"qos", "state"}});
   const auto b = w.addChannel(0, "rt/rimp/belief", "json");
@@ -60,8 +63,10 @@ TEST(Mcap, Crc32MatchesTheStandardCheckValue) {
   EXPECT_EQ(mc::crc32("6789", 4, mc::crc32("12345", 5)), 0xCBF43926U);
 }
 
-TEST(Mcap, RoundTripGivesBackSchemasChannelsAndMessagesInWriteOrder) {
-  const auto path = writeSample("roundtrip.mcap");
+class McapLayout : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(McapLayout, RoundTripGivesBackSchemasChannelsAndMessagesInWriteOrder) {
+  const auto path = writeSample("roundtrip" + std::to_string(GetParam()) + ".mcap", GetParam());
   const mc::File f = mc::readFile(path);
   EXPECT_EQ(f.library, "rimp-test");
   ASSERT_EQ(f.schemas.size(), 1U);
@@ -84,6 +89,56 @@ TEST(Mcap, RoundTripGivesBackSchemasChannelsAndMessagesInWriteOrder) {
   EXPECT_EQ(f.statistics->message_end_time, 3'500'000'000U);
   EXPECT_EQ(f.statistics->channel_message_counts.at(0), 2U);
   EXPECT_EQ(f.statistics->channel_message_counts.at(1), 1U);
+  // chunk_size 1 puts every message in a chunk of its own; the default one chunk for all.
+  EXPECT_EQ(f.statistics->chunk_count, GetParam() == 0 ? 0U : GetParam() == 1 ? 3U : 1U);
+  std::remove(path.c_str());
+}
+
+// Unchunked, one chunk per message, and the default chunk size.
+INSTANTIATE_TEST_SUITE_P(Chunking, McapLayout, ::testing::Values(std::size_t{0}, std::size_t{1}, std::size_t{256 * 1024}));
+
+TEST(Mcap, ChunkIndexesAndMessageIndexesPointAtTheirRecords) {
+  const auto path = writeSample("indexed.mcap", 1);
+  const std::string b = slurp(path);
+  const std::size_t footer = b.size() - 8 - 29;
+  const std::uint64_t summary_offset_start = le64(b, footer + 17);
+  // Find the Chunk Index group through the summary offsets.
+  std::uint64_t group_start = 0, group_length = 0;
+  for (std::size_t pos = summary_offset_start; pos < footer; pos += 9 + le64(b, pos + 1)) {
+    if (static_cast<unsigned char>(b[pos + 9]) == 0x08) {
+      group_start = le64(b, pos + 10);
+      group_length = le64(b, pos + 18);
+    }
+  }
+  ASSERT_GT(group_length, 0U) << "no Chunk Index group in the summary offsets";
+  int chunks = 0, indexed_messages = 0;
+  for (std::size_t pos = group_start; pos < group_start + group_length; pos += 9 + le64(b, pos + 1)) {
+    ASSERT_EQ(static_cast<unsigned char>(b[pos]), 0x08);
+    std::size_t c = pos + 9;
+    const std::uint64_t start_time = le64(b, c), end_time = le64(b, c + 8);
+    const std::uint64_t chunk_offset = le64(b, c + 16), chunk_length = le64(b, c + 24);
+    ASSERT_EQ(static_cast<unsigned char>(b[chunk_offset]), 0x06);
+    EXPECT_EQ(chunk_length, 9 + le64(b, chunk_offset + 1));
+    EXPECT_EQ(le64(b, chunk_offset + 9), start_time);
+    EXPECT_EQ(le64(b, chunk_offset + 17), end_time);
+    // Chunk: start, end, uncompressed_size, crc, compression "", records length, records.
+    const std::size_t records = chunk_offset + 9 + 8 + 8 + 8 + 4 + 4 + 8;
+    const std::uint32_t map_length = le32(b, c + 32);
+    for (std::size_t m = c + 36; m < c + 36 + map_length; m += 10) {
+      const std::uint64_t index_offset = le64(b, m + 2);
+      ASSERT_EQ(static_cast<unsigned char>(b[index_offset]), 0x07);
+      const std::uint32_t entries = le32(b, index_offset + 9 + 2);
+      for (std::size_t e = index_offset + 15; e < index_offset + 15 + entries; e += 16) {
+        const std::uint64_t log_time = le64(b, e), at = le64(b, e + 8);
+        ASSERT_EQ(static_cast<unsigned char>(b[records + at]), 0x05);
+        EXPECT_EQ(le64(b, records + at + 9 + 6), log_time);  // channel u16, sequence u32, log_time
+        ++indexed_messages;
+      }
+    }
+    ++chunks;
+  }
+  EXPECT_EQ(chunks, 3);
+  EXPECT_EQ(indexed_messages, 3);
   std::remove(path.c_str());
 }
 
@@ -224,7 +279,7 @@ TEST(Mcap, RecordLengthPastTheEndIsRefusedWithItsOffset) {
 
 TEST(Mcap, WriterRefusesUndeclaredChannelsAndSchemas) {
   const auto path = tempPath("refuse.mcap");
-  mc::Writer w(path);
+  mc::Writer w(path, {});
   EXPECT_THROW(w.addChannel(3, "t", "json"), mc::McapError);
   EXPECT_THROW(w.write(0, 1, 0, 0, "{}"), mc::McapError);
   w.close();

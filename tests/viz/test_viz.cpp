@@ -34,7 +34,13 @@ struct Recording {
   rimp::mcap::Writer w;
   std::map<std::string, std::uint16_t> channels;
   std::uint32_t seq{0};
-  explicit Recording(const std::string& path) : w(path) {}
+  // Small chunks, so a file cut short still holds complete chunks (as a long recording does).
+  explicit Recording(const std::string& path) : w(path, options()) {}
+  static rimp::mcap::WriterOptions options() {
+    rimp::mcap::WriterOptions o;
+    o.chunk_size = 4096;
+    return o;
+  }
   void put(const std::string& topic, double t, const json& j) {
     auto it = channels.find(topic);
     if (it == channels.end()) it = channels.emplace(topic, w.addChannel(0, topic, "json")).first;

@@ -252,16 +252,15 @@ std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t previous) 
 
 // ---------------------------------------------------------------------------------------------
 
-Writer::Writer(const std::string& path, const std::string& profile, const std::string& library)
-    : path_(path) {
+Writer::Writer(const std::string& path, WriterOptions options) : options_(std::move(options)), path_(path) {
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) {
     throw McapError(path + ": cannot create the file: " + std::strerror(errno));
   }
   rawWrite(kMagic, sizeof(kMagic));
   std::string header;
-  putString(header, profile);
-  putString(header, library);
+  putString(header, options_.profile);
+  putString(header, options_.library);
   record(Op::Header, header);
 }
 
@@ -351,15 +350,64 @@ void Writer::write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64
   putLe<std::uint64_t>(content, log_time);
   putLe<std::uint64_t>(content, publish_time);
   content += data;  // the message data runs to the end of the record, without a length prefix
-  record(Op::Message, content);
+  if (file_ == nullptr) throw McapError(path_ + ": the writer is closed");
+  if (options_.chunk_size == 0) {
+    record(Op::Message, content);
+  } else {
+    if (chunk_.empty() || log_time < chunk_start_) chunk_start_ = log_time;
+    if (chunk_.empty() || log_time > chunk_end_) chunk_end_ = log_time;
+    chunk_index_[channel_id].emplace_back(log_time, chunk_.size());
+    putU8(chunk_, static_cast<std::uint8_t>(Op::Message));
+    putLe<std::uint64_t>(chunk_, content.size());
+    chunk_ += content;
+    if (chunk_.size() >= options_.chunk_size) flushChunk();
+  }
   if (stats_.message_count == 0 || log_time < stats_.message_start_time) stats_.message_start_time = log_time;
   if (stats_.message_count == 0 || log_time > stats_.message_end_time) stats_.message_end_time = log_time;
   ++stats_.message_count;
   ++stats_.channel_message_counts[channel_id];
 }
 
+void Writer::flushChunk() {
+  if (chunk_.empty()) return;
+  ChunkIndex index;
+  index.start_time = chunk_start_;
+  index.end_time = chunk_end_;
+  index.offset = offset_;
+  index.size = chunk_.size();
+  std::string c;
+  putLe<std::uint64_t>(c, chunk_start_);
+  putLe<std::uint64_t>(c, chunk_end_);
+  putLe<std::uint64_t>(c, chunk_.size());  // uncompressed_size
+  putLe<std::uint32_t>(c, crc32(chunk_.data(), chunk_.size()));
+  putString(c, "");  // compression: none
+  putLe<std::uint64_t>(c, chunk_.size());
+  c += chunk_;
+  record(Op::Chunk, c);
+  index.length = offset_ - index.offset;
+  // One Message Index per channel right after the chunk: (log_time, offset in the records).
+  const std::uint64_t indexes_start = offset_;
+  for (const auto& [channel, entries] : chunk_index_) {
+    index.message_index_offsets[channel] = offset_;
+    std::string m;
+    putLe<std::uint16_t>(m, channel);
+    putLe<std::uint32_t>(m, static_cast<std::uint32_t>(entries.size() * 16));
+    for (const auto& [time, at] : entries) {
+      putLe<std::uint64_t>(m, time);
+      putLe<std::uint64_t>(m, at);
+    }
+    record(Op::MessageIndex, m);
+  }
+  index.message_index_length = offset_ - indexes_start;
+  chunks_.push_back(std::move(index));
+  ++stats_.chunk_count;
+  chunk_.clear();
+  chunk_index_.clear();
+}
+
 void Writer::close() {
   if (file_ == nullptr) return;
+  flushChunk();
   // data_section_crc: CRC32 of every byte from the start of the file up to the DataEnd record.
   std::string data_end;
   putLe<std::uint32_t>(data_end, crc_);
@@ -380,6 +428,26 @@ void Writer::close() {
   };
   group(Op::Schema, [&] { for (const auto& s : schemas_) record(Op::Schema, schemaContent(s)); });
   group(Op::Channel, [&] { for (const auto& ch : channels_) record(Op::Channel, channelContent(ch)); });
+  group(Op::ChunkIndex, [&] {
+    for (const auto& ci : chunks_) {
+      std::string c;
+      putLe<std::uint64_t>(c, ci.start_time);
+      putLe<std::uint64_t>(c, ci.end_time);
+      putLe<std::uint64_t>(c, ci.offset);
+      putLe<std::uint64_t>(c, ci.length);
+      std::string offsets;
+      for (const auto& [channel, at] : ci.message_index_offsets) {
+        putLe<std::uint16_t>(offsets, channel);
+        putLe<std::uint64_t>(offsets, at);
+      }
+      putString(c, offsets);
+      putLe<std::uint64_t>(c, ci.message_index_length);
+      putString(c, "");       // compression
+      putLe<std::uint64_t>(c, ci.size);  // compressed_size (= uncompressed: none)
+      putLe<std::uint64_t>(c, ci.size);  // uncompressed_size
+      record(Op::ChunkIndex, c);
+    }
+  });
   group(Op::Statistics, [&] {
     std::string s;
     putLe<std::uint64_t>(s, stats_.message_count);

@@ -43,7 +43,9 @@ int record(const Args& args) {
   }
   std::unique_ptr<mcap::Writer> writer;
   try {
-    writer = std::make_unique<mcap::Writer>(out, "", "rimp record");
+    mcap::WriterOptions options;
+    options.library = "rimp record";
+    writer = std::make_unique<mcap::Writer>(out, options);
   } catch (const mcap::McapError& e) {
     std::cerr << "rimp record: " << e.what() << "\n";
     return 2;

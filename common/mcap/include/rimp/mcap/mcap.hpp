@@ -5,8 +5,10 @@
 //   Summary: Schema* Channel* Statistics   SummaryOffset* (one per group)   Footer Magic
 // Every record is <opcode u8><content length u64 LE><content>; integers are little-endian,
 // strings and byte arrays are prefixed with a u32 length, maps with a u32 byte length.
-// Messages are not chunked (the spec makes chunks optional); the reader also accepts
-// uncompressed chunks from other writers.
+// With chunking on (the default), Messages go into uncompressed Chunks, each followed by its
+// Message Index records, and the summary holds a Chunk Index per chunk, so indexed readers can
+// seek by time and topic. Schemas and Channels stay in the data section, before any chunk that
+// refers to them. The reader accepts both layouts (and uncompressed chunks from other writers).
 #pragma once
 
 #include <cstdint>
@@ -83,14 +85,22 @@ struct Statistics {
   std::map<std::uint16_t, std::uint64_t> channel_message_counts;
 };
 
-/// Streams a file: records go to disk as they come, so a long recording needs no memory.
-/// close() (or the destructor) writes the summary and footer; a file whose writer was killed
-/// before that lacks its trailing magic, which Reader reports (or tolerates, on request).
+struct WriterOptions {
+  std::string profile;             ///< Header profile ("" = none of the well-known ones)
+  std::string library{"rimp"};     ///< Header library
+  /// A chunk is written once its records reach this many bytes; 0 writes Messages directly into
+  /// the data section (no chunks, no indexes). A killed writer loses at most one chunk.
+  std::size_t chunk_size{256 * 1024};
+};
+
+/// Streams a file: records go to disk as they come (a chunk at a time), so a long recording
+/// needs little memory. close() (or the destructor) writes the summary and footer; a file whose
+/// writer was killed before that lacks its trailing magic, which the reader reports (or
+/// tolerates, on request).
 class Writer {
  public:
   /// Creates `path` and writes the magic and Header. Throws McapError when it cannot.
-  explicit Writer(const std::string& path, const std::string& profile = "",
-                  const std::string& library = "rimp");
+  explicit Writer(const std::string& path, WriterOptions options = {});
   ~Writer();
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -110,8 +120,22 @@ class Writer {
   const Statistics& statistics() const { return stats_; }
 
  private:
+  struct ChunkIndex {
+    std::uint64_t start_time{0}, end_time{0}, offset{0}, length{0};
+    std::map<std::uint16_t, std::uint64_t> message_index_offsets;
+    std::uint64_t message_index_length{0};
+    std::uint64_t size{0};
+  };
   void record(Op op, const std::string& content);
   void rawWrite(const void* data, std::size_t size);
+  void flushChunk();
+
+  WriterOptions options_;
+  // The open chunk: its records, per-channel (log_time, offset in records), time range.
+  std::string chunk_;
+  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;
+  std::uint64_t chunk_start_{0}, chunk_end_{0};
+  std::vector<ChunkIndex> chunks_;
 
   std::string path_;
   std::FILE* file_{nullptr};
