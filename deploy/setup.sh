@@ -12,6 +12,10 @@ packages=(
   spin
 )
 
+# Optional extras for other scripts (e.g. deploy/fuzz.sh asks for clang).
+read -r -a extra <<<"${RIMP_EXTRA_PACKAGES:-}"
+packages+=("${extra[@]}")
+
 missing=()
 for p in "${packages[@]}"; do
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)

@@ -118,6 +118,11 @@ int main(int argc, char** argv) {
       if (!handled.insert(request.request_id()).second) return;
       worker.submit(request);
     }));
+    const auto& p = knowledge.planner;
+    spdlog::info("rimp-informative: parameters step={} p_v={} p_u={} group_cap={} allow_stay={} check_segments={} "
+                 "time_budget={} max_iterations={} first_solution={} seed={} eps={}",
+                 p.step, p.p_v, p.p_u, p.group_cap, p.allow_stay, p.check_segments, p.time_budget, p.max_iterations,
+                 p.first_solution, p.seed, knowledge.thresholds.eps);
     node.enableStatus();
     node.setState(msg::NODE_READY, "planner for scenario " + knowledge.name);
     node.spin();
