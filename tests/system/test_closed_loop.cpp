@@ -72,9 +72,14 @@ bool inRegion(rimp::test::SystemHarness& h, const rimp::scenario::Knowledge& k, 
 }
 
 // GraspObject(1) then ReleaseObject(1, r1); returns the grasp's run (the replans happen there).
+std::uint64_t seed() {
+  const char* s = std::getenv("RIMP_SYSTEM_SEED");  // other sensor-noise seeds, for exploration
+  return s ? std::strtoull(s, nullptr, 10) : 1;
+}
+
 ActionRun graspAndReleaseInR1(const std::string& scenario) {
   const auto s = load(scenario);
-  rimp::test::SystemHarness h(s);
+  rimp::test::SystemHarness h(s, seed());
   const ActionRun g = runAction(h, grasp(1, 1), 400.0);
   EXPECT_TRUE(g.ok()) << g.why();
   if (!g.ok()) return g;
@@ -144,7 +149,7 @@ TEST(ClosedLoop, ReplanWaypointReplansForAWaypointInAnObstacleOnlyAndSucceeds) {
 // Section VI-C: the same extreme prior fails with a 1.5 m range...
 TEST(ClosedLoop, FailureSmallRangeCannotGraspTheObject) {
   const auto s = load("failure_small_range");
-  rimp::test::SystemHarness h(s);
+  rimp::test::SystemHarness h(s, seed());
   const ActionRun g = runAction(h, grasp(1, 1), 400.0);
   ASSERT_TRUE(g.outcome.has_value()) << g.why();
   EXPECT_FALSE(g.outcome->succeeded);
@@ -162,7 +167,7 @@ TEST(ClosedLoop, FailureLargeRangeGraspsAndReleasesTheObject) {
 // Section VI-A: clockwise rotation; every release target is occupied by another object.
 TEST(ClosedLoop, RotationCompletesAllThreePairsWithFixModeAndNoCollision) {
   const auto s = load("rotation");
-  rimp::test::SystemHarness h(s);
+  rimp::test::SystemHarness h(s, seed());
   int fix_episodes = 0;
   const std::vector<std::pair<int, std::string>> pairs{{1, "r2"}, {2, "r3"}, {3, "r1"}};
   std::uint64_t id = 1;

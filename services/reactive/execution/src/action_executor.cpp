@@ -5,6 +5,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <functional>
+#include <memory>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -405,8 +407,8 @@ bool ActionExecutor::freeForDisk(const Vec2& p, double radius, int ignore_object
     if ((entry.first - p).norm() >= radius) continue;
     // Returns the beliefs explain as movable objects are checked as those objects below.
     bool object = false;
-    for (const auto& b : beliefs_)
-      if (!b.held && (entry.first - b.mean).norm() < b.radius + 0.2) object = true;
+    for (const auto& b : beliefs_)  // the held one too: its old returns are stale
+      if ((entry.first - b.mean).norm() < b.radius + 0.2) object = true;
     if (!object) return false;
   }
   for (const auto& b : beliefs_) {
@@ -522,6 +524,42 @@ std::vector<Vec2> ActionExecutor::corridor(const Vec2& from, const Vec2& goal, d
   return path;
 }
 
+std::function<double(const Vec2&)> ActionExecutor::gridDistance(const Vec2& from, double radius,
+                                                                  int ignore_object) const {
+  // Breadth-first distances (4-connected, in metres) over the grid of free centres for a disk
+  // of `radius`; infinity where unreachable.
+  const auto box = geometry::boundingBox(knowledge_.workspace.boundary);
+  const double h = params_.corridor_cell;
+  const long nx = static_cast<long>(std::ceil((box.second.x() - box.first.x()) / h));
+  const long ny = static_cast<long>(std::ceil((box.second.y() - box.first.y()) / h));
+  auto centre = [=](long ix, long iy) { return Vec2(box.first.x() + (ix + 0.5) * h, box.first.y() + (iy + 0.5) * h); };
+  auto index = [=](const Vec2& p) {
+    return std::make_pair(std::clamp(static_cast<long>((p.x() - box.first.x()) / h), 0L, nx - 1),
+                          std::clamp(static_cast<long>((p.y() - box.first.y()) / h), 0L, ny - 1));
+  };
+  auto dist = std::make_shared<std::vector<double>>(static_cast<std::size_t>(nx * ny), kInf);
+  const auto start = index(from);
+  (*dist)[static_cast<std::size_t>(start.second * nx + start.first)] = 0.0;
+  std::deque<std::pair<long, long>> queue{start};
+  while (!queue.empty()) {
+    const auto c = queue.front();
+    queue.pop_front();
+    const double dc = (*dist)[static_cast<std::size_t>(c.second * nx + c.first)];
+    for (const auto& d : {std::make_pair(1L, 0L), std::make_pair(-1L, 0L), std::make_pair(0L, 1L), std::make_pair(0L, -1L)}) {
+      const long ix = c.first + d.first, iy = c.second + d.second;
+      if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
+      auto& di = (*dist)[static_cast<std::size_t>(iy * nx + ix)];
+      if (std::isfinite(di) || !freeForDisk(centre(ix, iy), radius, ignore_object)) continue;
+      di = dc + h;
+      queue.emplace_back(ix, iy);
+    }
+  }
+  return [=](const Vec2& p) {
+    const auto i = index(p);
+    return (*dist)[static_cast<std::size_t>(i.second * nx + i.first)];
+  };
+}
+
 std::optional<Vec2> ActionExecutor::dropPoint(int object, const Vec2& robot, const Vec2& goal) const {
   const ObjectBeliefState* b = belief(object);
   if (b == nullptr) return std::nullopt;
@@ -531,6 +569,9 @@ std::optional<Vec2> ActionExecutor::dropPoint(int object, const Vec2& robot, con
   // The way the blocked release goes (computed without j, paper Fix mode: x** must not block it).
   const auto path = corridor(robot, goal, std::max(r, rho_max) + 0.05, object);
   const double keep_off = 2.0 * (r + rho_max) + b->radius;
+  // How far the carried j has to go (on the grid, around walls): the cost, and reachability.
+  const auto carry_distance =
+      gridDistance(b->mean, controller_->carriedBodyRadius(b->radius) + params_.carry_path_margin, object);
   std::optional<Vec2> best;
   double best_cost = kInf;
   for (double ring : {1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0}) {
@@ -552,7 +593,9 @@ std::optional<Vec2> ActionExecutor::dropPoint(int object, const Vec2& robot, con
       for (const auto& region : knowledge_.regions)
         if (geometry::signedDistance(region.polygon, c) < b->radius + 0.1) in_region = true;
       if (in_region) continue;
-      const double cost = (c - b->mean).norm() + 0.2 * (c - robot).norm();
+      const double carried = carry_distance(c);
+      if (!std::isfinite(carried)) continue;  // j could not be carried there
+      const double cost = carried + 0.2 * (c - robot).norm();
       if (cost < best_cost) {
         best_cost = cost;
         best = c;
@@ -605,6 +648,44 @@ void ActionExecutor::requestPlan(const StepInput& in, StepOutput& out, Task& t, 
   t.plan_failure.reset();
   t.waypoints.clear();
   out.plan_request = req;
+}
+
+Vec2 ActionExecutor::guide(Task& t, const Vec2& body, const Vec2& goal, double radius, int ignore_object,
+                           double now, double& remaining) const {
+  // (reconstruction) A 4-connected grid path for a disk of `radius` (the law's body plus a
+  // margin, so there is room to turn): the law avoids what it senses locally, the path gets
+  // it around dead ends the greedy law cannot leave (rotation.yaml: the pillar 0.7 m from the
+  // end of the bay wall, which also sits in the wall's collar). The law's target is a
+  // look-ahead point on the path, the goal itself on the last stretch; `remaining` (the path
+  // length left) is the progress measure of the stall check.
+  if (t.path.empty()) {  // this leg starts (again): restart the stall clock
+    t.best_distance = kInf;
+    t.best_time = now;
+  }
+  bool refreshed = false;
+  if (t.path.empty() || now - t.path_time > params_.carry_path_refresh || (t.path.back() - goal).norm() > 1e-9) {
+    refreshed = true;
+    t.path = corridor(body, goal, radius, ignore_object);
+    std::reverse(t.path.begin(), t.path.end());  // from the body to the goal
+    t.path.back() = goal;
+    t.path_time = now;
+    spdlog::debug("reactive: path from {} to {}: {} cells", geometry::toString(body), geometry::toString(goal),
+                  t.path.size());
+  }
+  std::size_t nearest = 0;
+  for (std::size_t k = 0; k < t.path.size(); ++k)
+    if ((t.path[k] - body).norm() < (t.path[nearest] - body).norm()) nearest = k;
+  remaining = (t.path[nearest] - body).norm();
+  for (std::size_t k = nearest; k + 1 < t.path.size(); ++k) remaining += (t.path[k + 1] - t.path[k]).norm();
+  // A new path measures progress anew (it may be longer than the last); the stall clock keeps
+  // running, so a body that is stuck still stalls.
+  if (refreshed && std::isfinite(t.best_distance)) t.best_distance = remaining;
+  double along = 0.0;
+  for (std::size_t k = nearest; k + 1 < t.path.size(); ++k) {
+    along += (t.path[k + 1] - t.path[k]).norm();
+    if (along >= params_.carry_lookahead) return t.path[k + 1];
+  }
+  return goal;
 }
 
 bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying,
@@ -787,7 +868,11 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
             t.phase = Task::Phase::Face;
             continue;
           }
-          if (drive(in, out, t.approach, false)) {
+          double remaining = 0.0;
+          const Vec2 sub = guide(t, in.pose.position, t.approach, r + params_.approach_path_margin, t.object,
+                                 in.time, remaining);
+          if (drive(in, out, sub, false, remaining)) {
+            t.path.clear();
             if (++t.grip_retries > params_.max_grip_retries) {
               finish(out, false, FailureReason::Unreachable,
                      "cannot reach the grasp point " + geometry::toString(t.approach) + " of object " +
@@ -850,31 +935,9 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         // (rotation.yaml: a pillar 0.7 m from the end of the bay wall). The law's target is a
         // look-ahead point on the path, the goal itself on the last stretch.
         const Vec2 xc = in.pose.position + b->radius * heading(in.pose.psi);
-        if (t.path.empty()) {  // this carry starts (again): restart the stall clock
-          t.best_distance = kInf;
-          t.best_time = in.time;
-        }
-        if (t.path.empty() || in.time - t.path_time > params_.carry_path_refresh) {
-          t.path = corridor(xc, t.target, controller_->carriedBodyRadius(b->radius) + params_.carry_path_margin, t.object);
-          std::reverse(t.path.begin(), t.path.end());  // from the body to the goal
-          t.path_time = in.time;
-          spdlog::debug("reactive: carry path from {} to {}: {} cells", geometry::toString(xc),
-                        geometry::toString(t.target), t.path.size());
-        }
-        std::size_t nearest = 0;
-        for (std::size_t k = 0; k < t.path.size(); ++k)
-          if ((t.path[k] - xc).norm() < (t.path[nearest] - xc).norm()) nearest = k;
-        double remaining = (t.path[nearest] - xc).norm();
-        for (std::size_t k = nearest; k + 1 < t.path.size(); ++k) remaining += (t.path[k + 1] - t.path[k]).norm();
-        Vec2 sub = t.target;
-        double along = 0.0;
-        for (std::size_t k = nearest; k + 1 < t.path.size(); ++k) {
-          along += (t.path[k + 1] - t.path[k]).norm();
-          if (along >= params_.carry_lookahead) {
-            sub = t.path[k + 1];
-            break;
-          }
-        }
+        double remaining = 0.0;
+        const Vec2 sub = guide(t, xc, t.target, controller_->carriedBodyRadius(b->radius) + params_.carry_path_margin,
+                               t.object, in.time, remaining);
         const bool stalled = drive(in, out, sub, true, remaining);
         if (t.release_goal) {
           if (const auto j = blockerOf(t.object, t.target, centre, stalled)) {

@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -43,6 +44,7 @@ struct ExecutorParams {
   double back_off_speed{0.1};       ///< [m/s]
   double corridor_cell{0.1};        ///< grid of the corridor searches (Fix mode, carry path) [m]
   double carry_path_margin{0.1};    ///< carry path: clearance beyond the law's carried radius [m]
+  double approach_path_margin{0.15}; ///< grasp-approach path: clearance beyond r [m]
   double carry_lookahead{1.0};      ///< carry path: look-ahead of the law's sub-target [m]
   double carry_path_refresh{5.0};   ///< carry path: recomputed this often (new sensed obstacles) [s]
 };
@@ -175,11 +177,14 @@ class ActionExecutor {
   void runAgenda(const StepInput& in, StepOutput& out);
   void finish(StepOutput& out, bool ok, FailureReason reason, const std::string& message);
   void requestPlan(const StepInput& in, StepOutput& out, Task& task, PlanReason reason);
+  Vec2 guide(Task& t, const Vec2& body, const Vec2& goal, double radius, int ignore_object, double now,
+             double& remaining) const;
   bool drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying,
              std::optional<double> progress = std::nullopt);
   std::optional<Vec2> graspPoint(int object, const Vec2& from) const;
   std::optional<Vec2> dropPoint(int object, const Vec2& robot, const Vec2& goal) const;
   std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object) const;
+  std::function<double(const Vec2&)> gridDistance(const Vec2& from, double radius, int ignore_object) const;
   std::optional<int> blockerOf(int carried, const Vec2& goal, const Vec2& carried_centre,
                               bool stalled) const;
   bool freeForDisk(const Vec2& p, double radius, int ignore_object) const;
