@@ -567,7 +567,8 @@ std::optional<Vec2> ActionExecutor::dropPoint(int object, const Vec2& robot, con
   double rho_max = 0.0;
   for (const auto& o : beliefs_) rho_max = std::max(rho_max, o.radius);
   // The way the blocked release goes (computed without j, paper Fix mode: x** must not block it).
-  const auto path = corridor(robot, goal, std::max(r, rho_max) + 0.05, object);
+  // Same disk as the carry's guide path, so x** stays off the way the release will take.
+  const auto path = corridor(robot, goal, controller_->carriedBodyRadius(rho_max) + params_.carry_path_margin, object);
   const double keep_off = 2.0 * (r + rho_max) + b->radius;
   // How far the carried j has to go (on the grid, around walls): the cost, and reachability.
   const auto carry_distance =
