@@ -7,3 +7,13 @@ if(TARGET rimp)
   add_dependencies(test_viz rimp)
 endif()
 gtest_discover_tests(test_viz DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz)
+
+# `rimp record` as a process on its own DDS domain (71), fed by the test's own participant.
+if(TARGET rimp)
+  add_executable(test_record test_record.cpp)
+  target_link_libraries(test_record PRIVATE rimp::dds rimp::mcap nlohmann_json::nlohmann_json GTest::gtest_main rimp_warnings)
+  target_include_directories(test_record PRIVATE ${CMAKE_SOURCE_DIR}/tests/process)
+  target_compile_definitions(test_record PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RIMP_CLI_EXE="$<TARGET_FILE:rimp>")
+  add_dependencies(test_record rimp)
+  gtest_discover_tests(test_record DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "viz;process" TIMEOUT 60)
+endif()
