@@ -1,7 +1,7 @@
 // `rimp record`: what is published on the domain ends up in the MCAP file, with the header's
 // sim-time stamp as log_time, and SIGTERM finalizes the file.
+#include "rimp/dds/node.hpp"  // before process_util.hpp, which may not include it
 #include "process_util.hpp"
-#include "rimp/dds/node.hpp"
 #include "rimp/mcap/mcap.hpp"
 
 #include <gtest/gtest.h>
@@ -16,6 +16,20 @@ using rimp::test::Child;
 namespace {
 constexpr int kDomain = 71;
 
+// Own copies (not process_util's) so this test only needs its Child.
+std::vector<std::string> recorderEnv() {
+  return {"RIMP_DOMAIN_ID=" + std::to_string(kDomain), "RIMP_DDS_PROFILE=loopback",
+          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep"};
+}
+rimp::dds::DdsSettings testSettings() {
+  rimp::dds::DdsSettings s;
+  s.domain_id = kDomain;
+  s.profile = "loopback";
+  s.profile_dir = RIMP_SOURCE_DIR "/deploy/dds";
+  s.lockstep = true;
+  return s;
+}
+
 std::uint64_t wallNs() {
   return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                         std::chrono::system_clock::now().time_since_epoch())
@@ -26,7 +40,7 @@ std::uint64_t wallNs() {
 TEST(RecordProcess, RecordsEveryTopicWithSimTimeAndFinalizesOnSigterm) {
   const fs::path out = fs::temp_directory_path() / ("rimp_test_record_" + std::to_string(::getpid()) + ".mcap");
   fs::remove(out);
-  rimp::dds::Node node("test-record", rimp::test::settingsFor(kDomain));
+  rimp::dds::Node node("test-record", testSettings());
   // A command (transient-local) published before the recorder starts: a late joiner gets it.
   auto actions = node.createWriter(rimp::dds::topics::kAction);
   rimp::msg::SymbolicAction action;
@@ -38,7 +52,7 @@ TEST(RecordProcess, RecordsEveryTopicWithSimTimeAndFinalizesOnSigterm) {
   auto clock = node.createWriter(rimp::dds::topics::kClock);
 
   const std::uint64_t wall_before = wallNs();
-  Child recorder(RIMP_CLI_EXE, {"record", "--out", out.string()}, rimp::test::envFor(kDomain));
+  Child recorder(RIMP_CLI_EXE, {"record", "--out", out.string()}, recorderEnv());
   ASSERT_TRUE(recorder.started());
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (rimp::dds::Node::matchedReaders(clock->raw()) < 1 && std::chrono::steady_clock::now() < deadline) {
