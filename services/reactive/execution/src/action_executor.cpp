@@ -295,7 +295,7 @@ void ActionExecutor::updateSensedMap(const StepInput& in, StepOutput& out) {
         const std::size_t j = static_cast<std::size_t>(c - scan.angles.begin());
         const double lateral = dist * std::abs(geometry::wrapAngle(scan.angles[j] - bearing));
         const double rj = std::isfinite(scan.ranges[j]) ? scan.ranges[j] : scan.range_max;
-        if (lateral < 0.5 * dist * dtheta + 1e-9 && rj > dist + 0.15) carved = true;
+        if (lateral < std::min(0.5 * dist * dtheta, 0.03) + 1e-9 && rj > dist + 0.2) carved = true;
       }
     }
     if (carved) {
@@ -316,8 +316,11 @@ void ActionExecutor::updateSensedMap(const StepInput& in, StepOutput& out) {
       if (geometry::signedDistance(poly.vertices, p) < 0.05) known = true;
     for (const auto& poly : recognized_)
       if (!known && geometry::signedDistance(poly.vertices, p) < 0.05) known = true;
+    // Returns on a movable object are not obstacles of the map; the carried object is where
+    // the gripper holds it (the simulator's scanner sees through it), so only returns inside
+    // its own disk are discarded: what touches it from outside is a real obstacle.
     for (const auto& b : beliefs_)
-      if (!known && (p - b.mean).norm() < b.radius + 0.15) known = true;
+      if (!known && (p - b.mean).norm() < b.radius + (b.held ? 0.02 : 0.15)) known = true;
     if (known) continue;
     const std::pair<long, long> cell{static_cast<long>(std::floor(p.x() / params_.sensed_cell)),
                                      static_cast<long>(std::floor(p.y() / params_.sensed_cell))};
@@ -407,8 +410,10 @@ bool ActionExecutor::freeForDisk(const Vec2& p, double radius, int ignore_object
     if ((entry.first - p).norm() >= radius) continue;
     // Returns the beliefs explain as movable objects are checked as those objects below.
     bool object = false;
-    for (const auto& b : beliefs_)  // the held one too: its old returns are stale
-      if ((entry.first - b.mean).norm() < b.radius + 0.2) object = true;
+    // The held one too, but only its own disk (plus the grasp snap): returns recorded on it
+    // before the grasp are stale, anything further out is a real obstacle next to it.
+    for (const auto& b : beliefs_)
+      if ((entry.first - b.mean).norm() < b.radius + (b.held ? 0.1 : 0.2)) object = true;
     if (!object) return false;
   }
   for (const auto& b : beliefs_) {
@@ -475,7 +480,8 @@ std::optional<int> ActionExecutor::blockerOf(int carried, const Vec2& goal, cons
   return nearest;
 }
 
-std::vector<Vec2> ActionExecutor::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object) const {
+std::vector<Vec2> ActionExecutor::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
+                                           bool* found_out) const {
   // Breadth-first search over a grid of free centres for a disk of `radius` (the map as the
   // executor knows it, without `ignore_object`): the way the blocked release has to go.
   const auto box = geometry::boundingBox(knowledge_.workspace.boundary);
@@ -518,6 +524,7 @@ std::vector<Vec2> ActionExecutor::corridor(const Vec2& from, const Vec2& goal, d
     }
   }
   std::vector<Vec2> path;
+  if (found_out != nullptr) *found_out = found;
   if (!found) return {from, goal};  // no grid path: the straight segment is the best guess
   for (long k = end.second * nx + end.first; k >= 0; k = parent[static_cast<std::size_t>(k)])
     path.push_back(centre(k % nx, k / nx));
@@ -652,7 +659,7 @@ void ActionExecutor::requestPlan(const StepInput& in, StepOutput& out, Task& t, 
 }
 
 Vec2 ActionExecutor::guide(Task& t, const Vec2& body, const Vec2& goal, double radius, int ignore_object,
-                           double now, double& remaining) const {
+                           double now, double& remaining, double narrow_radius) const {
   // (reconstruction) A 4-connected grid path for a disk of `radius` (the law's body plus a
   // margin, so there is room to turn): the law avoids what it senses locally, the path gets
   // it around dead ends the greedy law cannot leave (rotation.yaml: the pillar 0.7 m from the
@@ -666,7 +673,11 @@ Vec2 ActionExecutor::guide(Task& t, const Vec2& body, const Vec2& goal, double r
   bool refreshed = false;
   if (t.path.empty() || now - t.path_time > params_.carry_path_refresh || (t.path.back() - goal).norm() > 1e-9) {
     refreshed = true;
-    t.path = corridor(body, goal, radius, ignore_object);
+    // First a path wide enough to turn the body in place anywhere on it; failing that (a gap
+    // the body passes only lengthwise) one for `narrow_radius`; failing that, straight on.
+    bool found = false;
+    t.path = corridor(body, goal, radius, ignore_object, &found);
+    if (!found && narrow_radius > 0.0) t.path = corridor(body, goal, narrow_radius, ignore_object);
     std::reverse(t.path.begin(), t.path.end());  // from the body to the goal
     t.path.back() = goal;
     t.path_time = now;
@@ -937,8 +948,9 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         // look-ahead point on the path, the goal itself on the last stretch.
         const Vec2 xc = in.pose.position + b->radius * heading(in.pose.psi);
         double remaining = 0.0;
-        const Vec2 sub = guide(t, xc, t.target, controller_->carriedBodyRadius(b->radius) + params_.carry_path_margin,
-                               t.object, in.time, remaining);
+        // Turning the pair in place sweeps the disk r + rho around x_c.
+        const Vec2 sub = guide(t, xc, t.target, r + b->radius + params_.carry_path_margin, t.object, in.time, remaining,
+                               controller_->carriedBodyRadius(b->radius) + params_.carry_path_margin);
         const bool stalled = drive(in, out, sub, true, remaining);
         if (t.release_goal) {
           if (const auto j = blockerOf(t.object, t.target, centre, stalled)) {

@@ -178,12 +178,13 @@ class ActionExecutor {
   void finish(StepOutput& out, bool ok, FailureReason reason, const std::string& message);
   void requestPlan(const StepInput& in, StepOutput& out, Task& task, PlanReason reason);
   Vec2 guide(Task& t, const Vec2& body, const Vec2& goal, double radius, int ignore_object, double now,
-             double& remaining) const;
+             double& remaining, double narrow_radius = 0.0) const;
   bool drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying,
              std::optional<double> progress = std::nullopt);
   std::optional<Vec2> graspPoint(int object, const Vec2& from) const;
   std::optional<Vec2> dropPoint(int object, const Vec2& robot, const Vec2& goal) const;
-  std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object) const;
+  std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
+                             bool* found = nullptr) const;
   std::function<double(const Vec2&)> gridDistance(const Vec2& from, double radius, int ignore_object) const;
   std::optional<int> blockerOf(int carried, const Vec2& goal, const Vec2& carried_centre,
                               bool stalled) const;
