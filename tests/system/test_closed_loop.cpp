@@ -72,10 +72,9 @@ bool inRegion(rimp::test::SystemHarness& h, const rimp::scenario::Knowledge& k, 
 }
 
 // GraspObject(1) then ReleaseObject(1, r1); returns the grasp's run (the replans happen there).
-std::uint64_t seed() {
-  const char* s = std::getenv("RIMP_SYSTEM_SEED");  // other sensor-noise seeds, for exploration
-  return s ? std::strtoull(s, nullptr, 10) : 1;
-}
+// Sensor-noise seed of the simulator for the running test (the tests run on several).
+std::uint64_t g_seed = 1;
+std::uint64_t seed() { return g_seed; }
 
 ActionRun graspAndReleaseInR1(const std::string& scenario) {
   const auto s = load(scenario);
@@ -103,12 +102,20 @@ class LogLevelFromEnvironment : public ::testing::Environment {
 };
 const auto* const kLogEnvironment = ::testing::AddGlobalTestEnvironment(new LogLevelFromEnvironment);
 
-TEST(ClosedLoop, SingleObjectIsGraspedAndReleasedInItsRegionWithoutCollision) {
+// Every scenario runs with several sensor-noise seeds: the outcome must not hang on one draw.
+class ClosedLoop : public ::testing::TestWithParam<std::uint64_t> {
+ protected:
+  void SetUp() override { g_seed = GetParam(); }
+};
+INSTANTIATE_TEST_SUITE_P(Seeds, ClosedLoop, ::testing::Values(1u, 2u, 3u),
+                         [](const auto& info) { return "seed" + std::to_string(info.param); });
+
+TEST_P(ClosedLoop, SingleObjectIsGraspedAndReleasedInItsRegionWithoutCollision) {
   graspAndReleaseInR1("single_object");
 }
 
 // Section VI-B (i): the slab hides the object from the planned viewpoints.
-TEST(ClosedLoop, ReplanHiddenReplansForUncertaintyOnlyAndSucceeds) {
+TEST_P(ClosedLoop, ReplanHiddenReplansForUncertaintyOnlyAndSucceeds) {
   const ActionRun g = graspAndReleaseInR1("replan_hidden");
   EXPECT_TRUE(contains(g.status.replan_reasons, PlanReason::Uncertainty));
   EXPECT_FALSE(contains(g.status.replan_reasons, PlanReason::MeanDeviation));
@@ -116,7 +123,7 @@ TEST(ClosedLoop, ReplanHiddenReplansForUncertaintyOnlyAndSucceeds) {
 }
 
 // Section VI-B (ii): the prior mean is 1.2 m off.
-TEST(ClosedLoop, ReplanMeanReplansForMeanDeviationAndSucceeds) {
+TEST_P(ClosedLoop, ReplanMeanReplansForMeanDeviationAndSucceeds) {
   const ActionRun g = graspAndReleaseInR1("replan_mean");
   EXPECT_TRUE(contains(g.status.replan_reasons, PlanReason::MeanDeviation));
   EXPECT_FALSE(contains(g.status.replan_reasons, PlanReason::WaypointInObstacle));
@@ -131,7 +138,7 @@ TEST(ClosedLoop, ReplanMeanReplansForMeanDeviationAndSucceeds) {
 // Making it (ii)-only needs the truth between the start and the mean (e.g. (5.15, 5.15), 1.2 m
 // from the mean towards the start), so the object is seen before any viewpoint of the mean is
 // reached; the scenario owner has to change the file.
-TEST(ClosedLoop, DISABLED_ReplanMeanReplansForMeanDeviationOnly) {
+TEST_P(ClosedLoop, DISABLED_ReplanMeanReplansForMeanDeviationOnly) {
   const ActionRun g = graspAndReleaseInR1("replan_mean");
   EXPECT_TRUE(contains(g.status.replan_reasons, PlanReason::MeanDeviation));
   EXPECT_FALSE(contains(g.status.replan_reasons, PlanReason::Uncertainty));
@@ -139,7 +146,7 @@ TEST(ClosedLoop, DISABLED_ReplanMeanReplansForMeanDeviationOnly) {
 }
 
 // Section VI-B (iii): the octagon covers the planned corridor.
-TEST(ClosedLoop, ReplanWaypointReplansForAWaypointInAnObstacleOnlyAndSucceeds) {
+TEST_P(ClosedLoop, ReplanWaypointReplansForAWaypointInAnObstacleOnlyAndSucceeds) {
   const ActionRun g = graspAndReleaseInR1("replan_waypoint");
   EXPECT_TRUE(contains(g.status.replan_reasons, PlanReason::WaypointInObstacle));
   EXPECT_FALSE(contains(g.status.replan_reasons, PlanReason::Uncertainty));
@@ -147,7 +154,7 @@ TEST(ClosedLoop, ReplanWaypointReplansForAWaypointInAnObstacleOnlyAndSucceeds) {
 }
 
 // Section VI-C: the same extreme prior fails with a 1.5 m range...
-TEST(ClosedLoop, FailureSmallRangeCannotGraspTheObject) {
+TEST_P(ClosedLoop, FailureSmallRangeCannotGraspTheObject) {
   const auto s = load("failure_small_range");
   rimp::test::SystemHarness h(s, seed());
   const ActionRun g = runAction(h, grasp(1, 1), 400.0);
@@ -160,12 +167,12 @@ TEST(ClosedLoop, FailureSmallRangeCannotGraspTheObject) {
 }
 
 // ...and succeeds with 4 m.
-TEST(ClosedLoop, FailureLargeRangeGraspsAndReleasesTheObject) {
+TEST_P(ClosedLoop, FailureLargeRangeGraspsAndReleasesTheObject) {
   graspAndReleaseInR1("failure_large_range");
 }
 
 // Section VI-A: clockwise rotation; every release target is occupied by another object.
-TEST(ClosedLoop, RotationCompletesAllThreePairsWithFixModeAndNoCollision) {
+TEST_P(ClosedLoop, RotationCompletesAllThreePairsWithFixModeAndNoCollision) {
   const auto s = load("rotation");
   rimp::test::SystemHarness h(s, seed());
   int fix_episodes = 0;
