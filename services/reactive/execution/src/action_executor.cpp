@@ -379,7 +379,7 @@ informative::PlanningMap ActionExecutor::planningMap(int except_object) const {
   for (const auto& c : sensedClusters()) {
     std::vector<Vec2> corners;
     for (const auto& p : c.points)
-      for (const Vec2 d : {Vec2(w, w), Vec2(-w, w), Vec2(-w, -w), Vec2(w, -w)}) corners.push_back(p + d);
+      for (const Vec2& d : {Vec2(w, w), Vec2(-w, w), Vec2(-w, -w), Vec2(w, -w)}) corners.push_back(p + d);
     const Polygon hull = convexHull(corners);
     if (hull.size() >= 3 && geometry::signedDistance(hull, last_pose_.position) > r + 0.01) {
       map.polygons.push_back(hull);
