@@ -1,6 +1,8 @@
 // Starting and stopping rimp's processes from tests.
 #pragma once
 
+#include "rimp/dds/node.hpp"
+
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -19,6 +21,22 @@
 extern char** environ;
 
 namespace rimp::test {
+
+/// Environment for a child process on its own domain with the loopback profile, in lockstep.
+inline std::vector<std::string> envFor(int domain) {
+  return {"RIMP_DOMAIN_ID=" + std::to_string(domain), "RIMP_DDS_PROFILE=loopback",
+          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep"};
+}
+
+/// The same settings for the test's own participant.
+inline rimp::dds::DdsSettings settingsFor(int domain) {
+  rimp::dds::DdsSettings s;
+  s.domain_id = domain;
+  s.profile = "loopback";
+  s.profile_dir = RIMP_SOURCE_DIR "/deploy/dds";
+  s.lockstep = true;
+  return s;
+}
 
 /// A child process, killed (SIGKILL) if the test forgets it.
 class Child {

@@ -11,14 +11,12 @@ using namespace std::chrono_literals;
 
 namespace {
 
+using rimp::test::envFor;
+using rimp::test::settingsFor;
+
 const std::string kSim = RIMP_SIM_EXE;
 const std::string kCli = RIMP_CLI_EXE;
 const std::string kScene = RIMP_SOURCE_DIR "/tests/process/data/sim_drive.yaml";
-
-std::vector<std::string> envFor(int domain) {
-  return {"RIMP_DOMAIN_ID=" + std::to_string(domain), "RIMP_DDS_PROFILE=loopback",
-          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep"};
-}
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);

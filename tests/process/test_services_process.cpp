@@ -15,19 +15,10 @@ using namespace std::chrono_literals;
 
 namespace {
 
+using rimp::test::envFor;
+using rimp::test::settingsFor;
+
 const std::string kSingle = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
-
-std::vector<std::string> envFor(int domain) {
-  return {"RIMP_DOMAIN_ID=" + std::to_string(domain), "RIMP_DDS_PROFILE=loopback",
-          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep"};
-}
-
-rd::DdsSettings settingsFor(int domain) {
-  rd::DdsSettings s;
-  s.domain_id = domain;
-  s.profile_dir = RIMP_SOURCE_DIR "/deploy/dds";
-  return s;
-}
 
 template <class Pred>
 bool spinUntil(rd::Node& node, Pred pred, std::chrono::milliseconds timeout = 20000ms) {

@@ -18,22 +18,12 @@ using namespace std::chrono_literals;
 
 namespace {
 
+using rimp::test::envFor;
+using rimp::test::settingsFor;
+
 const std::string kSim = RIMP_SIM_EXE;
 const std::string kCli = RIMP_CLI_EXE;
 const std::string kScene = RIMP_SOURCE_DIR "/tests/process/data/sim_drive.yaml";
-
-std::vector<std::string> envFor(int domain) {
-  return {"RIMP_DOMAIN_ID=" + std::to_string(domain), "RIMP_DDS_PROFILE=loopback",
-          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep"};
-}
-
-rd::DdsSettings settingsFor(int domain) {
-  rd::DdsSettings s;
-  s.domain_id = domain;
-  s.profile_dir = RIMP_SOURCE_DIR "/deploy/dds";
-  s.lockstep = true;
-  return s;
-}
 
 // The test's own scripted controller: v, omega for step k.
 std::pair<double, double> script(std::uint64_t k) {

@@ -80,6 +80,7 @@ const char* toString(msg::PlanReason v) {
     case msg::PLAN_MEAN_DEVIATION: return "PLAN_MEAN_DEVIATION";
     case msg::PLAN_WAYPOINT_IN_OBSTACLE: return "PLAN_WAYPOINT_IN_OBSTACLE";
     case msg::PLAN_FIX_MODE: return "PLAN_FIX_MODE";
+    case msg::PLAN_STALLED: return "PLAN_STALLED";
   }
   return "?";
 }

@@ -104,6 +104,7 @@ int monitor(const Args& args) {
   node.subscribe(dds::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(
                                            [&](const msg::ObjectBelief& b) { det[b.object_id()] = b.det_covariance(); }));
   node.subscribe(dds::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>([&](const msg::PlanRequest& r) {
+    // Replans are the paper's conditions (i)-(iii) and stalls; initial and Fix-mode plans are not.
     if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert(r.request_id());
   }));
   auto last_print = std::chrono::steady_clock::now();

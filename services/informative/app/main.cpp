@@ -116,6 +116,8 @@ int main(int argc, char** argv) {
       }
       // Transient-local history is replayed to a restarted planner: answer each id once.
       if (!handled.insert(request.request_id()).second) return;
+      // The planner has no clock of its own: its answers carry the sim time of the request.
+      node.setSimTime(request.header().stamp());
       worker.submit(request);
     }));
     const auto& p = knowledge.planner;

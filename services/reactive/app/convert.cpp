@@ -120,6 +120,7 @@ msg::PlanRequest toMsg(const reactive::PlanRequestOut& r) {
     case reactive::PlanReason::MeanDeviation: m.reason(msg::PLAN_MEAN_DEVIATION); break;
     case reactive::PlanReason::WaypointInObstacle: m.reason(msg::PLAN_WAYPOINT_IN_OBSTACLE); break;
     case reactive::PlanReason::FixMode: m.reason(msg::PLAN_FIX_MODE); break;
+    case reactive::PlanReason::Stalled: m.reason(msg::PLAN_STALLED); break;
   }
   return m;
 }

@@ -109,6 +109,7 @@ std::string shortReason(const std::string& reason) {
   if (reason == "PLAN_MEAN_DEVIATION") return "mu dev.";
   if (reason == "PLAN_WAYPOINT_IN_OBSTACLE") return "w in obst.";
   if (reason == "PLAN_FIX_MODE") return "Fix";
+  if (reason == "PLAN_STALLED") return "stalled";
   return reason;
 }
 
