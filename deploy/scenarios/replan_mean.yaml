@@ -6,9 +6,10 @@
 # the truth, ||mu_online - mu_offline|| > eps_mu, and the controller replans before it tries an
 # unsafe grasp at the wrong place.
 #
-# Why this geometry: the truth is 1.2 m from the mean, so any viewpoint within the 3 m sensing
-# range of the mean on the robot's side is within range of the truth too, and no obstacle stands
-# between them: the object is seen on the planned path itself. The only unknown obstacle is a
+# Why this geometry: the truth is 1.2 m from the mean on the straight line from the start to the
+# mean, so every viewpoint within the 3 m sensing range of the mean on the robot's side is closer
+# still to the truth, and no obstacle stands between them: the object is seen on the planned path
+# itself, before any planned viewpoint, and det Sigma_online stays below the plan's. The only unknown obstacle is a
 # small disk off to the west, away from the line of sight, and the known wall only shapes the
 # approach; neither hides the object, so condition (i) does not fire first.
 name: replan_mean
@@ -56,7 +57,7 @@ thresholds:
 truth:
   objects:
     - id: 1
-      position: [6.9, 5.2]
+      position: [5.15, 5.15]
   unknown_obstacles:
     - name: pillar
       disk: {center: [2.0, 7.0], radius: 0.4}

@@ -129,16 +129,9 @@ TEST_P(ClosedLoop, ReplanMeanReplansForMeanDeviationAndSucceeds) {
   EXPECT_FALSE(contains(g.status.replan_reasons, PlanReason::WaypointInObstacle));
 }
 
-// Disabled: replan_mean.yaml cannot show (ii) alone. Its header claims every viewpoint within
-// 3 m of the prior mean (6, 6) on the robot's side is within 3 m of the truth (6.9, 5.2), but two
-// disks of equal radius with distinct centres are never nested: the planned viewpoint w(5)
-// = (4, 4) is 2.83 m from the mean but 3.14 m from the truth, so no measurement arrives there,
-// det Sigma_online stays at the prior 0.16 while the plan expected ~4e-4, and (i) fires
-// (correctly) before any measurement could move the mean. (ii) fires at the next plan's w(1).
-// Making it (ii)-only needs the truth between the start and the mean (e.g. (5.15, 5.15), 1.2 m
-// from the mean towards the start), so the object is seen before any viewpoint of the mean is
-// reached; the scenario owner has to change the file.
-TEST_P(ClosedLoop, DISABLED_ReplanMeanReplansForMeanDeviationOnly) {
+// Section VI-B (ii) alone: the truth lies between the start and the prior mean, so the object is
+// seen before any planned viewpoint and only the mean deviates from the plan.
+TEST_P(ClosedLoop, ReplanMeanReplansForMeanDeviationOnly) {
   const ActionRun g = graspAndReleaseInR1("replan_mean");
   EXPECT_TRUE(contains(g.status.replan_reasons, PlanReason::MeanDeviation));
   EXPECT_FALSE(contains(g.status.replan_reasons, PlanReason::Uncertainty));
