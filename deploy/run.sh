@@ -56,8 +56,15 @@ cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the r
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 
 pids=(); names=()
+exit_codes=""
 stop_all() {
-  for (( i=${#pids[@]}-1; i>=0; i-- )); do kill -INT "${pids[$i]}" 2>/dev/null || true; wait "${pids[$i]}" 2>/dev/null || true; done
+  # Reverse order; each process's exit code is kept for outcome.json (all 0 on a clean stop).
+  for (( i=${#pids[@]}-1; i>=0; i-- )); do
+    kill -INT "${pids[$i]}" 2>/dev/null || true
+    local rc=0
+    wait "${pids[$i]}" 2>/dev/null || rc=$?
+    exit_codes+="${exit_codes:+, }\"${names[$i]}\": $rc"
+  done
   pids=()
   command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 }
@@ -86,7 +93,8 @@ trap - INT TERM
 case $code in
   0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; *) outcome=stopped ;;
 esac
-printf '{"scenario": "%s", "outcome": "%s", "exit_code": %d, "domain": %d}\n' "$name" "$outcome" "$code" "$RIMP_DOMAIN_ID" >"$out/outcome.json"
+printf '{"scenario": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "processes": {%s}}\n' \
+  "$name" "$outcome" "$code" "$RIMP_DOMAIN_ID" "$exit_codes" >"$out/outcome.json"
 "$rimp" render "$out" >"$out/render.log" 2>&1 || echo "run: rendering failed (see $out/render.log)" >&2
 echo "run: $outcome; summary in $out/summary.json"
 exit "$code"

@@ -22,3 +22,12 @@ if(rimp_extra_joined STREQUAL "")
 endif()
 target_compile_definitions(test_process PRIVATE "RIMP_EXTRA_PROCESSES=${rimp_extra_joined}")
 gtest_discover_tests(test_process DISCOVERY_TIMEOUT 60 PROPERTIES LABELS process TIMEOUT 120)
+
+# The paper's scenarios through deploy/run.sh (all four processes); needs every process.
+if(TARGET rimp-symbolic AND TARGET rimp-informative AND TARGET rimp-reactive)
+  add_executable(test_scenarios test_scenarios_process.cpp)
+  target_link_libraries(test_scenarios PRIVATE rimp::dds GTest::gtest_main nlohmann_json::nlohmann_json rimp_warnings)
+  target_compile_definitions(test_scenarios PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RIMP_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(test_scenarios rimp-sim rimp rimp-symbolic rimp-informative rimp-reactive)
+  gtest_discover_tests(test_scenarios DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scenario TIMEOUT 180)
+endif()
