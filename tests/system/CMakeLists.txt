@@ -5,4 +5,12 @@ if(TARGET rimp_reactive_execution AND TARGET rimp_sim AND TARGET rimp_informativ
                         GTest::gtest_main spdlog::spdlog rimp_warnings)
   target_compile_definitions(test_system PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(test_system DISCOVERY_TIMEOUT 60 PROPERTIES LABELS system TIMEOUT 300)
+  # The whole task with the symbolic controller choosing the actions.
+  if(TARGET rimp_symbolic)
+    add_executable(test_system_task test_task.cpp)
+    target_link_libraries(test_system_task PRIVATE rimp::reactive_execution rimp::sim rimp::informative
+                          rimp::scenario rimp::symbolic GTest::gtest_main spdlog::spdlog rimp_warnings)
+    target_compile_definitions(test_system_task PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    gtest_discover_tests(test_system_task DISCOVERY_TIMEOUT 60 PROPERTIES LABELS system TIMEOUT 300)
+  endif()
 endif()

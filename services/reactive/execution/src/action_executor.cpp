@@ -94,6 +94,7 @@ struct ActionExecutor::Task {
   Vec2 approach{0.0, 0.0};
   Vec2 approach_for_mean{kInf, kInf};
   int grip_retries{0};
+  int skipped{0};  // waypoints skipped since the last plan (unreachable)
   std::uint64_t gripper_id{0};
   std::optional<std::pair<bool, std::string>> gripper_answer;
   std::vector<Vec2> path;  // Carry: guiding grid path from the body to the goal
@@ -130,6 +131,9 @@ struct ActionExecutor::Current {
   Action action;
   std::deque<Task> agenda;
   int plans{0};
+  std::optional<int> fix_carried;  // the object i Fix mode sets down (to be grasped again)
+  // Set once a Fix-mode sub-task failed: the failure to report after i is in the gripper again.
+  std::optional<std::pair<FailureReason, std::string>> restoring;
 };
 
 ActionExecutor::ActionExecutor(const scenario::Knowledge& knowledge, ExecutorParams params)
@@ -196,6 +200,7 @@ void ActionExecutor::onPlan(std::uint64_t request_id, const informative::PlanRes
     t.phase = Task::Phase::Follow;
     t.plan_time = last_time_;
     t.stall_target = Vec2(kInf, kInf);
+    t.path.clear();
   } else if (result.outcome == informative::PlanOutcome::interrupted) {
     // A newer request of ours is pending; its answer will come.
   } else {
@@ -625,6 +630,33 @@ void ActionExecutor::finish(StepOutput& out, bool ok, FailureReason reason, cons
   out.omega = 0.0;
 }
 
+void ActionExecutor::fail(const StepInput& in, StepOutput& out, FailureReason reason, const std::string& message) {
+  Current& c = *current_;
+  // (reconstruction) Fix mode is invisible to the symbolic controller (paper §V): a ReleaseObject
+  // that fails inside it must leave the world as the symbolic layer believes it, object i in the
+  // gripper, or its fallback (another release of i) cannot even start. So a failed sub-task first
+  // sets down whatever blocker is held, grasps i again where it was put (its position is
+  // remembered, paper Remark 1), and only then reports the release blocked.
+  if (!c.restoring && c.fix_carried && in.held_object != *c.fix_carried && belief(*c.fix_carried) != nullptr) {
+    spdlog::warn("reactive: Fix mode of action {} failed ({}: {}); taking object {} again before reporting it",
+                 c.action.id, toString(reason), message, *c.fix_carried);
+    c.restoring = std::make_pair(FailureReason::Blocked, "Fix mode failed (" + message + ")");
+    c.agenda.clear();
+    if (in.held_object != 0) c.agenda.push_back(Task::release(in.held_object));
+    c.agenda.push_back(Task::grasp(*c.fix_carried, PlanReason::FixMode));
+    c.plans = 0;  // the restoring grasp has its own budget of plans
+    out.v = 0.0;
+    out.omega = 0.0;
+    return;
+  }
+  if (c.restoring) {
+    finish(out, false, reason,
+           c.restoring->second + "; then taking object " + std::to_string(*c.fix_carried) + " again failed: " + message);
+    return;
+  }
+  finish(out, false, reason, message);
+}
+
 void ActionExecutor::requestPlan(const StepInput& in, StepOutput& out, Task& t, PlanReason reason) {
   ++current_->plans;
   if (reason != PlanReason::Initial && reason != PlanReason::FixMode) {
@@ -761,13 +793,19 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
   const auto& th = knowledge_.thresholds;
   for (int guard = 0; guard < 8 && current_; ++guard) {  // a few instant transitions per step
     if (current_->agenda.empty()) {
-      finish(out, true, FailureReason::None, "done");
+      if (current_->restoring) {
+        finish(out, false, current_->restoring->first,
+               current_->restoring->second + "; object " + std::to_string(*current_->fix_carried) +
+                   " is in the gripper again");
+      } else {
+        finish(out, true, FailureReason::None, "done");
+      }
       return;
     }
     Task& t = current_->agenda.front();
     const ObjectBeliefState* b = belief(t.object);
     if (b == nullptr) {
-      finish(out, false, FailureReason::Unreachable, "object " + std::to_string(t.object) + " does not exist");
+      fail(in, out, FailureReason::Unreachable, "object " + std::to_string(t.object) + " does not exist");
       return;
     }
     switch (t.kind) {
@@ -777,7 +815,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           continue;
         }
         if (in.held_object != 0) {
-          finish(out, false, FailureReason::Gripper,
+          fail(in, out, FailureReason::Gripper,
                  "cannot grasp object " + std::to_string(t.object) + " while holding " + std::to_string(in.held_object));
           return;
         }
@@ -788,7 +826,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         }
         if (t.phase == Task::Phase::WaitPlan) {
           if (t.plan_failure) {
-            finish(out, false, FailureReason::NoPlan, "object " + std::to_string(t.object) + ": " + *t.plan_failure);
+            fail(in, out, FailureReason::NoPlan, "object " + std::to_string(t.object) + ": " + *t.plan_failure);
             return;
           }
           return;  // hold still while the planner works
@@ -805,6 +843,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           status_.phase = "grasp " + std::to_string(t.object) + ": waypoint " + std::to_string(t.k) + "/" +
                           std::to_string(F - 1);
           if ((in.pose.position - w.position).norm() <= knowledge_.controller.waypoint_tolerance) {
+            t.path.clear();  // the next leg has its own path and stall clock
             // At w(k): the replanning conditions of paper §V-B against the plan's statistics.
             const double det_online = b->covariance.determinant();
             const double deviation = (b->mean - w.mu_offline).norm();
@@ -827,7 +866,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
             }
             if (trigger) {
               if (current_->plans > params_.max_replans) {
-                finish(out, false, FailureReason::CannotLocalize,
+                fail(in, out, FailureReason::CannotLocalize,
                        "object " + std::to_string(t.object) + ": still replanning after " +
                            std::to_string(current_->plans) + " plans");
                 return;
@@ -838,14 +877,34 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
             ++t.k;
             continue;
           }
-          if (drive(in, out, w.position, false)) {
-            spdlog::info("reactive: no progress towards w({}) = {}: replanning", t.k, geometry::toString(w.position));
-            if (current_->plans > params_.max_replans) {
-              finish(out, false, FailureReason::Unreachable, "waypoints of object " + std::to_string(t.object) +
-                                                                  " cannot be reached");
+          // (reconstruction) The waypoints are viewpoints planned for the robot's bare disk, often
+          // with centimetres to spare (rotation.yaml: 1.6 cm from the end of the bay wall, between
+          // it and a pillar). The law alone can sit at a fixed point in front of such a gap (the
+          // waypoint inside the wall's collar maps far away in model space), and a new plan from
+          // the same start gives the same waypoint. So the robot follows a grid path to w(k) (as
+          // for the grasp approach), and a waypoint it still cannot reach is skipped: it is a place
+          // to measure from, and the conditions at the next waypoint reached (or at x*) replan
+          // when the measurements it would have given are missing.
+          double remaining = 0.0;
+          const Vec2 sub = guide(t, in.pose.position, w.position, r + params_.approach_path_margin, t.object,
+                                 in.time, remaining, r + 0.02);
+          if (drive(in, out, sub, false, remaining)) {
+            ++t.skipped;
+            spdlog::info("reactive: no progress towards w({}) = {} for {:.0f} s: skipping it ({} skipped)", t.k,
+                         geometry::toString(w.position), knowledge_.controller.stall_time, t.skipped);
+            if (t.skipped > params_.max_skipped_waypoints) {
+              if (current_->plans > params_.max_replans) {
+                fail(in, out, FailureReason::Unreachable,
+                     "waypoints of object " + std::to_string(t.object) + " cannot be reached");
+                return;
+              }
+              t.skipped = 0;
+              requestPlan(in, out, t, PlanReason::Stalled);
               return;
             }
-            requestPlan(in, out, t, PlanReason::Stalled);
+            ++t.k;
+            t.path.clear();
+            t.stall_target = Vec2(kInf, kInf);
           }
           return;
         }
@@ -853,7 +912,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           if ((b->mean - t.approach_for_mean).norm() > 0.02) {
             const auto point = graspPoint(t.object, in.pose.position);
             if (!point) {
-              finish(out, false, FailureReason::Unreachable,
+              fail(in, out, FailureReason::Unreachable,
                      "no free grasp point around object " + std::to_string(t.object));
               return;
             }
@@ -866,7 +925,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
               // At x* and still det Sigma_i > eps: grasping is unsafe (paper §II-B); plan anew
               // from the online belief.
               if (current_->plans > params_.max_replans) {
-                finish(out, false, FailureReason::CannotLocalize,
+                fail(in, out, FailureReason::CannotLocalize,
                        "det Sigma_" + std::to_string(t.object) + " = " + std::to_string(b->covariance.determinant()) +
                            " > eps = " + std::to_string(th.eps) + " after " + std::to_string(current_->plans) +
                            " plans");
@@ -886,7 +945,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           if (drive(in, out, sub, false, remaining)) {
             t.path.clear();
             if (++t.grip_retries > params_.max_grip_retries) {
-              finish(out, false, FailureReason::Unreachable,
+              fail(in, out, FailureReason::Unreachable,
                      "cannot reach the grasp point " + geometry::toString(t.approach) + " of object " +
                          std::to_string(t.object));
               return;
@@ -917,7 +976,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           if (!t.gripper_answer) return;
           if (t.gripper_answer->first) return;  // popped above once RobotState shows it held
           if (++t.grip_retries > params_.max_grip_retries) {
-            finish(out, false, FailureReason::Gripper, "grasp of object " + std::to_string(t.object) +
+            fail(in, out, FailureReason::Gripper, "grasp of object " + std::to_string(t.object) +
                                                            " refused: " + t.gripper_answer->second);
             return;
           }
@@ -930,7 +989,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
       }
       case Task::Kind::Carry: {
         if (in.held_object != t.object) {
-          finish(out, false, FailureReason::Gripper,
+          fail(in, out, FailureReason::Gripper,
                  "ReleaseObject(" + std::to_string(t.object) + ") needs object " + std::to_string(t.object) +
                      " in the gripper");
           return;
@@ -956,14 +1015,14 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           if (const auto j = blockerOf(t.object, t.target, centre, stalled)) {
             // Fix mode: DisassembleObject(j, x**), then resume the release.
             if (status_.fix_episodes >= knowledge_.controller.max_fix_episodes) {
-              finish(out, false, FailureReason::Blocked,
+              fail(in, out, FailureReason::Blocked,
                      "object " + std::to_string(*j) + " blocks the release of " + std::to_string(t.object) +
                          " after " + std::to_string(status_.fix_episodes) + " Fix-mode episodes");
               return;
             }
             const auto drop = dropPoint(*j, in.pose.position, t.target);
             if (!drop) {
-              finish(out, false, FailureReason::Blocked,
+              fail(in, out, FailureReason::Blocked,
                      "object " + std::to_string(*j) + " blocks the release and there is no place x** to move it to");
               return;
             }
@@ -971,6 +1030,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
             spdlog::info("reactive: Fix mode: object {} blocks ReleaseObject({}); DisassembleObject({}, {})", *j,
                          t.object, *j, geometry::toString(*drop));
             const int i = t.object;
+            current_->fix_carried = i;
             t.stall_target = Vec2(kInf, kInf);
             t.path.clear();  // resumed later from elsewhere
             current_->agenda.push_front(Task::grasp(i, PlanReason::FixMode));
@@ -984,7 +1044,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           }
         }
         if (stalled) {
-          finish(out, false, t.release_goal ? FailureReason::Unreachable : FailureReason::Blocked,
+          fail(in, out, t.release_goal ? FailureReason::Unreachable : FailureReason::Blocked,
                  "carrying object " + std::to_string(t.object) + ": no progress towards " + geometry::toString(t.target));
         }
         return;
@@ -992,7 +1052,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
       case Task::Kind::Release: {
         if (t.phase == Task::Phase::Start) {
           if (in.held_object != t.object) {
-            finish(out, false, FailureReason::Gripper, "not holding object " + std::to_string(t.object));
+            fail(in, out, FailureReason::Gripper, "not holding object " + std::to_string(t.object));
             return;
           }
           GripperRequestOut g{next_gripper_id_++, false, t.object};
@@ -1004,7 +1064,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         }
         if (!t.gripper_answer) return;
         if (!t.gripper_answer->first) {
-          finish(out, false, FailureReason::Gripper, "release refused: " + t.gripper_answer->second);
+          fail(in, out, FailureReason::Gripper, "release refused: " + t.gripper_answer->second);
           return;
         }
         if (in.held_object == t.object) return;  // until RobotState shows the gripper open

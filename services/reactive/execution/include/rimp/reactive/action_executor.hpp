@@ -36,6 +36,7 @@ struct ExecutorParams {
   double k_face{1.5};               ///< turn-in-place gain while facing
   int max_replans{10};              ///< plan requests per action before giving up
   int max_grip_retries{2};          ///< approach again after a refused grasp
+  int max_skipped_waypoints{3};     ///< unreachable waypoints skipped before a new plan is asked for
   double stall_progress{0.05};      ///< less progress than this over stall_time is a stall [m]
   double sensed_cell{0.1};          ///< grid of sensed unknown-obstacle points [m]
   double fix_clearance{0.2};        ///< extra clearance of a Fix-mode drop point x** [m]
@@ -176,6 +177,9 @@ class ActionExecutor {
   void updateFamiliar(const StepInput& in);
   void runAgenda(const StepInput& in, StepOutput& out);
   void finish(StepOutput& out, bool ok, FailureReason reason, const std::string& message);
+  /// A failure inside the running action: after a Fix-mode sub-task, restores object i in the
+  /// gripper first (then reports Blocked); otherwise finish().
+  void fail(const StepInput& in, StepOutput& out, FailureReason reason, const std::string& message);
   void requestPlan(const StepInput& in, StepOutput& out, Task& task, PlanReason reason);
   Vec2 guide(Task& t, const Vec2& body, const Vec2& goal, double radius, int ignore_object, double now,
              double& remaining, double narrow_radius = 0.0) const;
