@@ -15,8 +15,9 @@ namespace rimp::test {
 
 class SystemHarness {
  public:
-  explicit SystemHarness(const scenario::ScenarioWithTruth& s, std::uint64_t seed = 1)
-      : scenario_(s), sim_(s, seed), executor_(s.knowledge) {}
+  explicit SystemHarness(const scenario::ScenarioWithTruth& s, std::uint64_t seed = 1,
+                         reactive::ExecutorParams params = {})
+      : scenario_(s), sim_(s, seed), executor_(s.knowledge, params) {}
 
   /// Runs `action` until it ends or `max_time` sim seconds pass. Returns its outcome.
   std::optional<reactive::ActionOutcome> run(const reactive::Action& action, double max_time) {
