@@ -56,10 +56,18 @@ cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the r
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 
 pids=(); names=()
-exit_codes=""
+exit_codes=""; cpu_seconds=""
+ticks=$(getconf CLK_TCK)
+cpu_of() {  # user + system CPU seconds of a live process, from /proc
+  local stat
+  stat=$(cat "/proc/$1/stat" 2>/dev/null) || { echo 0; return; }
+  stat=${stat##*) }
+  awk -v t="$ticks" '{ printf "%.2f", ($12 + $13) / t }' <<<"$stat"
+}
 stop_all() {
-  # Reverse order; each process's exit code is kept for outcome.json (all 0 on a clean stop).
+  # Reverse order; each process's exit code and CPU time are kept for outcome.json.
   for (( i=${#pids[@]}-1; i>=0; i-- )); do
+    cpu_seconds+="${cpu_seconds:+, }\"${names[$i]}\": $(cpu_of "${pids[$i]}")"
     kill -INT "${pids[$i]}" 2>/dev/null || true
     local rc=0
     wait "${pids[$i]}" 2>/dev/null || rc=$?
@@ -86,15 +94,18 @@ start rimp-informative "$build/services/informative/app/rimp-informative" "$scen
 start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario"
 start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario" --state "$out/symbolic_state.json"
 
+started_ms=$(( $(date +%s%N) / 1000000 ))  # wall time of the run itself, after start-up
 "$rimp" monitor --time-limit "$time_limit" | tee "$out/outcome.txt"
 code=${PIPESTATUS[0]}
+ended_ms=$(( $(date +%s%N) / 1000000 ))
 stop_all
 trap - INT TERM
 case $code in
   0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; *) outcome=stopped ;;
 esac
-printf '{"scenario": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "processes": {%s}}\n' \
-  "$name" "$outcome" "$code" "$RIMP_DOMAIN_ID" "$exit_codes" >"$out/outcome.json"
+wall=$(( ended_ms - started_ms ))
+printf '{"scenario": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}}\n' \
+  "$name" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" >"$out/outcome.json"
 "$rimp" render "$out" >"$out/render.log" 2>&1 || echo "run: rendering failed (see $out/render.log)" >&2
 echo "run: $outcome; summary in $out/summary.json"
 exit "$code"
