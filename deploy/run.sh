@@ -5,7 +5,7 @@
 # Exit code: 0 accomplished, 1 infeasible, 3 time limit, 2 bad usage or input, 4 stopped.
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
-#                                    [--lan | --discovery-server IP:PORT]
+#                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
@@ -15,11 +15,12 @@ usage() { sed -n '2,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; 
 [[ $# -ge 1 ]] || usage
 scenario=$1; shift
 [[ -f "$scenario" ]] || { echo "run: no scenario file '$scenario'" >&2; exit 2; }
-seed=""; realtime=""; time_limit=600; out=""; profile=loopback; server=""
+seed=""; randomize=""; realtime=""; time_limit=600; out=""; profile=loopback; server=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seed) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "run: --seed needs a non-negative integer" >&2; exit 2; }; seed=$2; shift 2 ;;
     --realtime) realtime=--realtime; shift ;;
+    --randomize-truth) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "run: --randomize-truth needs a non-negative integer" >&2; exit 2; }; randomize=$2; shift 2 ;;
     --time-limit) [[ $# -ge 2 && "$2" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "run: --time-limit needs seconds" >&2; exit 2; }; time_limit=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
     --lan) profile=lan; shift ;;
@@ -87,7 +88,7 @@ start() {  # start NAME EXE ARGS...: start it, wait until it reports ready
   fi
 }
 echo "run: $name on DDS domain $RIMP_DOMAIN_ID ($profile, $RIMP_CLOCK_MODE); output in $out"
-start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" --time-limit "$time_limit" ${seed:+--seed "$seed"} $realtime
+start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" --time-limit "$time_limit" ${seed:+--seed "$seed"} ${randomize:+--randomize-truth "$randomize"} $realtime
 start rimp-record "$rimp" record --out "$out/recording.mcap"
 pids=("${pids[1]}" "${pids[0]}"); names=("${names[1]}" "${names[0]}")  # the recorder stops last, after rimp-sim
 start rimp-informative "$build/services/informative/app/rimp-informative" "$scenario"

@@ -4,7 +4,8 @@ add_library(rimp_sim
   src/simulator.cpp
   src/triangulation.cpp
   src/unicycle.cpp
-  src/world.cpp)
+  src/world.cpp
+  src/randomize.cpp)
 add_library(rimp::sim ALIAS rimp_sim)
 target_include_directories(rimp_sim PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

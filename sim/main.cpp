@@ -9,6 +9,7 @@
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
+#include "rimp/sim/randomize.hpp"
 #include "rimp/sim/simulator.hpp"
 
 #include <spdlog/spdlog.h>
@@ -37,10 +38,12 @@ struct Options {
   bool realtime{false};
   std::string summary_path;
   std::optional<double> time_limit;
+  std::optional<std::uint64_t> randomize;
 };
 
 void usage(std::ostream& out) {
-  out << "usage: rimp-sim SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--summary FILE]\n";
+  out << "usage: rimp-sim SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--summary FILE]\n"
+         "                [--randomize-truth SEED]   objects drawn from their priors, unknown obstacles jittered\n";
 }
 
 // Returns 0 to go on, or the exit code.
@@ -67,6 +70,16 @@ int parse(int argc, char** argv, Options& o) {
         return 2;
       }
       o.seed = s;
+    } else if (a == "--randomize-truth") {
+      const char* v = value("--randomize-truth");
+      char* end = nullptr;
+      if (v == nullptr) return 2;
+      const unsigned long long s = std::strtoull(v, &end, 10);
+      if (*v == '\0' || *end != '\0' || *v == '-') {
+        std::cerr << "rimp-sim: --randomize-truth expects a non-negative integer, got '" << v << "'\n";
+        return 2;
+      }
+      o.randomize = s;
     } else if (a == "--realtime") {
       o.realtime = true;
     } else if (a == "--summary") {
@@ -243,6 +256,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (options.time_limit) scenario.knowledge.sim.time_limit = *options.time_limit;
+  if (options.randomize) {
+    try {
+      scenario = rimp::sim::randomizeTruth(scenario, *options.randomize);
+    } catch (const std::runtime_error& e) {
+      std::cerr << "rimp-sim: " << options.scenario << ": " << e.what() << "\n";
+      return 2;
+    }
+    for (const auto& [id, p] : scenario.truth.object_positions) {
+      spdlog::info("rimp-sim: randomized truth: object {} at ({:.3f}, {:.3f})", id, p.x(), p.y());
+    }
+  }
 
   try {
     rimp::sim::Simulator sim(scenario, options.seed.value_or(scenario.knowledge.sim.seed));
@@ -321,6 +345,7 @@ int main(int argc, char** argv) {
     summary["scenario"] = scenario.knowledge.name;
     summary["missed_commands"] = process.missed;
     summary["mode"] = settings.lockstep ? "lockstep" : "realtime";
+    if (options.randomize) summary["randomized_truth_seed"] = *options.randomize;
     if (!options.summary_path.empty()) {
       std::ofstream out(options.summary_path);
       out << summary.dump(2) << "\n";

@@ -1,5 +1,5 @@
 # rimp: the command for people.
-set(rimp_cli_sources src/main.cpp src/parse.cpp src/topics.cpp src/echo.cpp src/pub.cpp src/scenario.cpp src/monitor.cpp src/record.cpp src/render.cpp)
+set(rimp_cli_sources src/main.cpp src/parse.cpp src/topics.cpp src/echo.cpp src/pub.cpp src/scenario.cpp src/monitor.cpp src/batch.cpp src/record.cpp src/render.cpp)
 if(TARGET rimp_symbolic)
   list(APPEND rimp_cli_sources src/ltl2ba.cpp src/task.cpp)
 else()
@@ -10,3 +10,4 @@ target_link_libraries(rimp PRIVATE rimp::dds rimp::scenario rimp::mcap rimp::viz
 if(TARGET rimp_symbolic)
   target_link_libraries(rimp PRIVATE rimp::symbolic)
 endif()
+target_compile_definitions(rimp PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -30,6 +30,7 @@ int ltl2ba(const Args& args);
 int task(const Args& args);
 int wait(const Args& args);
 int monitor(const Args& args);
+int batch(const Args& args);
 int record(const Args& args);
 int render(const Args& args);
 
