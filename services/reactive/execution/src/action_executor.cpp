@@ -95,6 +95,9 @@ struct ActionExecutor::Task {
   Vec2 approach_for_mean{kInf, kInf};
   int grip_retries{0};
   int skipped{0};  // waypoints skipped since the last plan (unreachable)
+  std::vector<Vec2> failed_approaches;  // grasp points the robot could not reach
+  std::optional<Vec2> recovery_from;    // backing out of a stall: where it started
+  double recovery_start{0.0};
   std::uint64_t gripper_id{0};
   std::optional<std::pair<bool, std::string>> gripper_answer;
   std::vector<Vec2> path;  // Carry: guiding grid path from the body to the goal
@@ -441,24 +444,32 @@ bool ActionExecutor::nearSensedSince(const Vec2& p, double radius, double since)
   return false;
 }
 
-std::optional<Vec2> ActionExecutor::graspPoint(int object, const Vec2& from) const {
+std::optional<Vec2> ActionExecutor::graspPoint(int object, const Vec2& from, const std::vector<Vec2>& failed) const {
   const ObjectBeliefState* b = belief(object);
   if (b == nullptr) return std::nullopt;
   const double r = knowledge_.robot.radius;
   const double ring = r + b->radius + params_.approach_margin;
-  std::optional<Vec2> best;
-  double best_distance = kInf;
-  for (int a = 0; a < 72; ++a) {
-    const double angle = 2.0 * M_PI * a / 72.0;
-    const Vec2 c = b->mean + ring * heading(angle);
-    if (!freeForDisk(c, r + 0.01, object)) continue;
-    const double d = (c - from).norm();
-    if (d < best_distance) {
-      best_distance = d;
-      best = c;
+  // (reconstruction) A grasp point with room around the body first: one that clears a wall by a
+  // centimetre is where the law slows to a crawl and stalls (rotation.yaml: object 2 set in r2
+  // next to the bay wall). Points whose approach already failed are not chosen again.
+  for (double clearance : {params_.grasp_clearance, 0.01}) {
+    std::optional<Vec2> best;
+    double best_distance = kInf;
+    for (int a = 0; a < 72; ++a) {
+      const double angle = 2.0 * M_PI * a / 72.0;
+      const Vec2 c = b->mean + ring * heading(angle);
+      bool tried = false;
+      for (const auto& f : failed) tried = tried || (f - c).norm() < 0.2;
+      if (tried || !freeForDisk(c, r + clearance, object)) continue;
+      const double d = (c - from).norm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = c;
+      }
     }
+    if (best) return best;
   }
-  return best;
+  return std::nullopt;
 }
 
 std::optional<int> ActionExecutor::blockerOf(int carried, const Vec2& goal, const Vec2& carried_centre,
@@ -657,6 +668,50 @@ void ActionExecutor::fail(const StepInput& in, StepOutput& out, FailureReason re
   finish(out, false, reason, message);
 }
 
+bool ActionExecutor::rearIsFree(const Scan& sc, double distance) const {
+  // A disk reversing straight sweeps only the half-plane behind its centre: the rays pointing
+  // backwards must show room for the distance.
+  const double r = knowledge_.robot.radius;
+  for (std::size_t j = 0; j < sc.ranges.size(); ++j) {
+    const double rj = sc.ranges[j];
+    if (std::isnan(rj) || rj < sc.range_cutoff) continue;
+    if (std::cos(sc.angles[j]) < -0.2 && rj < r + distance + 0.05) return false;
+  }
+  return true;
+}
+
+void ActionExecutor::startRecovery(const StepInput& in, Task& t) const {
+  // (reconstruction) Recovery from a stall (Nav2's "back up" behaviour): the unicycle law only
+  // drives forwards (v >= 0), so a body it pressed against an obstacle (rotation.yaml: into the
+  // pillar in front of the gap at the end of the bay wall, det Dh 5 inside the wall's collar)
+  // has an almost empty local free space and stays there whatever the next target is. Backing
+  // straight out gives the law room again.
+  if (!in.scan) return;
+  double nearest = kInf;
+  for (double rj : in.scan->ranges)
+    if (std::isfinite(rj) && rj > in.scan->range_cutoff) nearest = std::min(nearest, rj);
+  if (nearest > knowledge_.robot.radius + params_.recovery_trigger_gap) return;  // not pressed against anything
+  t.recovery_from = in.pose.position;
+  t.recovery_start = in.time;
+  spdlog::info("reactive: stalled {:.3f} m from an obstacle at {}: backing up {:.2f} m", nearest - knowledge_.robot.radius,
+               geometry::toString(in.pose.position), params_.recovery_distance);
+}
+
+bool ActionExecutor::recover(const StepInput& in, StepOutput& out, Task& t) {
+  if (!t.recovery_from) return false;
+  const double moved = (in.pose.position - *t.recovery_from).norm();
+  if (moved < params_.recovery_distance && in.time - t.recovery_start < 8.0 &&
+      rearIsFree(*in.scan, params_.recovery_distance - moved)) {
+    out.v = -params_.back_off_speed;
+    out.omega = 0.0;
+    return true;
+  }
+  t.recovery_from.reset();
+  t.path.clear();  // the next leg starts from here, with a fresh stall clock
+  t.stall_target = Vec2(kInf, kInf);
+  return false;
+}
+
 void ActionExecutor::requestPlan(const StepInput& in, StepOutput& out, Task& t, PlanReason reason) {
   ++current_->plans;
   if (reason != PlanReason::Initial && reason != PlanReason::FixMode) {
@@ -691,7 +746,7 @@ void ActionExecutor::requestPlan(const StepInput& in, StepOutput& out, Task& t, 
 }
 
 Vec2 ActionExecutor::guide(Task& t, const Vec2& body, const Vec2& goal, double radius, int ignore_object,
-                           double now, double& remaining, double narrow_radius) const {
+                           double now, double& remaining, double law_radius, double narrow_radius) const {
   // (reconstruction) A 4-connected grid path for a disk of `radius` (the law's body plus a
   // margin, so there is room to turn): the law avoids what it senses locally, the path gets
   // it around dead ends the greedy law cannot leave (rotation.yaml: the pillar 0.7 m from the
@@ -724,10 +779,22 @@ Vec2 ActionExecutor::guide(Task& t, const Vec2& body, const Vec2& goal, double r
   // A new path measures progress anew (it may be longer than the last); the stall clock keeps
   // running, so a body that is stuck still stalls.
   if (refreshed && std::isfinite(t.best_distance)) t.best_distance = remaining;
+  // The look-ahead point must lie outside the familiar polygons as the law dilates them (for
+  // its body radius): a grid cell centre that clears the polygon by the grid's disk can still
+  // be inside the law's dilated, simplified polygon near a corner, and the law stops dead on
+  // such a target (rotation.yaml: (6.75, 6.75) by the end of the bay wall). So the farthest
+  // usable path point within the look-ahead is taken.
+  const auto law_map = controller_->map(law_radius);
+  auto usable = [&](const Vec2& p) { return !law_map || !law_map->insideObstacle(p); };
   double along = 0.0;
+  std::optional<Vec2> pick;
   for (std::size_t k = nearest; k + 1 < t.path.size(); ++k) {
     along += (t.path[k + 1] - t.path[k]).norm();
-    if (along >= params_.carry_lookahead) return t.path[k + 1];
+    if (along >= params_.carry_lookahead) {
+      if (usable(t.path[k + 1]) || !pick) return t.path[k + 1];
+      return *pick;
+    }
+    if (usable(t.path[k + 1])) pick = t.path[k + 1];
   }
   return goal;
 }
@@ -885,10 +952,12 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           // for the grasp approach), and a waypoint it still cannot reach is skipped: it is a place
           // to measure from, and the conditions at the next waypoint reached (or at x*) replan
           // when the measurements it would have given are missing.
+          if (recover(in, out, t)) return;
           double remaining = 0.0;
           const Vec2 sub = guide(t, in.pose.position, w.position, r + params_.approach_path_margin, t.object,
-                                 in.time, remaining, r + 0.02);
+                                 in.time, remaining, r, r + 0.02);
           if (drive(in, out, sub, false, remaining)) {
+            startRecovery(in, t);
             ++t.skipped;
             spdlog::info("reactive: no progress towards w({}) = {} for {:.0f} s: skipping it ({} skipped)", t.k,
                          geometry::toString(w.position), knowledge_.controller.stall_time, t.skipped);
@@ -910,7 +979,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         }
         if (t.phase == Task::Phase::Approach) {
           if ((b->mean - t.approach_for_mean).norm() > 0.02) {
-            const auto point = graspPoint(t.object, in.pose.position);
+            const auto point = graspPoint(t.object, in.pose.position, t.failed_approaches);
             if (!point) {
               fail(in, out, FailureReason::Unreachable,
                      "no free grasp point around object " + std::to_string(t.object));
@@ -939,11 +1008,16 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
             t.phase = Task::Phase::Face;
             continue;
           }
+          if (recover(in, out, t)) return;
           double remaining = 0.0;
           const Vec2 sub = guide(t, in.pose.position, t.approach, r + params_.approach_path_margin, t.object,
-                                 in.time, remaining);
+                                 in.time, remaining, r);
           if (drive(in, out, sub, false, remaining)) {
+            startRecovery(in, t);
             t.path.clear();
+            t.failed_approaches.push_back(t.approach);
+            spdlog::info("reactive: no progress towards the grasp point {} of object {}", geometry::toString(t.approach),
+                         t.object);
             if (++t.grip_retries > params_.max_grip_retries) {
               fail(in, out, FailureReason::Unreachable,
                      "cannot reach the grasp point " + geometry::toString(t.approach) + " of object " +
@@ -1009,6 +1083,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         double remaining = 0.0;
         // Turning the pair in place sweeps the disk r + rho around x_c.
         const Vec2 sub = guide(t, xc, t.target, r + b->radius + params_.carry_path_margin, t.object, in.time, remaining,
+                               controller_->carriedBodyRadius(b->radius),
                                controller_->carriedBodyRadius(b->radius) + params_.carry_path_margin);
         const bool stalled = drive(in, out, sub, true, remaining);
         if (t.release_goal) {
@@ -1078,13 +1153,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         // not move. Reverse straight by back_off_distance while the rays behind show room for
         // it (a disk reversing sweeps only the half-plane behind its centre).
         const double moved = (in.pose.position - t.approach).norm();
-        bool room = true;
-        const Scan& sc = *in.scan;
-        for (std::size_t j = 0; j < sc.ranges.size(); ++j) {
-          const double rj = sc.ranges[j];
-          if (std::isnan(rj) || rj < sc.range_cutoff) continue;
-          if (std::cos(sc.angles[j]) < -0.2 && rj < r + params_.back_off_distance + 0.05) room = false;
-        }
+        const bool room = rearIsFree(*in.scan, params_.back_off_distance);
         if (moved < params_.back_off_distance && room && in.time - t.best_time < 5.0) {
           status_.phase = "release " + std::to_string(t.object) + ": backing off";
           out.v = -params_.back_off_speed;

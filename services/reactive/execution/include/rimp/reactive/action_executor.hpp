@@ -36,6 +36,7 @@ struct ExecutorParams {
   double k_face{1.5};               ///< turn-in-place gain while facing
   int max_replans{10};              ///< plan requests per action before giving up
   int max_grip_retries{2};          ///< approach again after a refused grasp
+  double grasp_clearance{0.1};      ///< preferred clearance of the body at a grasp point [m]
   int max_skipped_waypoints{3};     ///< unreachable waypoints skipped before a new plan is asked for
   double stall_progress{0.05};      ///< less progress than this over stall_time is a stall [m]
   double sensed_cell{0.1};          ///< grid of sensed unknown-obstacle points [m]
@@ -43,6 +44,8 @@ struct ExecutorParams {
   double sensed_point_radius{0.04}; ///< half-width a sensed return is widened by on the planning map [m]
   double back_off_distance{0.15};   ///< reverse this far after a release [m]
   double back_off_speed{0.1};       ///< [m/s]
+  double recovery_distance{0.3};    ///< a stalled bare robot pressed against something backs up this far [m]
+  double recovery_trigger_gap{0.06}; ///< "pressed against": nearest return within r + this [m]
   double corridor_cell{0.1};        ///< grid of the corridor searches (Fix mode, carry path) [m]
   double carry_path_margin{0.1};    ///< carry path: clearance beyond the law's carried radius [m]
   double approach_path_margin{0.15}; ///< grasp-approach path: clearance beyond r [m]
@@ -182,16 +185,19 @@ class ActionExecutor {
   void fail(const StepInput& in, StepOutput& out, FailureReason reason, const std::string& message);
   void requestPlan(const StepInput& in, StepOutput& out, Task& task, PlanReason reason);
   Vec2 guide(Task& t, const Vec2& body, const Vec2& goal, double radius, int ignore_object, double now,
-             double& remaining, double narrow_radius = 0.0) const;
+             double& remaining, double law_radius, double narrow_radius = 0.0) const;
   bool drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying,
              std::optional<double> progress = std::nullopt);
-  std::optional<Vec2> graspPoint(int object, const Vec2& from) const;
+  std::optional<Vec2> graspPoint(int object, const Vec2& from, const std::vector<Vec2>& failed = {}) const;
   std::optional<Vec2> dropPoint(int object, const Vec2& robot, const Vec2& goal) const;
   std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
                              bool* found = nullptr) const;
   std::function<double(const Vec2&)> gridDistance(const Vec2& from, double radius, int ignore_object) const;
   std::optional<int> blockerOf(int carried, const Vec2& goal, const Vec2& carried_centre,
                               bool stalled) const;
+  bool rearIsFree(const Scan& scan, double distance) const;
+  void startRecovery(const StepInput& in, Task& t) const;
+  bool recover(const StepInput& in, StepOutput& out, Task& t);
   bool freeForDisk(const Vec2& p, double radius, int ignore_object) const;
   bool nearSensedSince(const Vec2& p, double radius, double since) const;
 
