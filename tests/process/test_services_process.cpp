@@ -164,6 +164,7 @@ TEST(InformativeProcess, AnswersValidRequestsAndRejectsInvalidOnesWithAReason) {
   r.request_id(2);
   r.priors()[0].covariance({1.0, 2.0, 2.0, 1.0});
   requests->publish(r);
+  ASSERT_TRUE(spinUntil(peer, [&] { return bundles.count(2); }));
   // An unknown object.
   r.request_id(3);
   r.priors()[0].covariance({0.6, 0.15, 0.15, 0.4});
@@ -174,6 +175,17 @@ TEST(InformativeProcess, AnswersValidRequestsAndRejectsInvalidOnesWithAReason) {
   EXPECT_NE(bundles[2].reason().find("positive definite"), std::string::npos) << bundles[2].reason();
   EXPECT_EQ(bundles[3].outcome(), msg::PLAN_INVALID_REQUEST);
   EXPECT_NE(bundles[3].reason().find("9"), std::string::npos) << bundles[3].reason();
+
+  // Two requests back to back: each gets exactly one answer, the older one interrupted or
+  // superseded, the newer one planned.
+  r.object_id(1);
+  r.request_id(4);
+  requests->publish(r);
+  r.request_id(5);
+  requests->publish(r);
+  ASSERT_TRUE(spinUntil(peer, [&] { return bundles.count(4) && bundles.count(5); }));
+  EXPECT_TRUE(bundles[4].outcome() == msg::PLAN_INTERRUPTED || bundles[4].outcome() == msg::PLAN_FOUND);
+  EXPECT_EQ(bundles[5].outcome(), msg::PLAN_FOUND) << bundles[5].reason();
   planner.signal(SIGTERM);
   EXPECT_EQ(planner.waitExit(2s).value_or(-1), 0);
 }

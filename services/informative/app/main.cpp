@@ -38,13 +38,24 @@ class PlannerWorker {
   }
 
   void submit(const msg::PlanRequest& request) {
+    std::optional<msg::PlanRequest> dropped;
     {
       // Under the lock, so the flag can only hit the plan that was running before this one.
       std::lock_guard<std::mutex> lock(mutex_);
+      if (pending_) dropped = pending_;
       pending_ = request;
       interrupt_.store(true);  // a newer request interrupts the one being planned
     }
     cv_.notify_all();
+    if (dropped) {
+      // Superseded before planning started: it still gets its one answer.
+      rimp::informative::PlanResult result;
+      result.outcome = rimp::informative::PlanOutcome::interrupted;
+      result.reason = "superseded by request " + std::to_string(request.request_id()) + " before planning started";
+      auto bundle = rimp::informative_app::toMsg(dropped->request_id(), dropped->object_id(), result);
+      std::lock_guard<std::mutex> lock(publish_mutex_);
+      writer_->publish(bundle);
+    }
   }
 
  private:
