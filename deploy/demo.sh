@@ -6,7 +6,7 @@
 #   deploy/demo.sh [SCENARIO.yaml] [run.sh options]
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-scenario=${1:-$top/deploy/scenarios/single_object.yaml}
+scenario=${1:-$top/deploy/scenarios/rotation.yaml}
 [[ $# -gt 0 ]] && shift
 
 "$top/deploy/setup.sh"

@@ -66,5 +66,6 @@ INSTANTIATE_TEST_SUITE_P(
         Expectation{"replan_mean", 63, 0, {"replan (ii)"}, {"replan (i)", "replan (iii)"}},
         Expectation{"replan_waypoint", 64, 0, {"replan (iii)"}, {"replan (i)", "replan (ii)"}},
         Expectation{"failure_small_range", 65, 1, {"cannot localize"}, {}},
-        Expectation{"failure_large_range", 66, 0, {"succeeded"}, {}}),
+        Expectation{"failure_large_range", 66, 0, {"succeeded"}, {}},
+        Expectation{"rotation", 67, 0, {"Fix mode"}, {}}),
     [](const ::testing::TestParamInfo<Expectation>& info) { return std::string(info.param.scenario); });
