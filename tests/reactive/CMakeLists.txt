@@ -1,6 +1,7 @@
-# Reactive controller tests (reactive.md). Golden data lives in /work/shared/data, passed in
-# as RIMP_SHARED_DATA (override with -DRIMP_SHARED_DATA=...).
-set(RIMP_SHARED_DATA "/work/shared/data" CACHE PATH "Folder with the shared golden data")
+# Reactive controller tests (reactive.md). The golden data (copied from the project's shared
+# reference data, so a fresh clone tests on its own) is in tests/reactive/data, passed in as
+# RIMP_SHARED_DATA (override with -DRIMP_SHARED_DATA=...).
+set(RIMP_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH "Folder with the golden data")
 
 add_library(rimp_reactive_test_support STATIC support/kinematic_world.cpp support/random_worlds.cpp)
 target_include_directories(rimp_reactive_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
