@@ -1,6 +1,5 @@
-// rimp batch SCENARIO --runs N --seed S: N runs with randomized truth. The runs are whole
-// process sets started by deploy/batch.sh (which drives deploy/run.sh); this command hands over
-// to it so people find everything under `rimp`.
+// rimp run / rimp batch: whole process sets are started by the deploy scripts (deploy/run.sh,
+// deploy/batch.sh); these commands hand over to them so people find everything under `rimp`.
 #include <unistd.h>
 
 #include <cerrno>
@@ -11,17 +10,23 @@
 #include "commands.hpp"
 
 namespace rimp::cli {
+namespace {
 
-int batch(const Args& args) {
-  const std::string script = RIMP_SOURCE_DIR "/deploy/batch.sh";
+int execScript(const std::string& name, const Args& args) {
+  const std::string script = RIMP_SOURCE_DIR "/deploy/" + name;
   std::vector<std::string> words{"/bin/bash", script};
   words.insert(words.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
   ::execv("/bin/bash", argv.data());
-  std::cerr << "rimp batch: cannot run " << script << ": " << std::strerror(errno) << "\n";
+  std::cerr << "rimp: cannot run " << script << ": " << std::strerror(errno) << "\n";
   return 1;
 }
+
+}  // namespace
+
+int batch(const Args& args) { return execScript("batch.sh", args); }
+int run(const Args& args) { return execScript("run.sh", args); }
 
 }  // namespace rimp::cli

@@ -31,6 +31,7 @@ int task(const Args& args);
 int wait(const Args& args);
 int monitor(const Args& args);
 int batch(const Args& args);
+int run(const Args& args);
 int record(const Args& args);
 int render(const Args& args);
 

@@ -35,6 +35,8 @@ void usage(std::ostream& out) {
          "  record --out FILE.mcap [--duration S]  every topic into an MCAP file (JSON messages) until SIGINT/SIGTERM\n"
          "  render RUN [--at T1,T2,...] [--out DIR] [--scenario FILE]\n"
          "                                         pictures of a run: map.png/.svg, det_sigma.png, mu_deviation.png\n"
+         "  run SCENARIO [--seed N] [--realtime] [--time-limit S] [--out DIR] [--lan | --discovery-server ADDR]\n"
+         "                                         the four processes on one scenario (same as deploy/run.sh)\n"
          "  batch SCENARIO [--runs N] [--seed S]   N runs with randomized truth: success rate, times, replans\n"
          "  task explain SCENARIO                  automaton sizes, initial distance, nominal action sequence\n"
          "  ltl2ba [--hoa|--spin|--dot] [--task] FORMULA\n"
@@ -62,7 +64,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, int (*)(const rimp::cli::Args&)> commands{
       {"topics", rimp::cli::topics}, {"echo", rimp::cli::echo}, {"pub", rimp::cli::pub},
       {"scenario", rimp::cli::scenario}, {"ltl2ba", rimp::cli::ltl2ba}, {"task", rimp::cli::task},
-      {"wait", rimp::cli::wait}, {"monitor", rimp::cli::monitor}, {"batch", rimp::cli::batch}, {"record", rimp::cli::record}, {"render", rimp::cli::render}};
+      {"wait", rimp::cli::wait}, {"monitor", rimp::cli::monitor}, {"batch", rimp::cli::batch}, {"run", rimp::cli::run}, {"record", rimp::cli::record}, {"render", rimp::cli::render}};
   auto it = commands.find(command);
   if (it == commands.end()) {
     std::cerr << "rimp: unknown command '" << command << "'\n\n";
