@@ -131,7 +131,9 @@ TEST(SymbolicProcess, UnknownPredicateInTheTaskExitsWithTwo) {
 #ifdef RIMP_INFORMATIVE_EXE
 TEST(InformativeProcess, AnswersValidRequestsAndRejectsInvalidOnesWithAReason) {
   const int domain = 54;
-  rimp::test::Child planner(RIMP_INFORMATIVE_EXE, {kSingle}, envFor(domain));
+  const std::string trees = ::testing::TempDir() + "/rimp-trees";
+  std::system(("mkdir -p " + trees + " && rm -f " + trees + "/tree_*").c_str());
+  rimp::test::Child planner(RIMP_INFORMATIVE_EXE, {kSingle, "--export-tree", trees}, envFor(domain));
   rd::Node peer("test-reactive", settingsFor(domain));
   std::map<std::uint64_t, msg::WaypointBundle> bundles;
   peer.subscribe(rd::topics::kWaypoints, std::function<void(const msg::WaypointBundle&)>(
@@ -159,6 +161,12 @@ TEST(InformativeProcess, AnswersValidRequestsAndRejectsInvalidOnesWithAReason) {
   const auto xs = rd::fromMsg(found.grasp_point());
   EXPECT_NEAR((xs - rimp::geometry::Vec2(2.8, 7.1)).norm(), 0.5, 1e-6);
   EXPECT_LE(found.waypoints().back().det_sigma_offline(), 1e-3);
+  // --export-tree wrote the tree of that request (CSV with det Sigma per node, JSON, GraphML).
+  for (const char* ext : {".csv", ".json", ".graphml"}) {
+    std::ifstream tree(trees + "/tree_1" + ext);
+    std::string first;
+    EXPECT_TRUE(std::getline(tree, first) && !first.empty()) << "tree_1" << ext;
+  }
 
   // A covariance that is not positive definite.
   r.request_id(2);

@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include <condition_variable>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <optional>
@@ -24,8 +25,9 @@ namespace msg = rimp::msg;
 
 class PlannerWorker {
  public:
-  PlannerWorker(const rimp::scenario::Knowledge& knowledge, std::shared_ptr<rd::Writer<msg::WaypointBundle>> writer)
-      : knowledge_(knowledge), writer_(std::move(writer)), thread_([this] { run(); }) {}
+  PlannerWorker(const rimp::scenario::Knowledge& knowledge, std::shared_ptr<rd::Writer<msg::WaypointBundle>> writer,
+                std::string export_dir)
+      : knowledge_(knowledge), writer_(std::move(writer)), export_dir_(std::move(export_dir)), thread_([this] { run(); }) {}
 
   ~PlannerWorker() {
     {
@@ -81,13 +83,29 @@ class PlannerWorker {
                    request.request_id(), rimp::informative::toString(result.outcome), bundle.waypoints().size(),
                    result.stats.cost, result.stats.iterations, 1e3 * result.stats.elapsed,
                    result.reason.empty() ? "" : ": ", result.reason);
-      std::lock_guard<std::mutex> lock(publish_mutex_);
-      writer_->publish(bundle);
+      {
+        std::lock_guard<std::mutex> lock(publish_mutex_);
+        writer_->publish(bundle);
+      }
+      exportTree(planner, request.request_id());
     }
+  }
+
+  // --export-tree DIR: the information tree of each request, for people who want to see it.
+  void exportTree(const rimp::informative::InformativePlanner& planner, std::uint64_t id) const {
+    const auto tree = planner.lastTree();
+    if (export_dir_.empty() || !tree) return;
+    const std::string base = export_dir_ + "/tree_" + std::to_string(id);
+    std::ofstream csv(base + ".csv"), json(base + ".json"), graphml(base + ".graphml");
+    tree->exportCsv(csv);
+    tree->exportJson(json);
+    tree->exportGraphML(graphml);
+    if (!csv || !json || !graphml) spdlog::error("rimp-informative: cannot write {}.*", base);
   }
 
   const rimp::scenario::Knowledge& knowledge_;
   std::shared_ptr<rd::Writer<msg::WaypointBundle>> writer_;
+  std::string export_dir_;
   std::mutex mutex_;
   std::mutex publish_mutex_;
   std::condition_variable cv_;
@@ -101,13 +119,29 @@ class PlannerWorker {
 
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
-  if (argc != 2 || std::string(argv[1]).rfind("-", 0) == 0) {
-    std::cerr << "usage: rimp-informative SCENARIO.yaml\n";
-    return (argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) ? 0 : 2;
+  std::string scenario_path, export_dir;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << "usage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
+      return 0;
+    } else if (a == "--export-tree" && i + 1 < argc) {
+      export_dir = argv[++i];
+    } else if (a.rfind("-", 0) != 0 && scenario_path.empty()) {
+      scenario_path = a;
+    } else {
+      std::cerr << "rimp-informative: unexpected argument '" << a
+                << "'\nusage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
+      return 2;
+    }
+  }
+  if (scenario_path.empty()) {
+    std::cerr << "usage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
+    return 2;
   }
   rimp::scenario::Knowledge knowledge;
   try {
-    knowledge = rimp::scenario::loadKnowledge(argv[1]);  // no truth: the planner never sees it
+    knowledge = rimp::scenario::loadKnowledge(scenario_path);  // no truth: the planner never sees it
   } catch (const rimp::scenario::ScenarioError& e) {
     std::cerr << e.what();
     return 2;
@@ -117,7 +151,7 @@ int main(int argc, char** argv) {
     rd::Node node("rimp-informative", rd::DdsSettings::fromEnvironment());
     signals.onSignal([&node](int) { node.requestStop(); });
     auto writer = node.createWriter(rd::topics::kWaypoints);
-    PlannerWorker worker(knowledge, writer);
+    PlannerWorker worker(knowledge, writer, export_dir);
     std::set<std::uint64_t> handled;
     node.subscribe(rd::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>(
                                                  [&](const msg::PlanRequest& request) {
