@@ -50,6 +50,17 @@ class SymbolicProcess {
     }));
     node_.subscribe(rd::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(
                                              [this](const msg::ObjectBelief& b) { means_[b.object_id()] = rd::fromMsg(b.mean()); }));
+    // Blocks are temporary (symbolic.md §3): a newly identified obstacle changes the world
+    // model, so what failed before may work now.
+    node_.subscribe(rd::topics::kMap, std::function<void(const msg::MapUpdate& m)>([this](const msg::MapUpdate& m) {
+      const std::size_t polygons = m.world_map().polygons().size();
+      if (polygons > known_polygons_ && !controller_.blocks().empty()) {
+        spdlog::info("rimp-symbolic: the map gained an obstacle; clearing {} temporary blocks",
+                     controller_.blocks().size());
+        controller_.clearBlocks();
+      }
+      known_polygons_ = std::max(known_polygons_, polygons);
+    }));
     started_at_ = Clock::now();
     node_.addTimer(std::chrono::milliseconds(50), [this] { tick(); });
   }
@@ -217,6 +228,7 @@ class SymbolicProcess {
   std::uint64_t last_result_id_{0};
   std::string current_text_;
   std::string state_file_;
+  std::size_t known_polygons_{0};
 };
 
 }  // namespace
