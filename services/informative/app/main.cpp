@@ -83,11 +83,9 @@ class PlannerWorker {
                    request.request_id(), rimp::informative::toString(result.outcome), bundle.waypoints().size(),
                    result.stats.cost, result.stats.iterations, 1e3 * result.stats.elapsed,
                    result.reason.empty() ? "" : ": ", result.reason);
-      {
-        std::lock_guard<std::mutex> lock(publish_mutex_);
-        writer_->publish(bundle);
-      }
-      exportTree(planner, request.request_id());
+      exportTree(planner, request.request_id());  // before the answer: it is complete when heard
+      std::lock_guard<std::mutex> lock(publish_mutex_);
+      writer_->publish(bundle);
     }
   }
 
