@@ -33,8 +33,15 @@ std::pair<int, std::string> runCli(const std::vector<std::string>& args, int dom
 
 class CliAgainstSim : public ::testing::Test {
  protected:
-  static constexpr int kDomain = 41;
+  // ctest runs every test as its own process, in parallel: one domain per test, or two
+  // simulators would share a domain.
+  static int domainOf(const std::string& test) {
+    if (test.find("Echo") != std::string::npos) return 41;
+    if (test.find("Topics") != std::string::npos) return 44;
+    return 45;
+  }
   void SetUp() override {
+    kDomain = domainOf(::testing::UnitTest::GetInstance()->current_test_info()->name());
     sim_ = std::make_unique<rimp::test::Child>(kSim, std::vector<std::string>{kScene}, envFor(kDomain));
     ASSERT_TRUE(sim_->started());
   }
@@ -43,6 +50,7 @@ class CliAgainstSim : public ::testing::Test {
     EXPECT_EQ(sim_->waitExit(2s).value_or(-1), 0);
   }
   std::unique_ptr<rimp::test::Child> sim_;
+  int kDomain{0};
 };
 
 }  // namespace
