@@ -29,6 +29,13 @@ std::string slurp(const std::string& path) {
 
 class PaperScenario : public ::testing::TestWithParam<Expectation> {};
 
+// Wall-time budget of one run: sanitizer builds run the processes many times slower.
+#ifdef RIMP_SLOW_BUILD
+constexpr auto kRunBudget = std::chrono::seconds(880);
+#else
+constexpr auto kRunBudget = std::chrono::seconds(170);
+#endif
+
 }  // namespace
 
 TEST_P(PaperScenario, RunsEndToEndAsExpected) {
@@ -41,8 +48,9 @@ TEST_P(PaperScenario, RunsEndToEndAsExpected) {
                         {RIMP_SOURCE_DIR "/deploy/run.sh", RIMP_SOURCE_DIR "/deploy/scenarios/" + std::string(e.scenario) + ".yaml",
                          "--time-limit", "900", "--out", out},
                         env, out + ".stdout");
-  const auto rc = run.waitExit(170s);
-  ASSERT_TRUE(rc.has_value()) << e.scenario << " did not finish within 170 s; " << slurp(out + ".stdout");
+  const auto rc = run.waitExit(kRunBudget);
+  ASSERT_TRUE(rc.has_value()) << e.scenario << " did not finish within " << kRunBudget.count() << " s; "
+                              << slurp(out + ".stdout");
   EXPECT_EQ(*rc, e.exit_code) << slurp(out + ".stdout");
 
   const auto outcome = nlohmann::json::parse(slurp(out + "/outcome.json"));
