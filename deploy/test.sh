@@ -12,5 +12,7 @@ export RIMP_DDS_PROFILE=loopback
 # rimp); that one check is off, every other one stays on.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-new_delete_type_mismatch=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# fontconfig's process-lifetime font cache is not a leak of ours.
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$top/deploy/lsan.supp}
 cd "$build"
 ctest --output-on-failure -j "${RIMP_JOBS:-2}" --timeout 600
