@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs everything rimp needs to build and test, from Debian packages only.
+# Installs everything rimp needs to build and test: Debian packages, and the npm packages of
+# tools/mcap-check.
 # Idempotent: quiet and quick when every package is present. Run as root or with sudo.
 set -euo pipefail
 
@@ -16,20 +17,37 @@ packages=(
 read -r -a extra <<<"${RIMP_EXTRA_PACKAGES:-}"
 packages+=("${extra[@]}")
 
+# tools/mcap-check (run by tests/mcap) needs node and npm; any node >= 18 will do, so Debian's
+# own is installed only where none is on the PATH (a machine may bring a newer one).
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  packages+=(nodejs npm)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
-[[ ${#missing[@]} -eq 0 ]] && exit 0
-
-echo "rimp setup: installing ${missing[*]}"
-sudo=""
-if [[ $(id -u) -ne 0 ]]; then
-  command -v sudo >/dev/null || { echo "rimp setup: need root (or sudo) to install packages" >&2; exit 1; }
-  sudo="sudo"
+if [[ ${#missing[@]} -gt 0 ]]; then
+  echo "rimp setup: installing ${missing[*]}"
+  sudo=""
+  if [[ $(id -u) -ne 0 ]]; then
+    command -v sudo >/dev/null || { echo "rimp setup: need root (or sudo) to install packages" >&2; exit 1; }
+    sudo="sudo"
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  echo "rimp setup: done"
 fi
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
-$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-echo "rimp setup: done"
+
+# The MCAP cross-check's npm packages (Foxglove's @mcap/core, pinned by its package-lock.json),
+# into tools/mcap-check/node_modules (git-ignored). Installed again only when the lock file
+# changed since the last install, so a second run is quiet and needs no network.
+tool="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/mcap-check"
+stamp="$tool/node_modules/.rimp-installed-package-lock.json"
+if ! cmp -s "$tool/package-lock.json" "$stamp"; then
+  echo "rimp setup: installing tools/mcap-check (npm ci)"
+  npm ci --prefix "$tool" --ignore-scripts --no-audit --no-fund --loglevel=error >/dev/null
+  cp "$tool/package-lock.json" "$stamp"
+fi
