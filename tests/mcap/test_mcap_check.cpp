@@ -74,18 +74,27 @@ Run check(const std::string& file, bool json = true) {
   return r;
 }
 
+/// A file that is removed when the test ends, also when an assertion ends it early.
+struct TempFile {
+  std::string path;
+  explicit TempFile(std::string p) : path(std::move(p)) {}
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  ~TempFile() { std::remove(path.c_str()); }
+};
+
 /// What a test wrote, to compare with what the checker read.
 struct Written {
-  std::string path;
+  TempFile file;
+  const std::string& path;
   mc::Statistics stats;
   std::map<std::uint16_t, std::string> topics;
+  explicit Written(const std::string& name) : file(tempPath(name)), path(file.path) {}
 };
 
 /// Four channels (three schemas, one channel without a schema), `n` JSON messages round-robin
 /// with log times that run slightly out of order across channels, as a recorder's do.
-Written writeRecording(const std::string& name, std::size_t n, std::size_t chunk_size) {
-  Written w;
-  w.path = tempPath(name);
+void writeRecording(Written& w, std::size_t n, std::size_t chunk_size) {
   mc::WriterOptions options;
   options.library = "rimp-test-check";
   options.chunk_size = chunk_size;
@@ -110,7 +119,6 @@ Written writeRecording(const std::string& name, std::size_t n, std::size_t chunk
   }
   writer.close();
   w.stats = writer.statistics();
-  return w;
 }
 
 nlohmann::json parsed(const Run& r) {
@@ -170,61 +178,61 @@ std::size_t firstChunkRecords(const std::string& b) {
 }  // namespace
 
 TEST(McapCheck, ManyChunksAreReadBackByMcapCoreWithTheCountsWritten) {
-  const auto w = writeRecording("chunks.mcap", 3000, 4096);
+  Written w("chunks.mcap");
+  writeRecording(w, 3000, 4096);
   ASSERT_GT(w.stats.chunk_count, 10U) << "the file should span many chunks";
   const auto r = check(w.path);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   expectCountsMatch(w, parsed(r), true);
-  std::remove(w.path.c_str());
 }
 
 TEST(McapCheck, DefaultChunkSizeAsRimpRecordWritesIt) {
-  const auto w = writeRecording("default.mcap", 20000, mc::WriterOptions{}.chunk_size);
+  Written w("default.mcap");
+  writeRecording(w, 20000, mc::WriterOptions{}.chunk_size);
   ASSERT_GT(w.stats.chunk_count, 1U);
   const auto r = check(w.path);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   expectCountsMatch(w, parsed(r), true);
-  std::remove(w.path.c_str());
 }
 
 TEST(McapCheck, UnchunkedFileIsReadFrontToBack) {
-  const auto w = writeRecording("unchunked.mcap", 200, 0);
+  Written w("unchunked.mcap");
+  writeRecording(w, 200, 0);
   ASSERT_EQ(w.stats.chunk_count, 0U);
   const auto r = check(w.path);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   expectCountsMatch(w, parsed(r), false);
-  std::remove(w.path.c_str());
 }
 
 TEST(McapCheck, HumanReadableReportNamesTopicsAndCounts) {
-  const auto w = writeRecording("text.mcap", 400, 4096);
+  Written w("text.mcap");
+  writeRecording(w, 400, 4096);
   const auto r = check(w.path, false);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find(": OK (read with @mcap/core"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("400 messages in " + std::to_string(w.stats.chunk_count) + " chunks"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("     100  rt/rimp/robot/state"), std::string::npos) << r.out;
-  std::remove(w.path.c_str());
 }
 
 TEST(McapCheck, AByteFlippedInsideAChunkFailsTheCheck) {
-  const auto w = writeRecording("flip.mcap", 3000, 4096);
+  Written w("flip.mcap");
+  writeRecording(w, 3000, 4096);
   std::string b = slurp(w.path);
   const std::size_t records = firstChunkRecords(b);
   ASSERT_GT(records, 0U) << "no chunk found";
   // Inside the first message's JSON data (record header 9 + fixed fields 22 bytes before it).
   b[records + 40] = static_cast<char>(b[records + 40] ^ 0x20);
-  const auto bad = tempPath("flipped.mcap");
-  std::ofstream(bad, std::ios::binary) << b;
-  const auto r = check(bad);
+  const TempFile bad(tempPath("flipped.mcap"));
+  std::ofstream(bad.path, std::ios::binary) << b;
+  const auto r = check(bad.path);
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("FAILED"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("chunk CRC"), std::string::npos) << r.err;
-  std::remove(w.path.c_str());
-  std::remove(bad.c_str());
 }
 
 TEST(McapCheck, AByteFlippedInTheSummaryFailsTheIndexedRead) {
-  const auto w = writeRecording("summary.mcap", 3000, 4096);
+  Written w("summary.mcap");
+  writeRecording(w, 3000, 4096);
   std::string b = slurp(w.path);
   // The summary starts where the footer says; its first record is a Schema: flip a byte of the
   // schema's name, so every record length stays intact and only the summary CRC can tell.
@@ -233,25 +241,22 @@ TEST(McapCheck, AByteFlippedInTheSummaryFailsTheIndexedRead) {
   for (int i = 0; i < 8; ++i) summary_start |= static_cast<std::uint64_t>(static_cast<unsigned char>(b[footer + 9 + i])) << (8 * i);
   ASSERT_EQ(static_cast<unsigned char>(b[summary_start]), 0x03) << "the summary should open with a Schema";
   b[summary_start + 9 + 2 + 4] = static_cast<char>(b[summary_start + 9 + 2 + 4] ^ 0x01);
-  const auto bad = tempPath("summary_flipped.mcap");
-  std::ofstream(bad, std::ios::binary) << b;
-  const auto r = check(bad);
+  const TempFile bad(tempPath("summary_flipped.mcap"));
+  std::ofstream(bad.path, std::ios::binary) << b;
+  const auto r = check(bad.path);
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("indexed read: Incorrect summary CRC"), std::string::npos) << r.err;
-  std::remove(w.path.c_str());
-  std::remove(bad.c_str());
 }
 
 TEST(McapCheck, ATruncatedFileFailsTheCheck) {
-  const auto w = writeRecording("cut.mcap", 3000, 4096);
+  Written w("cut.mcap");
+  writeRecording(w, 3000, 4096);
   const std::string b = slurp(w.path);
-  const auto bad = tempPath("cut_short.mcap");
-  std::ofstream(bad, std::ios::binary) << b.substr(0, b.size() / 2);
-  const auto r = check(bad);
+  const TempFile bad(tempPath("cut_short.mcap"));
+  std::ofstream(bad.path, std::ios::binary) << b.substr(0, b.size() / 2);
+  const auto r = check(bad.path);
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
-  std::remove(w.path.c_str());
-  std::remove(bad.c_str());
 }
 
 TEST(McapCheck, AMissingFileIsAUsageError) {
