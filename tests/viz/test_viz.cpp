@@ -184,6 +184,93 @@ TEST(Viz, RenderWritesPicturesOfTheRightSizeWithThePathDrawn) {
   fs::remove_all(dir);
 }
 
+TEST(Viz, PanelsPutOneSnapshotPerTimeIntoOneFigure) {
+  const auto dir = tempDir("panels");
+  writeSynthetic((dir / "recording.mcap").string(), true);
+  const auto s = rimp::scenario::loadScenarioWithTruth(kScenario);
+  const auto run = rimp::viz::readRecording((dir / "recording.mcap").string());
+  rimp::viz::RenderOptions options;
+  options.snapshot_times = {1.0, 5.5, 9.0, 10.0};
+  options.panels = true;
+  const auto files = rimp::viz::renderRun(s, run, dir.string(), options);
+  EXPECT_EQ(files.size(), 6U);
+  for (const char* name : {"map.png", "map.svg", "det_sigma.png", "mu_deviation.png", "map_panels.png", "map_panels.svg"}) {
+    EXPECT_TRUE(fs::exists(dir / name)) << name;
+  }
+  // One figure instead of the per-time files.
+  EXPECT_FALSE(fs::exists(dir / "map_t1.png"));
+  const auto frame = rimp::viz::mapFrame(s.knowledge.workspace.boundary, options.width);
+  const auto layout = rimp::viz::panelLayout(frame, 4, 3, 600);
+  EXPECT_EQ(layout.columns, 3);
+  EXPECT_EQ(layout.rows, 2);
+  Image fig((dir / "map_panels.png").string());
+  ASSERT_TRUE(fig.ok());
+  // Three 600 px panels and four 12 px gaps across; two rows of label band + scaled map.
+  EXPECT_EQ(fig.width(), 12 + 3 * (600 + 12));
+  EXPECT_EQ(fig.height(), 12 + 2 * (26 + static_cast<int>(std::lround(frame.height * 0.75)) + 12));
+  EXPECT_EQ(fig.width(), layout.width);
+  EXPECT_EQ(fig.height(), layout.height);
+  // A world point in panel i, through the panel's translate and scale.
+  auto at = [&](std::size_t i, Vec2 w) {
+    return fig.rgb(layout.x(i) + frame.px(w.x()) * layout.scale, layout.y(i) + frame.py(w.y()) * layout.scale);
+  };
+  // The panels differ as the run goes on: rock_west grey before its first scan hit (5 s), black
+  // after (a point inside it that no panel's sensing-range circle crosses).
+  const Vec2 rock(2.1, 4.3);
+  EXPECT_GT(at(0, rock)[0], 120);
+  EXPECT_LT(at(0, rock)[0], 220);
+  EXPECT_LT(at(1, rock)[0], 40);
+  EXPECT_LT(at(2, rock)[0], 40);
+  // The grasp path (blue) reaches x = 2.5 m only after t = 7.5 s.
+  const Vec2 on_path(2.5, 1.0);
+  EXPECT_TRUE(isWhite(at(0, on_path))) << "the path is drawn before the robot got there";
+  EXPECT_GT(at(2, on_path)[2], at(2, on_path)[0] + 60) << "no grasp-coloured path in the t = 9 s panel";
+  EXPECT_GT(at(3, on_path)[2], at(3, on_path)[0] + 60);
+  // Free space stays white in every panel, as in map.png.
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_TRUE(isWhite(at(i, Vec2(5.0, 2.0)))) << "panel " << i;
+  // Each panel has its label (dark text pixels in its label band); the unused sixth cell is blank.
+  for (std::size_t i = 0; i < 6; ++i) {
+    int dark = 0;
+    for (int x = 0; x < 120; ++x)
+      for (int y = 4; y < 22; ++y) dark += fig.rgb(layout.x(i) + x, layout.labelY(i) + y)[0] < 100 ? 1 : 0;
+    if (i < 4) EXPECT_GT(dark, 20) << "no label over panel " << i;
+    else EXPECT_EQ(dark, 0) << "cell " << i << " should be empty";
+  }
+  EXPECT_TRUE(isWhite(fig.rgb(layout.x(5) + 300, layout.y(5) + 300)));
+  EXPECT_EQ(rimp::viz::panelLabel(1, 5.5), "(b)  t = 5.5 s");
+  // The SVG holds the same figure size.
+  std::ifstream svg(dir / "map_panels.svg");
+  const std::string text((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("width=\"" + std::to_string(layout.width) + "\""), std::string::npos);
+  if (!HasFailure()) fs::remove_all(dir);  // kept to be looked at otherwise
+}
+
+TEST(Viz, PanelsRefuseNoTimesTooManyTimesAndTimesOutsideTheRun) {
+  const auto dir = tempDir("panels_bad");
+  writeSynthetic((dir / "recording.mcap").string(), true);
+  const auto s = rimp::scenario::loadScenarioWithTruth(kScenario);
+  const auto run = rimp::viz::readRecording((dir / "recording.mcap").string());
+  auto message = [&](const rimp::viz::RenderOptions& o) -> std::string {
+    try {
+      rimp::viz::renderRun(s, run, dir.string(), o);
+    } catch (const rimp::viz::VizError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  rimp::viz::RenderOptions o;
+  o.panels = true;
+  EXPECT_NE(message(o).find("at least one snapshot time"), std::string::npos) << message(o);
+  o.snapshot_times.assign(13, 1.0);
+  EXPECT_NE(message(o).find("at most 12"), std::string::npos) << message(o);
+  o.snapshot_times = {1.0, 10.5};
+  EXPECT_NE(message(o).find("outside the run (t = 0..10 s)"), std::string::npos) << message(o);
+  o.panels = false;  // per-time files: the same check
+  EXPECT_NE(message(o).find("outside the run"), std::string::npos) << message(o);
+  EXPECT_FALSE(fs::exists(dir / "map_t1.png")) << "nothing is drawn for a refused request";
+  fs::remove_all(dir);
+}
+
 TEST(Viz, WithoutRobotStatesThePathPixelsStayBackground) {
   const auto dir = tempDir("nopath");
   writeSynthetic((dir / "recording.mcap").string(), false);
@@ -240,6 +327,71 @@ TEST(Viz, MessageThatIsNotTheTopicsJsonIsAClearError) {
 }
 
 #ifdef RIMP_CLI
+namespace {
+struct CliRun {
+  int exit_code{-1};
+  std::string out, err;
+};
+/// `rimp render ARGS` with stdout and stderr captured.
+CliRun render(const fs::path& dir, const std::string& args) {
+  const std::string cmd = std::string(RIMP_CLI) + " render " + args + " >" + (dir / "out.txt").string() + " 2>" +
+                          (dir / "err.txt").string();
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream out(dir / "out.txt"), err(dir / "err.txt");
+  r.out.assign(std::istreambuf_iterator<char>(out), std::istreambuf_iterator<char>());
+  r.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
+  return r;
+}
+}  // namespace
+
+TEST(Viz, RenderCommandDrawsPanelsAndRefusesBadPanelRequests) {
+  const auto dir = tempDir("cli_panels");
+  writeSynthetic((dir / "recording.mcap").string(), true);
+  fs::copy_file(kScenario, dir / "scenario.yaml");
+  const auto out = dir / "pictures";
+  const std::string run = dir.string() + " --out " + out.string();
+
+  auto r = render(dir, run + " --panels");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--panels needs the panels' times: --at"), std::string::npos) << r.err;
+  r = render(dir, run + " --at 1,50 --panels");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--at 50 lies outside the run"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("t = 0..10 s"), std::string::npos) << r.err;
+  r = render(dir, run + " --at 1,5 --per-row 2");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--per-row only applies with --panels"), std::string::npos) << r.err;
+  r = render(dir, run + " --at 1,5 --panels --per-row 0");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = render(dir, run + " --at 1,2,3,4,5,6,7,8,9,10,1,2,3 --panels");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("at most 12 panels"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "map_panels.png")) << "refused requests draw nothing";
+
+  r = render(dir, run + " --at 1,9 --panels --per-row 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("map_panels.png"), std::string::npos) << r.out;
+  Image fig((out / "map_panels.png").string());
+  ASSERT_TRUE(fig.ok());
+  const auto s = rimp::scenario::loadScenarioWithTruth(kScenario);
+  const auto frame = rimp::viz::mapFrame(s.knowledge.workspace.boundary, 800);
+  const auto layout = rimp::viz::panelLayout(frame, 2, 1, 600);
+  EXPECT_EQ(layout.columns, 1);
+  EXPECT_EQ(fig.width(), layout.width);
+  EXPECT_EQ(fig.height(), layout.height);
+  EXPECT_TRUE(fs::exists(out / "map_panels.svg"));
+  EXPECT_FALSE(fs::exists(out / "map_t1.png"));
+
+  // Without --panels the per-time files are still written.
+  r = render(dir, run + " --at 1,9");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "map_t1.png"));
+  EXPECT_TRUE(fs::exists(out / "map_t9.png"));
+  fs::remove_all(dir);
+}
+
 TEST(Viz, RenderCommandExitsWith2OnAMissingRecording) {
   const auto dir = tempDir("cli");
   const std::string cmd = std::string(RIMP_CLI) + " render " + dir.string() + " 2>" + (dir / "err.txt").string();

@@ -1,5 +1,6 @@
-// rimp render RUN [--at t1,t2,...] [--out DIR] [--scenario FILE]: pictures of a recorded run
-// (RUN/recording.mcap over RUN/scenario.yaml) in the style of the paper's Figs. 4-6.
+// rimp render RUN [--at t1,t2,... [--panels [--per-row N]]] [--out DIR] [--scenario FILE]:
+// pictures of a recorded run (RUN/recording.mcap over RUN/scenario.yaml) in the style of the
+// paper's Figs. 4-6; --panels puts the --at snapshots into one figure (Fig. 4's strips).
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -11,9 +12,11 @@
 namespace rimp::cli {
 
 int render(const Args& args) {
-  const char* usage = "(usage: rimp render RUN [--at t1,t2,...] [--out DIR] [--scenario FILE])";
+  const char* usage =
+      "(usage: rimp render RUN [--at t1,t2,... [--panels [--per-row N]]] [--out DIR] [--scenario FILE])";
   std::string run_dir, out_dir, scenario_path;
   viz::RenderOptions options;
+  bool per_row_given = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--at" && i + 1 < args.size()) {
       std::stringstream list(args[++i]);
@@ -26,6 +29,17 @@ int render(const Args& args) {
         }
         options.snapshot_times.push_back(t);
       }
+    } else if (args[i] == "--panels") {
+      options.panels = true;
+    } else if (args[i] == "--per-row" && i + 1 < args.size()) {
+      long n = 0;
+      if (!parseInt("render", "--per-row", args[++i], n)) return 2;
+      if (n < 1 || n > viz::kMaxPanels) {
+        std::cerr << "rimp render: --per-row expects 1.." << viz::kMaxPanels << " panels per row\n";
+        return 2;
+      }
+      options.panels_per_row = static_cast<int>(n);
+      per_row_given = true;
     } else if (args[i] == "--out" && i + 1 < args.size()) {
       out_dir = args[++i];
     } else if (args[i] == "--scenario" && i + 1 < args.size()) {
@@ -39,6 +53,19 @@ int render(const Args& args) {
   }
   if (run_dir.empty()) {
     std::cerr << "rimp render: which run folder? " << usage << "\n";
+    return 2;
+  }
+  if (options.panels && options.snapshot_times.empty()) {
+    std::cerr << "rimp render: --panels needs the panels' times: --at t1,t2,... " << usage << "\n";
+    return 2;
+  }
+  if (per_row_given && !options.panels) {
+    std::cerr << "rimp render: --per-row only applies with --panels " << usage << "\n";
+    return 2;
+  }
+  if (options.panels && options.snapshot_times.size() > static_cast<std::size_t>(viz::kMaxPanels)) {
+    std::cerr << "rimp render: --panels draws at most " << viz::kMaxPanels << " panels, --at gave "
+              << options.snapshot_times.size() << " times\n";
     return 2;
   }
   const auto run = std::filesystem::path(run_dir);
@@ -77,6 +104,15 @@ int render(const Args& args) {
   if (record.truncated) {
     std::cerr << "rimp render: warning: " << recording
               << " was not finalized (recorder killed?); drawing what it holds\n";
+  }
+  // Times are checked against the recording here, so a wrong one is a usage error (exit 2)
+  // with the run's span, before any picture is written.
+  for (double t : options.snapshot_times) {
+    if (t > record.t_end + 1e-6) {
+      std::cerr << "rimp render: --at " << t << " lies outside the run: " << recording << " spans t = 0.."
+                << record.t_end << " s\n";
+      return 2;
+    }
   }
   std::vector<std::string> files;
   try {

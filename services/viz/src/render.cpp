@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -658,48 +659,129 @@ std::string snapshotName(double t) {
   return s.str();
 }
 
+PanelLayout panelLayout(const MapFrame& f, std::size_t panels, int per_row, int panel_width) {
+  if (panels == 0) throw VizError("a panel figure needs at least one snapshot time");
+  if (panels > static_cast<std::size_t>(kMaxPanels)) {
+    throw VizError(std::to_string(panels) + " panels are too many for one figure (at most " +
+                   std::to_string(kMaxPanels) + ")");
+  }
+  if (per_row < 1 || per_row > kMaxPanels) {
+    throw VizError("panels per row must be 1.." + std::to_string(kMaxPanels) + ", not " + std::to_string(per_row));
+  }
+  if (panel_width < 100) {
+    throw VizError("panel width " + std::to_string(panel_width) + " px is too small (at least 100)");
+  }
+  if (f.width <= 0 || f.height <= 0) throw VizError("the map frame is empty");
+  PanelLayout l;
+  l.columns = static_cast<int>(std::min<std::size_t>(panels, static_cast<std::size_t>(per_row)));
+  l.rows = static_cast<int>((panels + l.columns - 1) / l.columns);
+  l.scale = static_cast<double>(panel_width) / f.width;
+  l.panel_width = panel_width;
+  l.panel_height = static_cast<int>(std::lround(f.height * l.scale));
+  l.width = l.gap + l.columns * (l.panel_width + l.gap);
+  l.height = l.gap + l.rows * (l.label_band + l.panel_height + l.gap);
+  return l;
+}
+
+std::string panelLabel(std::size_t i, double t) {
+  return "(" + std::string(1, static_cast<char>('a' + i % 26)) + ")  t = " + fmt(t, 4) + " s";
+}
+
+namespace {
+
+enum class Format { Png, Svg };
+
+/// One picture of w x h pixels into `path`, drawn by `draw`.
+void writeFigure(const std::string& path, Format format, int w, int h, const std::function<void(cairo_t*)>& draw) {
+  cairo_surface_t* surf = format == Format::Png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h)
+                                                : cairo_svg_surface_create(path.c_str(), w, h);
+  checkSurface(surf, path);
+  cairo_t* cr = cairo_create(surf);
+  draw(cr);
+  cairo_destroy(cr);
+  if (format == Format::Png) {
+    try {
+      writePng(surf, path);
+    } catch (...) {
+      cairo_surface_destroy(surf);
+      throw;
+    }
+    cairo_surface_destroy(surf);
+    return;
+  }
+  cairo_surface_finish(surf);
+  const auto status = cairo_surface_status(surf);
+  cairo_surface_destroy(surf);
+  if (status != CAIRO_STATUS_SUCCESS) throw VizError(path + ": cannot write the SVG: " + cairo_status_to_string(status));
+}
+
+/// The panel figure: each panel is the map as drawMap draws it, moved and scaled into its cell
+/// (so a panel is exactly the map_t<t>.png picture, smaller), under its label.
+void drawPanels(cairo_t* cr, const PanelLayout& l, const MapFrame& f, const scenario::ScenarioWithTruth& s,
+                const RunRecord& run, const std::map<std::string, double>& sensed, const std::vector<double>& times) {
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    colour(cr, kBlack);
+    text(cr, l.x(i) + 2, l.labelY(i) + 18, panelLabel(i, times[i]), 15.0, true);
+    cairo_save(cr);
+    cairo_translate(cr, l.x(i), l.y(i));
+    cairo_scale(cr, l.scale, l.scale);
+    // drawMap paints its background over the whole clip: keep it to this panel.
+    cairo_rectangle(cr, 0, 0, f.width, f.height);
+    cairo_clip(cr);
+    drawMap(cr, f, s, run, sensed, times[i], mapTitle(s, run, times[i]));
+    cairo_restore(cr);
+    colour(cr, kGrey);
+    cairo_set_line_width(cr, 1.0);
+    cairo_rectangle(cr, l.x(i) - 0.5, l.y(i) - 0.5, l.panel_width + 1.0, l.panel_height + 1.0);
+    cairo_stroke(cr);
+  }
+}
+
+}  // namespace
+
 std::vector<std::string> renderRun(const scenario::ScenarioWithTruth& s, const RunRecord& run,
                                    const std::string& out_dir, const RenderOptions& options) {
   if (!std::filesystem::is_directory(out_dir)) throw VizError(out_dir + ": not a directory");
   const MapFrame f = mapFrame(s.knowledge.workspace.boundary, options.width);
+  // Checked before anything is written, so a bad request leaves no half set of pictures.
+  for (double t : options.snapshot_times) {
+    if (!std::isfinite(t) || t < 0) throw VizError("snapshot time " + fmt(t) + " is not a non-negative number");
+    // A time past the end would show the final state under a wrong label.
+    if (t > run.t_end + 1e-6) {
+      throw VizError("snapshot time " + fmt(t, 6) + " s lies outside the run (t = 0.." + fmt(run.t_end, 6) + " s)");
+    }
+  }
+  PanelLayout layout;
+  if (options.panels) layout = panelLayout(f, options.snapshot_times.size(), options.panels_per_row, options.panel_width);
   const auto sensed = firstSensed(s.truth, run);
   std::vector<std::string> written;
   const auto dir = std::filesystem::path(out_dir);
 
-  auto pngMap = [&](double t, const std::string& name) {
+  auto map = [&](double t, const std::string& name, Format format) {
     const std::string path = (dir / name).string();
-    cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, f.width, f.height);
-    checkSurface(surf, path);
-    cairo_t* cr = cairo_create(surf);
-    drawMap(cr, f, s, run, sensed, t, mapTitle(s, run, t));
-    cairo_destroy(cr);
-    writePng(surf, path);
-    cairo_surface_destroy(surf);
+    writeFigure(path, format, f.width, f.height,
+                [&](cairo_t* cr) { drawMap(cr, f, s, run, sensed, t, mapTitle(s, run, t)); });
     written.push_back(path);
   };
-  pngMap(run.t_end, "map.png");
-  {
-    const std::string path = (dir / "map.svg").string();
-    cairo_surface_t* surf = cairo_svg_surface_create(path.c_str(), f.width, f.height);
-    checkSurface(surf, path);
-    cairo_t* cr = cairo_create(surf);
-    drawMap(cr, f, s, run, sensed, run.t_end, mapTitle(s, run, run.t_end));
-    cairo_destroy(cr);
-    cairo_surface_finish(surf);
-    const auto status = cairo_surface_status(surf);
-    cairo_surface_destroy(surf);
-    if (status != CAIRO_STATUS_SUCCESS) throw VizError(path + ": cannot write the SVG: " + cairo_status_to_string(status));
-    written.push_back(path);
-  }
+  map(run.t_end, "map.png", Format::Png);
+  map(run.t_end, "map.svg", Format::Svg);
   const std::string det = (dir / "det_sigma.png").string();
   plotDetSigma(s, run, det);
   written.push_back(det);
   const std::string mu = (dir / "mu_deviation.png").string();
   plotMuDeviation(s, run, mu);
   written.push_back(mu);
-  for (double t : options.snapshot_times) {
-    if (!std::isfinite(t) || t < 0) throw VizError("snapshot time " + fmt(t) + " is not a non-negative number");
-    pngMap(t, snapshotName(t));
+  if (options.panels) {
+    for (const auto& [name, format] : {std::pair{"map_panels.png", Format::Png}, std::pair{"map_panels.svg", Format::Svg}}) {
+      const std::string path = (dir / name).string();
+      writeFigure(path, format, layout.width, layout.height,
+                  [&](cairo_t* cr) { drawPanels(cr, layout, f, s, run, sensed, options.snapshot_times); });
+      written.push_back(path);
+    }
+  } else {
+    for (double t : options.snapshot_times) map(t, snapshotName(t), Format::Png);
   }
   return written;
 }

@@ -138,13 +138,44 @@ std::map<std::string, double> firstSensed(const scenario::Truth& truth, const Ru
 
 struct RenderOptions {
   int width{800};                    ///< map width [px]
-  std::vector<double> snapshot_times;  ///< extra map_t<t>.png panels
+  std::vector<double> snapshot_times;  ///< extra map_t<t>.png pictures, or the panels' times
+  /// Instead of one map_t<t>.png per snapshot time: one figure, map_panels.png and
+  /// map_panels.svg, with a panel per time in a grid (the paper's Fig. 4 snapshot strips).
+  bool panels{false};
+  int panels_per_row{3};   ///< columns of the grid (1..kMaxPanels)
+  int panel_width{600};    ///< each panel's width [px]: the map is scaled to it
 };
 
-/// Writes map.png, map.svg, det_sigma.png, mu_deviation.png and one map_t<t>.png per snapshot
-/// time into out_dir (which must exist). Returns the files written. Throws VizError.
+/// At most this many panels in one figure (it stays within Cairo's image size limits and
+/// readable).
+inline constexpr int kMaxPanels = 12;
+
+/// Where the panels of a figure go: panel i (0-based, row by row) has its label band at
+/// (x(i), labelY(i)) and its map, `scale` times the MapFrame, at (x(i), y(i)).
+struct PanelLayout {
+  int columns{1}, rows{1};
+  double scale{1.0};      ///< panel pixels per map-frame pixel
+  int panel_width{0}, panel_height{0};  ///< the scaled map [px]
+  int label_band{26};     ///< height of the "(a)  t = ... s" label above each map [px]
+  int gap{12};            ///< white space around and between panels [px]
+  int width{0}, height{0};  ///< the whole figure [px]
+  double x(std::size_t i) const { return gap + static_cast<double>(i % columns) * (panel_width + gap); }
+  double labelY(std::size_t i) const { return gap + static_cast<double>(i / columns) * (label_band + panel_height + gap); }
+  double y(std::size_t i) const { return labelY(i) + label_band; }
+};
+/// The layout of `panels` panels of the map frame `f`. Throws VizError for no panels, more than
+/// kMaxPanels, a bad number per row or a panel width under 100 px.
+PanelLayout panelLayout(const MapFrame& f, std::size_t panels, int per_row, int panel_width);
+
+/// Writes map.png, map.svg, det_sigma.png, mu_deviation.png and, for the snapshot times, one
+/// map_t<t>.png each or (options.panels) map_panels.png and map_panels.svg, into out_dir (which
+/// must exist). Returns the files written. Throws VizError, also for a snapshot time outside
+/// the run (0..run.t_end) and for panels without snapshot times.
 std::vector<std::string> renderRun(const scenario::ScenarioWithTruth& scenario, const RunRecord& run,
                                    const std::string& out_dir, const RenderOptions& options = {});
+
+/// The label of panel i: "(a)  t = 12.5 s", "(b)  ...".
+std::string panelLabel(std::size_t i, double t);
 
 /// The file name of a snapshot panel: map_t<t>.png with t in seconds, e.g. map_t12.5.png.
 std::string snapshotName(double t);
