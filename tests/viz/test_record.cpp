@@ -7,8 +7,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 namespace fs = std::filesystem;
 using rimp::test::Child;
@@ -104,5 +108,25 @@ TEST(RecordProcess, RecordsEveryTopicWithSimTimeAndFinalizesOnSigterm) {
   ASSERT_EQ(recorded_actions.size(), 1U);
   EXPECT_EQ(nlohmann::json::parse(recorded_actions[0]->data).at("action_id").get<int>(), 7);
   EXPECT_EQ(recorded_actions[0]->log_time, 500'000'000U);
+
+  // The same file through Foxglove's @mcap/core (tools/mcap-check, installed by deploy/setup.sh):
+  // an independent reader sees the same channels and messages, and every CRC holds.
+  const std::string node_exe = RIMP_NODE;
+  if (node_exe.empty()) {
+    ADD_FAILURE() << "node was not found when this build was configured: run deploy/setup.sh, then configure again";
+  } else {
+    const fs::path report = out.string() + ".check.json";
+    const std::string cmd = node_exe + " " RIMP_MCAP_CHECK " --json " + out.string() + " >" + report.string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(report);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    fs::remove(report);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n" << text;
+    const auto j = nlohmann::json::parse(text);
+    EXPECT_EQ(j.at("channels").get<std::size_t>(), file.channels.size());
+    EXPECT_EQ(j.at("messages").get<std::size_t>(), file.messages.size());
+    EXPECT_EQ(j.at("indexed_messages").get<std::size_t>(), file.messages.size());
+    EXPECT_EQ(j.at("library").get<std::string>(), "rimp record");
+  }
   fs::remove(out);
 }

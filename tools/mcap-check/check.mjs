@@ -308,11 +308,12 @@ async function main() {
     process.stdout.write(JSON.stringify(summary, null, 2) + "\n");
     return;
   }
+  const count = (n, what) => `${n} ${what}${n === 1 ? "" : "s"}`;
   const out = [];
   out.push(`${file}: OK (read with ${summary.reader}, indexed and streamed)`);
   out.push(`  library "${summary.library}", profile "${summary.profile}", ${summary.bytes} bytes`);
   out.push(
-    `  ${summary.messages} messages in ${summary.chunks} chunks, ${summary.channels} channels, ${summary.schemas} schemas` +
+    `  ${count(summary.messages, "message")} in ${count(summary.chunks, "chunk")}, ${count(summary.channels, "channel")}, ${count(summary.schemas, "schema")}` +
       (indexedMessages ? "" : " (messages outside chunks: not reachable through indexes)"),
   );
   const seconds = (ns) => (Number(ns) / 1e9).toFixed(3);
