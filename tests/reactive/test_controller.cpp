@@ -92,6 +92,60 @@ TEST(ReactiveController, BlockedWhenTheBodyTouchesAnUnknownObstacle) {
   EXPECT_EQ(cmd.v, 0.0);
 }
 
+TEST(ReactiveController, ReverseLawBacksAwayFromAnObstacleTouchingTheFront) {
+  // After a release the object touches the front of the body: the forward law has no room
+  // ahead, the reverse law (the same law for the unicycle (x, psi + pi)) backs out towards a
+  // target behind, and its clearance never decreases on the way.
+  ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
+  KinematicWorld w{kWorkspace, {}, {{Vec2(2.6, 5), 0.35}}};  // touching: 2.6 - 0.35 - 0.25 = 0
+  geometry::Pose2 pose{{2, 5}, 0.0};
+  const Vec2 behind(1.5, 5.1);
+  const auto forward = c.step(observe(w, pose, Vec2(4, 5)));
+  EXPECT_EQ(forward.v, 0.0);
+  Observation o = observe(w, pose, behind);
+  o.drive = DriveMode::kReverse;
+  double clearance = w.clearance(pose.position) - 0.25;
+  const auto first = c.step(o);
+  ASSERT_EQ(first.status, CommandStatus::kMoving);
+  EXPECT_LT(first.v, 0.0);
+  for (int k = 0; k < 200; ++k) {
+    o = observe(w, pose, behind);
+    o.drive = DriveMode::kReverse;
+    const auto cmd = c.step(o);
+    EXPECT_LE(cmd.v, 0.0);
+    pose = testing::integrateUnicycle(pose, cmd.v, cmd.omega, 0.05);
+    const double now = w.clearance(pose.position) - 0.25;
+    EXPECT_GE(now, clearance - 1e-6) << "step " << k;
+    clearance = std::max(clearance, now);
+  }
+  EXPECT_LT((pose.position - behind).norm(), 0.1);
+  EXPECT_GT(w.clearance(pose.position) - 0.25, 0.4);
+}
+
+TEST(ReactiveController, TurnDriveTurnsInPlaceTowardsTheTargetWithinTheRateLimit) {
+  ReactiveParams params;
+  ReactiveController c(kWorkspace, 0.25, params);
+  KinematicWorld w{kWorkspace, {}, {{Vec2(2.6, 5), 0.35}}};  // touching: turning is still allowed
+  geometry::Pose2 pose{{2, 5}, 0.0};
+  const Vec2 object(2.0, 6.0);  // to the left
+  for (int k = 0; k < 400; ++k) {  // 20 s: the law's k_omega sets the rate
+    Observation o = observe(w, pose, object);
+    o.drive = DriveMode::kTurn;
+    const auto cmd = c.step(o);
+    EXPECT_EQ(cmd.v, 0.0);
+    EXPECT_LE(std::abs(cmd.omega), params.omega_max);
+    if (k == 0) EXPECT_GT(cmd.omega, 0.0);
+    pose = testing::integrateUnicycle(pose, cmd.v, cmd.omega, 0.05);
+  }
+  EXPECT_EQ(pose.position, Vec2(2, 5));
+  EXPECT_LT(std::abs(geometry::wrapAngle(pose.psi - 1.5707963267948966)), 0.02);
+  // Reverse and turn drives are for the bare robot.
+  Observation o = observe(w, pose, object);
+  o.drive = DriveMode::kTurn;
+  o.carried_radius = 0.2;
+  EXPECT_THROW(c.step(o), std::invalid_argument);
+}
+
 TEST(ReactiveController, InsideAFamiliarPolygonItStops) {
   ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
   c.setFamiliarPolygons({kL});

@@ -111,6 +111,33 @@ TEST(LocalFreeSpace, EmptyWhenBodyTouchesAnObstacle) {
             Vec2::Zero());
 }
 
+TEST(LocalFreeSpace, ContactToleranceReadsATouchingSurfaceAsContactNotAsEmpty) {
+  // A wall touching the body ahead (range r on the rays around bearing 0): with a contact
+  // tolerance LF keeps the centre on its boundary and lies behind the tangent line, so the
+  // projections allow no motion towards the wall and every motion away from it.
+  const double r = 0.25;
+  Scan s;
+  s.angles = testing::fullTurnAngles(360);
+  s.ranges.assign(360, 3.0);
+  for (std::size_t j = 0; j < s.angles.size(); ++j) {
+    const double c = std::cos(s.angles[j]);
+    if (c > 0.0) s.ranges[j] = std::min(3.0, r / c);  // the line x = r
+  }
+  s.ranges[180] = r - 0.005;  // a return slightly inside the body (within the tolerance)
+  EXPECT_TRUE(LocalFreeSpace::fromScan(Pose2{}, s, r).empty());  // the strict rule
+  LocalFreeSpaceOptions contact;
+  contact.contact_tolerance = 0.01;
+  const auto lf = LocalFreeSpace::fromScan(Pose2{}, s, r, contact);
+  ASSERT_FALSE(lf.empty());
+  for (const Vec2& q : lf.polygon()) EXPECT_LE(q.x(), 1e-9);  // nothing ahead of the tangent line
+  EXPECT_NEAR(lf.projectOnRay(Vec2(1, 0), Vec2(2, 0)).x(), 0.0, 1e-9);  // no motion into the wall
+  EXPECT_LT(lf.projectOnRay(Vec2(-1, 0), Vec2(-2, 0)).x(), -0.5);      // free motion away from it
+  EXPECT_LT(lf.project(Vec2(-2, 0.5)).x(), -0.5);
+  // Deeper than the tolerance is a penetration: empty.
+  s.ranges[180] = r - 0.02;
+  EXPECT_TRUE(LocalFreeSpace::fromScan(Pose2{}, s, r, contact).empty());
+}
+
 TEST(LocalFreeSpace, NanAndTinyRangesCountAsFreeAndNarrowFieldOfViewIsFilled) {
   Scan s;
   for (int i = 0; i < 31; ++i) s.angles.push_back(-0.5 + i / 30.0);  // 1 rad field of view

@@ -92,6 +92,7 @@ void ReactiveParams::validate() const {
   if (!(rebase_gap > 0.0)) bad("rebase_gap must be > 0");
   if (!(safety_horizon > 0.0)) bad("safety_horizon must be > 0");
   if (safety_samples < 1) bad("safety_samples must be >= 1");
+  if (!(contact_tolerance >= 0.0)) bad("contact_tolerance must be >= 0");
   diffeo().validate();
 }
 
@@ -182,6 +183,11 @@ Command ReactiveController::step(const Observation& o) const {
   if (!o.pose.position.allFinite() || !std::isfinite(o.pose.psi) || !o.target.allFinite()) {
     throw std::invalid_argument("ReactiveController::step: pose or target is not finite");
   }
+  if (o.drive != DriveMode::kForward && o.carried_radius) {
+    throw std::invalid_argument("ReactiveController::step: reverse and turn drives are for the bare robot");
+  }
+  // Turning in place needs neither the map nor the filter: the disk's set does not change.
+  if (o.drive == DriveMode::kTurn) return stepTurn(o);
   const double rho = o.carried_radius.value_or(0.0);
   const double law_radius = o.carried_radius ? carriedBodyRadius(rho) : radius_;
   const auto m = map(law_radius);
@@ -205,7 +211,19 @@ Command ReactiveController::step(const Observation& o) const {
     c.model_position = body_centre;
     return c;
   }
-  Command c = o.carried_radius ? stepCarrying(o, *m, rho) : stepUnicycle(o, *m);
+  Command c;
+  if (o.drive == DriveMode::kReverse) {
+    // The reversed unicycle (x, psi + pi) with fore-aft speed -v: same kinematics, same law.
+    // The scan's angles are relative to the heading, so they shift by -pi (still increasing).
+    Observation r = o;
+    r.pose.psi = geometry::wrapAngle(o.pose.psi + kPi);
+    for (double& a : r.scan.angles) a -= kPi;
+    c = stepUnicycle(r, *m);
+    c.v = -c.v;
+    c.model_velocity = -c.model_velocity;
+  } else {
+    c = o.carried_radius ? stepCarrying(o, *m, rho) : stepUnicycle(o, *m);
+  }
   if (params_.safety_filter && c.status == CommandStatus::kMoving && (c.v != 0.0 || c.omega != 0.0)) {
     c.safety_scale = safetyScale(o, c.v, c.omega);
     if (c.safety_scale < params_.safety_turn_below && c.v != 0.0 && c.omega != 0.0) {
@@ -277,7 +295,11 @@ double ReactiveController::safetyScale(const Observation& o, double v, double om
   // convex obstacle's surface, and the scan is noisy.
   const double margin = params_.safety_margin;
   if (radius_ + rho + margin >= rmax) return 0.0;
-  const auto lf_robot = LocalFreeSpace::fromScan(o.pose, own, radius_ + margin);
+  // Contact (within the scan noise, and within the margin) reads as touching: the filter then
+  // lets the body move only so that its clearance to every return does not decrease.
+  LocalFreeSpaceOptions contact;
+  contact.contact_tolerance = params_.contact_tolerance + margin;
+  const auto lf_robot = LocalFreeSpace::fromScan(o.pose, own, radius_ + margin, contact);
   if (lf_robot.empty()) return 0.0;
   std::optional<LocalFreeSpace> lf_object;
   if (carrying) {
@@ -287,7 +309,7 @@ double ReactiveController::safetyScale(const Observation& o, double v, double om
     at_object.range_max = rmax;
     at_object.range_cutoff = 0.0;
     at_object.ranges = rebaseReturns(hits, gaps, object_centre, psi, at_object.angles, rmax, full_turn);
-    lf_object = LocalFreeSpace::fromScan(geometry::Pose2{object_centre, psi}, at_object, rho + margin);
+    lf_object = LocalFreeSpace::fromScan(geometry::Pose2{object_centre, psi}, at_object, rho + margin, contact);
     if (lf_object->empty()) return 0.0;
   }
   const double horizon = params_.safety_horizon;
@@ -321,6 +343,24 @@ double ReactiveController::safetyScale(const Observation& o, double v, double om
     (safe(mid) ? lo : hi) = mid;
   }
   return lo;
+}
+
+// DriveMode::kTurn: the unicycle law of reactive.md §1 with its linear goal held at x (v = 0)
+// and the target as angular goal, ω = k_ω θ with the gain scaled so that |ω| <= 0.6 ω_max as
+// in §3 step 7. No free space is needed: a disk turning about its centre sweeps no new area.
+Command ReactiveController::stepTurn(const Observation& o) const {
+  Command c;
+  const Vec2 d = o.target - o.pose.position;
+  c.model_position = o.pose.position;
+  c.model_target = o.target;
+  if (d.squaredNorm() == 0.0) return c;
+  const double theta = std::atan2(d.y(), d.x()) - o.pose.psi;
+  const double th = geometry::wrapAngle(theta);
+  double kw = params_.controller.k_omega;
+  if (th != 0.0) kw = std::min(kw, 0.6 * params_.omega_max / std::abs(th));
+  c.omega = std::clamp(kw * th, -params_.omega_max, params_.omega_max);
+  c.model_omega = c.omega;
+  return c;
 }
 
 // §3: the bare robot, unicycle law in model space pulled back with Dh and D²h.
@@ -414,7 +454,9 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
   }
 
   // 5. LF in model space, goals, model commands.
-  const auto lf = LocalFreeSpace::fromScan(geometry::Pose2{y, phi}, virt, radius_);
+  LocalFreeSpaceOptions lf_options;
+  lf_options.contact_tolerance = params_.contact_tolerance;
+  const auto lf = LocalFreeSpace::fromScan(geometry::Pose2{y, phi}, virt, radius_, lf_options);
   if (lf.empty()) {
     cmd.status = CommandStatus::kBlocked;
     return cmd;
@@ -518,7 +560,9 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
   if (body >= rmax) {
     throw std::invalid_argument("ReactiveController::step: body radius r + rho exceeds the scan range");
   }
-  const auto lf = LocalFreeSpace::fromScan(geometry::Pose2{y, psi}, virt, body);
+  LocalFreeSpaceOptions lf_options;
+  lf_options.contact_tolerance = params_.contact_tolerance;
+  const auto lf = LocalFreeSpace::fromScan(geometry::Pose2{y, psi}, virt, body, lf_options);
   if (lf.empty()) {
     cmd.status = CommandStatus::kBlocked;
     return cmd;

@@ -103,8 +103,15 @@ LocalFreeSpace LocalFreeSpace::fromScan(const Pose2& pose, const Scan& scan, dou
   LocalFreeSpace lf;
   lf.center_ = pose.position;
   lf.min_range_ = *std::min_element(ranges.begin(), ranges.end());
-  // A body already touching something: no free space to move into (stop).
-  if (lf.min_range_ <= r + 1e-9) return lf;
+  if (options.contact_tolerance > 0.0) {
+    // Contact within the tolerance reads as touching (range r); deeper is a penetration.
+    if (lf.min_range_ < r - options.contact_tolerance) return lf;
+    for (double& v : ranges) v = std::max(v, r);
+    lf.min_range_ = std::max(lf.min_range_, r);
+  } else if (lf.min_range_ <= r + 1e-9) {
+    // A body already touching something: no free space to move into (stop).
+    return lf;
+  }
 
   // Step 2: strict local minima of the cyclic profile; a plateau lower than both neighbours
   // counts once, at its middle.
@@ -159,6 +166,8 @@ LocalFreeSpace LocalFreeSpace::fromScan(const Pose2& pose, const Scan& scan, dou
         rk = std::max(std::min(rk, at), rk * std::cos(da));
       }
     }
+    // In contact mode the refined minimum never moves the max-margin line past the centre.
+    if (options.contact_tolerance > 0.0) rk = std::max(rk, r);
     const Vec2 u(std::cos(a), std::sin(a));
     region = clipHalfPlane(region, 0.5 * (rk - r) * u, -u);
     lf.minima_points_.push_back(pose.position + rk * u);

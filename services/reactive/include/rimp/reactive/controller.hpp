@@ -61,6 +61,12 @@ struct ReactiveParams {
   /// Below this factor the filter tries the law's turn alone (v = 0), which lines the carried
   /// pair up with the law's direction instead of pressing it against an obstacle.
   double safety_turn_below{0.1};
+  /// (reconstruction) LocalFreeSpaceOptions::contact_tolerance for every local free space of
+  /// the law and of the filter: a return up to this far inside the body reads as touching, so
+  /// the law can leave a contact (a released object touches the body, so its surface reads at
+  /// about r) [m]. Raise it to a few standard deviations with a noisy scanner
+  /// (sensor.scan_noise_std).
+  double contact_tolerance{0.01};
 
   static ReactiveParams fromScenario(const scenario::RobotSpec& robot,
                                      const scenario::ControllerParams& controller);
@@ -69,12 +75,29 @@ struct ReactiveParams {
   DiffeoParams diffeo() const;
 };
 
+/// How the unicycle law drives the bare robot (every command comes from the law).
+enum class DriveMode {
+  /// Forwards: the law of reactive.md §3 (v >= 0).
+  kForward,
+  /// Backwards: the same law for the reversed unicycle (x, psi + pi), whose fore-aft speed is
+  /// -v. Its kinematics are the unicycle's, so the law and its guarantees carry over unchanged;
+  /// it backs the robot out of a place it faces into (a released object, a pillar it pressed
+  /// against) towards a target behind it (v <= 0).
+  kReverse,
+  /// Turn in place towards the target: the law with its linear goal held at x (so v = 0) and
+  /// the target as angular goal. A disk turning about its centre occupies the same set, so
+  /// this needs no free space (the robot faces an object before gripping it).
+  kTurn,
+};
+
 struct Observation {
   geometry::Pose2 pose;  ///< x, psi
   Scan scan;             ///< angles relative to the heading
   Vec2 target{0.0, 0.0};
   /// Radius ρ_i of the gripped disk object, held at x + (r + ρ_i) e_psi (reactive.md §4).
   std::optional<double> carried_radius;
+  /// kReverse and kTurn are for the bare robot only.
+  DriveMode drive{DriveMode::kForward};
 };
 
 enum class CommandStatus {
@@ -138,6 +161,7 @@ class ReactiveController {
     std::map<double, std::shared_ptr<const DiffeoMap>> maps;
   };
   Command stepUnicycle(const Observation& o, const DiffeoMap& map) const;
+  Command stepTurn(const Observation& o) const;
   Command stepCarrying(const Observation& o, const DiffeoMap& map, double rho) const;
 
   Polygon workspace_;

@@ -31,6 +31,15 @@ struct LocalFreeSpaceOptions {
   /// neighbours (sub-ray bearing and range), so the max-margin constraint turns smoothly with
   /// the heading instead of jumping from ray to ray.
   bool refine_minima{true};
+  /// (reconstruction) Contact: a return within this distance inside the body (range in
+  /// [r - contact_tolerance, r]) is read as touching, range r, instead of emptying LF. LF is
+  /// then the limit of the Arslan–Koditschek set as the clearance goes to 0: the robot centre
+  /// lies on its boundary, and every motion it allows keeps the clearance to that return from
+  /// decreasing, so the law can turn and leave a contact (after a release the set-down object
+  /// touches the body; noisy ranges read a touching surface up to a few cm inside it). A
+  /// return deeper than that is a penetration: LF is empty (stop). 0 keeps the strict rule
+  /// (a range <= r empties LF).
+  double contact_tolerance{0.0};
 };
 
 /// The sensed free space of a disk of radius r at a pose, world frame (reactive.md §1 steps 1-4).
