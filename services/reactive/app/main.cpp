@@ -26,8 +26,9 @@ constexpr std::uint64_t kMapEvery = 20;                       // steps between m
 
 class ReactiveProcess {
  public:
-  ReactiveProcess(const rimp::scenario::Knowledge& knowledge, rd::Node& node)
-      : knowledge_(knowledge), node_(node), executor_(knowledge) {
+  ReactiveProcess(const rimp::scenario::Knowledge& knowledge, rd::Node& node,
+                  const rimp::reactive::ExecutorParams& params)
+      : knowledge_(knowledge), node_(node), executor_(knowledge, params) {
     gripper_ = node_.createWriter(rd::topics::kGripper);
     plan_ = node_.createWriter(rd::topics::kPlanRequest);
     belief_ = node_.createWriter(rd::topics::kBelief);
@@ -231,13 +232,39 @@ class ReactiveProcess {
 
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
-  if (argc != 2 || std::string(argv[1]).rfind("-", 0) == 0) {
-    std::cerr << "usage: rimp-reactive SCENARIO.yaml\n";
-    return (argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) ? 0 : 2;
+  const char* usage =
+      "usage: rimp-reactive SCENARIO.yaml [--no-replan] [--no-informative]\n"
+      "  --no-replan       baseline: never ask for a new plan (conditions (i)-(iii) are only logged)\n"
+      "  --no-informative  baseline: no informative plan; grasp at the object's prior mean\n";
+  std::string scenario_file;
+  rimp::reactive::ExecutorParams params;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << usage;
+      return 0;
+    } else if (a == "--no-replan") {
+      params.replan = false;
+    } else if (a == "--no-informative") {
+      params.informative = false;
+    } else if (a.rfind("-", 0) == 0) {
+      std::cerr << "rimp-reactive: unknown option '" << a << "'\n" << usage;
+      return 2;
+    } else if (scenario_file.empty()) {
+      scenario_file = a;
+    } else {
+      std::cerr << "rimp-reactive: more than one scenario given ('" << scenario_file << "', '" << a << "')\n"
+                << usage;
+      return 2;
+    }
+  }
+  if (scenario_file.empty()) {
+    std::cerr << usage;
+    return 2;
   }
   rimp::scenario::Knowledge knowledge;
   try {
-    knowledge = rimp::scenario::loadKnowledge(argv[1]);  // no truth: the controller never sees it
+    knowledge = rimp::scenario::loadKnowledge(scenario_file);  // no truth: the controller never sees it
   } catch (const rimp::scenario::ScenarioError& e) {
     std::cerr << e.what();
     return 2;
@@ -245,7 +272,11 @@ int main(int argc, char** argv) {
   try {
     rd::Node node("rimp-reactive", rd::DdsSettings::fromEnvironment());
     signals.onSignal([&node](int) { node.requestStop(); });
-    ReactiveProcess process(knowledge, node);
+    if (!params.replan || !params.informative) {
+      spdlog::info("rimp-reactive: baseline mode:{}{}", params.replan ? "" : " no replanning",
+                   params.informative ? "" : " no informative planning");
+    }
+    ReactiveProcess process(knowledge, node, params);
     node.enableStatus();
     node.setState(msg::NODE_READY, "controller for scenario " + knowledge.name);
     node.spin();
@@ -253,7 +284,7 @@ int main(int argc, char** argv) {
     std::cerr << "rimp-reactive: " << e.what() << "\n";
     return 2;
   } catch (const std::invalid_argument& e) {
-    std::cerr << "rimp-reactive: " << argv[1] << ": " << e.what() << "\n";
+    std::cerr << "rimp-reactive: " << scenario_file << ": " << e.what() << "\n";
     return 2;
   }
   return 0;

@@ -96,7 +96,9 @@ struct ActionExecutor::Task {
   int grip_retries{0};
   int skipped{0};  // waypoints skipped since the last plan (unreachable)
   std::vector<Vec2> failed_approaches;  // grasp points the robot could not reach
+  std::optional<Vec2> prior_mean;       // ExecutorParams::informative off: where it grasps
   std::optional<Vec2> recovery_from;    // backing out of a stall: where it started
+  Vec2 recovery_target{0.0, 0.0};       // ... and the point behind it the reverse law drives to
   double recovery_start{0.0};
   std::uint64_t gripper_id{0};
   std::optional<std::pair<bool, std::string>> gripper_answer;
@@ -444,7 +446,8 @@ bool ActionExecutor::nearSensedSince(const Vec2& p, double radius, double since)
   return false;
 }
 
-std::optional<Vec2> ActionExecutor::graspPoint(int object, const Vec2& from, const std::vector<Vec2>& failed) const {
+std::optional<Vec2> ActionExecutor::graspPoint(int object, const Vec2& centre, const Vec2& from,
+                                               const std::vector<Vec2>& failed) const {
   const ObjectBeliefState* b = belief(object);
   if (b == nullptr) return std::nullopt;
   const double r = knowledge_.robot.radius;
@@ -457,7 +460,7 @@ std::optional<Vec2> ActionExecutor::graspPoint(int object, const Vec2& from, con
     double best_distance = kInf;
     for (int a = 0; a < 72; ++a) {
       const double angle = 2.0 * M_PI * a / 72.0;
-      const Vec2 c = b->mean + ring * heading(angle);
+      const Vec2 c = centre + ring * heading(angle);
       bool tried = false;
       for (const auto& f : failed) tried = tried || (f - c).norm() < 0.2;
       if (tried || !freeForDisk(c, r + clearance, object)) continue;
@@ -668,43 +671,55 @@ void ActionExecutor::fail(const StepInput& in, StepOutput& out, FailureReason re
   finish(out, false, reason, message);
 }
 
-bool ActionExecutor::rearIsFree(const Scan& sc, double distance) const {
-  // A disk reversing straight sweeps only the half-plane behind its centre: the rays pointing
-  // backwards must show room for the distance.
-  const double r = knowledge_.robot.radius;
-  for (std::size_t j = 0; j < sc.ranges.size(); ++j) {
-    const double rj = sc.ranges[j];
-    if (std::isnan(rj) || rj < sc.range_cutoff) continue;
-    if (std::cos(sc.angles[j]) < -0.2 && rj < r + distance + 0.05) return false;
+Command ActionExecutor::lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode) const {
+  // Every command is the reactive law's (forward, reverse or turning in place; see DriveMode).
+  Observation o;
+  o.pose = in.pose;
+  o.scan = *in.scan;
+  o.target = target;
+  o.drive = mode;
+  Command c;
+  try {
+    c = controller_->step(o);
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("reactive: control step refused: {}", e.what());
+    c = Command{};
+    c.status = CommandStatus::kBlocked;
   }
-  return true;
+  out.v = c.v;
+  out.omega = c.omega;
+  return c;
 }
 
 void ActionExecutor::startRecovery(const StepInput& in, Task& t) const {
-  // (reconstruction) Recovery from a stall (Nav2's "back up" behaviour): the unicycle law only
+  // (reconstruction) Recovery from a stall (Nav2's "back up" behaviour): the forward law only
   // drives forwards (v >= 0), so a body it pressed against an obstacle (rotation.yaml: into the
   // pillar in front of the gap at the end of the bay wall, det Dh 5 inside the wall's collar)
-  // has an almost empty local free space and stays there whatever the next target is. Backing
-  // straight out gives the law room again.
+  // has an almost empty local free space ahead and stays there whatever the next target is.
+  // The reverse law (DriveMode::kReverse) backs it out towards a point behind it, which gives
+  // the forward law room again.
   if (!in.scan) return;
   double nearest = kInf;
   for (double rj : in.scan->ranges)
     if (std::isfinite(rj) && rj > in.scan->range_cutoff) nearest = std::min(nearest, rj);
   if (nearest > knowledge_.robot.radius + params_.recovery_trigger_gap) return;  // not pressed against anything
   t.recovery_from = in.pose.position;
+  // The target lies goal_tolerance beyond the distance, so the law is still moving there.
+  t.recovery_target =
+      in.pose.position - (params_.recovery_distance + knowledge_.controller.goal_tolerance) * heading(in.pose.psi);
   t.recovery_start = in.time;
-  spdlog::info("reactive: stalled {:.3f} m from an obstacle at {}: backing up {:.2f} m", nearest - knowledge_.robot.radius,
-               geometry::toString(in.pose.position), params_.recovery_distance);
+  spdlog::info("reactive: stalled {:.3f} m from an obstacle at {}: reverse law towards {}",
+               nearest - knowledge_.robot.radius, geometry::toString(in.pose.position),
+               geometry::toString(t.recovery_target));
 }
 
 bool ActionExecutor::recover(const StepInput& in, StepOutput& out, Task& t) {
   if (!t.recovery_from) return false;
   const double moved = (in.pose.position - *t.recovery_from).norm();
-  if (moved < params_.recovery_distance && in.time - t.recovery_start < 8.0 &&
-      rearIsFree(*in.scan, params_.recovery_distance - moved)) {
-    out.v = -params_.back_off_speed;
-    out.omega = 0.0;
-    return true;
+  if (moved < params_.recovery_distance &&
+      in.time - t.recovery_start < params_.retreat_time) {
+    const Command c = lawStep(in, out, t.recovery_target, DriveMode::kReverse);
+    if (c.status == CommandStatus::kMoving) return true;
   }
   t.recovery_from.reset();
   t.path.clear();  // the next leg starts from here, with a fresh stall clock
@@ -886,6 +901,14 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
                  "cannot grasp object " + std::to_string(t.object) + " while holding " + std::to_string(in.held_object));
           return;
         }
+        if (t.phase == Task::Phase::Start && !params_.informative) {
+          // Baseline without informative planning: straight to the (prior) mean, grasp there.
+          t.prior_mean = b->mean;
+          t.phase = Task::Phase::Approach;
+          spdlog::info("reactive: GraspObject({}) without informative planning: grasping at the mean {}",
+                       t.object, geometry::toString(b->mean));
+          continue;
+        }
         if (t.phase == Task::Phase::Start) {
           requestPlan(in, out, t, t.plan_reason);
           status_.phase = "grasp " + std::to_string(t.object) + ": waiting for a plan";
@@ -931,6 +954,10 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
               spdlog::info("reactive: replan (iii) at w({}): w({}) = {} lies in an obstacle sensed since the plan",
                            t.k, t.k + 1, geometry::toString(next));
             }
+            if (trigger && !params_.replan) {
+              spdlog::info("reactive: replanning is off (baseline): following the plan on");
+              trigger.reset();
+            }
             if (trigger) {
               if (current_->plans > params_.max_replans) {
                 fail(in, out, FailureReason::CannotLocalize,
@@ -962,7 +989,7 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
             spdlog::info("reactive: no progress towards w({}) = {} for {:.0f} s: skipping it ({} skipped)", t.k,
                          geometry::toString(w.position), knowledge_.controller.stall_time, t.skipped);
             if (t.skipped > params_.max_skipped_waypoints) {
-              if (current_->plans > params_.max_replans) {
+              if (current_->plans > params_.max_replans || !params_.replan) {
                 fail(in, out, FailureReason::Unreachable,
                      "waypoints of object " + std::to_string(t.object) + " cannot be reached");
                 return;
@@ -978,22 +1005,23 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           return;
         }
         if (t.phase == Task::Phase::Approach) {
-          if ((b->mean - t.approach_for_mean).norm() > 0.02) {
-            const auto point = graspPoint(t.object, in.pose.position, t.failed_approaches);
+          const Vec2 grasp_at = t.prior_mean.value_or(b->mean);
+          if ((grasp_at - t.approach_for_mean).norm() > 0.02) {
+            const auto point = graspPoint(t.object, grasp_at, in.pose.position, t.failed_approaches);
             if (!point) {
               fail(in, out, FailureReason::Unreachable,
                      "no free grasp point around object " + std::to_string(t.object));
               return;
             }
             t.approach = *point;
-            t.approach_for_mean = b->mean;
+            t.approach_for_mean = grasp_at;
           }
           status_.phase = "grasp " + std::to_string(t.object) + ": approaching";
           if ((in.pose.position - t.approach).norm() <= params_.approach_tolerance) {
-            if (!b->localized) {
+            if (!b->localized && params_.informative) {
               // At x* and still det Sigma_i > eps: grasping is unsafe (paper §II-B); plan anew
               // from the online belief.
-              if (current_->plans > params_.max_replans) {
+              if (current_->plans > params_.max_replans || !params_.replan) {
                 fail(in, out, FailureReason::CannotLocalize,
                        "det Sigma_" + std::to_string(t.object) + " = " + std::to_string(b->covariance.determinant()) +
                            " > eps = " + std::to_string(th.eps) + " after " + std::to_string(current_->plans) +
@@ -1030,7 +1058,8 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
           return;
         }
         if (t.phase == Task::Phase::Face) {
-          const Vec2 d = b->mean - in.pose.position;
+          const Vec2 face_at = t.prior_mean.value_or(b->mean);
+          const Vec2 d = face_at - in.pose.position;
           const double bearing = geometry::wrapAngle(std::atan2(d.y(), d.x()) - in.pose.psi);
           status_.phase = "grasp " + std::to_string(t.object) + ": facing";
           if (std::abs(bearing) <= params_.face_tolerance) {
@@ -1041,9 +1070,8 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
             out.gripper = g;
             return;
           }
-          // Turning in place: a disk robot sweeps no new area, so this is always safe.
-          out.v = 0.0;
-          out.omega = std::clamp(params_.k_face * bearing, -knowledge_.robot.omega_max, knowledge_.robot.omega_max);
+          // The law turning in place towards the object (a disk sweeps no new area doing so).
+          lawStep(in, out, face_at, DriveMode::kTurn);
           return;
         }
         if (t.phase == Task::Phase::WaitGrip) {
@@ -1146,20 +1174,25 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
         if (t.phase == Task::Phase::WaitGrip) {
           t.phase = Task::Phase::BackOff;
           t.approach = in.pose.position;
+          t.target = in.pose.position -
+                     (params_.back_off_distance + knowledge_.controller.goal_tolerance) * heading(in.pose.psi);
           t.best_time = in.time;
         }
         // (reconstruction) Back off: the released object touches the front of the body, so the
-        // local free space of the bare robot is empty (a range equal to r) and the law could
-        // not move. Reverse straight by back_off_distance while the rays behind show room for
-        // it (a disk reversing sweeps only the half-plane behind its centre).
+        // forward law has no free space ahead (LF ends at the robot centre). The reverse law
+        // (DriveMode::kReverse) drives it back towards a point back_off_distance behind, as
+        // far as its local free space allows; then the next action starts with room to turn.
         const double moved = (in.pose.position - t.approach).norm();
-        const bool room = rearIsFree(*in.scan, params_.back_off_distance);
-        if (moved < params_.back_off_distance && room && in.time - t.best_time < 5.0) {
-          status_.phase = "release " + std::to_string(t.object) + ": backing off";
-          out.v = -params_.back_off_speed;
-          out.omega = 0.0;
-          return;
+        if (moved < params_.back_off_distance &&
+            in.time - t.best_time < params_.retreat_time) {
+          const Command c = lawStep(in, out, t.target, DriveMode::kReverse);
+          if (c.status == CommandStatus::kMoving) {
+            status_.phase = "release " + std::to_string(t.object) + ": backing off";
+            return;
+          }
         }
+        out.v = 0.0;
+        out.omega = 0.0;
         current_->agenda.pop_front();
         continue;
       }

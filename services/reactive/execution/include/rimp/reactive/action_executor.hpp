@@ -30,10 +30,18 @@ namespace rimp::reactive {
 
 /// Tunables of action execution beyond the scenario's controller parameters.
 struct ExecutorParams {
+  /// Baselines (rimp batch --no-replan / --no-informative) that show what the architecture buys.
+  /// replan = false: the replanning conditions (i)-(iii), the stall replan and the replan at x*
+  /// are logged but never ask for a new plan; an object still not localized at x* fails the
+  /// action (cannot localize), since grasping it is unsafe (paper §II-B).
+  bool replan{true};
+  /// informative = false: no informative plan; GraspObject drives to a grasp point around the
+  /// object's mean as it was when the action started (the prior mean), faces that mean and
+  /// grips there whatever its uncertainty; the simulator decides whether the object is there.
+  bool informative{true};
   double approach_margin{0.03};     ///< gap between body and object at the grasp point [m]
   double approach_tolerance{0.03};  ///< grasp point reached within this distance [m]
   double face_tolerance{0.08};      ///< facing the object within this bearing [rad]
-  double k_face{1.5};               ///< turn-in-place gain while facing
   int max_replans{10};              ///< plan requests per action before giving up
   int max_grip_retries{2};          ///< approach again after a refused grasp
   double grasp_clearance{0.1};      ///< preferred clearance of the body at a grasp point [m]
@@ -42,9 +50,9 @@ struct ExecutorParams {
   double sensed_cell{0.1};          ///< grid of sensed unknown-obstacle points [m]
   double fix_clearance{0.2};        ///< extra clearance of a Fix-mode drop point x** [m]
   double sensed_point_radius{0.04}; ///< half-width a sensed return is widened by on the planning map [m]
-  double back_off_distance{0.15};   ///< reverse this far after a release [m]
-  double back_off_speed{0.1};       ///< [m/s]
-  double recovery_distance{0.3};    ///< a stalled bare robot pressed against something backs up this far [m]
+  double back_off_distance{0.15};   ///< the reverse law's target after a release lies this far behind [m]
+  double recovery_distance{0.3};    ///< ... and after a stall pressed against something [m]
+  double retreat_time{8.0};         ///< the reverse law gets at most this long for either [s]
   double recovery_trigger_gap{0.06}; ///< "pressed against": nearest return within r + this [m]
   double corridor_cell{0.1};        ///< grid of the corridor searches (Fix mode, carry path) [m]
   double carry_path_margin{0.1};    ///< carry path: clearance beyond the law's carried radius [m]
@@ -188,14 +196,15 @@ class ActionExecutor {
              double& remaining, double law_radius, double narrow_radius = 0.0) const;
   bool drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying,
              std::optional<double> progress = std::nullopt);
-  std::optional<Vec2> graspPoint(int object, const Vec2& from, const std::vector<Vec2>& failed = {}) const;
+  std::optional<Vec2> graspPoint(int object, const Vec2& centre, const Vec2& from,
+                                 const std::vector<Vec2>& failed = {}) const;
   std::optional<Vec2> dropPoint(int object, const Vec2& robot, const Vec2& goal) const;
   std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
                              bool* found = nullptr) const;
   std::function<double(const Vec2&)> gridDistance(const Vec2& from, double radius, int ignore_object) const;
   std::optional<int> blockerOf(int carried, const Vec2& goal, const Vec2& carried_centre,
                               bool stalled) const;
-  bool rearIsFree(const Scan& scan, double distance) const;
+  Command lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode) const;
   void startRecovery(const StepInput& in, Task& t) const;
   bool recover(const StepInput& in, StepOutput& out, Task& t);
   bool freeForDisk(const Vec2& p, double radius, int ignore_object) const;
