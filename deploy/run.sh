@@ -6,16 +6,17 @@
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
 #                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
+#                                    [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
 
-usage() { sed -n '2,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 [[ $# -ge 1 ]] || usage
 scenario=$1; shift
 [[ -f "$scenario" ]] || { echo "run: no scenario file '$scenario'" >&2; exit 2; }
-seed=""; randomize=""; realtime=""; time_limit=600; out=""; profile=loopback; server=""
+seed=""; randomize=""; realtime=""; time_limit=600; out=""; profile=loopback; server=""; baseline=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seed) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "run: --seed needs a non-negative integer" >&2; exit 2; }; seed=$2; shift 2 ;;
@@ -23,6 +24,7 @@ while [[ $# -gt 0 ]]; do
     --randomize-truth) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "run: --randomize-truth needs a non-negative integer" >&2; exit 2; }; randomize=$2; shift 2 ;;
     --time-limit) [[ $# -ge 2 && "$2" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "run: --time-limit needs seconds" >&2; exit 2; }; time_limit=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
+    --no-replan|--no-informative) baseline+=("$1"); shift ;;
     --lan) profile=lan; shift ;;
     --discovery-server) [[ $# -ge 2 ]] || usage; profile=discovery_server; server=$2; shift 2 ;;
     -h|--help) usage ;;
@@ -52,6 +54,12 @@ fi
 
 name=$(basename "$scenario" .yaml)
 out=${out:-$top/runs/$(date +%Y%m%d-%H%M%S)-$name}
+# An old run's folder is never reused: its recording would be overwritten, and its task state
+# (symbolic_state.json) would make rimp-symbolic resume that run instead of starting this one.
+if [[ -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
+  echo "run: output folder '$out' is not empty (an earlier run is there); give another --out or remove it" >&2
+  exit 2
+fi
 mkdir -p "$out"
 cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the run folder
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
@@ -77,7 +85,24 @@ stop_all() {
   pids=()
   command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 }
-trap 'echo; echo "run: interrupted"; stop_all; exit 4' INT TERM
+interrupted() {
+  echo; echo "run: interrupted"
+  [[ -n "${monitor:-}" ]] && kill -INT "$monitor" 2>/dev/null && wait "$monitor" 2>/dev/null
+  stop_all
+  [[ -n "${watchdog:-}" ]] && kill "$watchdog" 2>/dev/null
+  exit 4
+}
+trap interrupted INT TERM
+# Every process stops when this script dies (RIMP_STOP_WITH_PARENT, see README); and with it set
+# by our caller too, this script stops when the caller dies.
+if [[ "${RIMP_STOP_WITH_PARENT:-}" == 1 ]]; then
+  # The parent is gone once this script is reparented (a dead parent can linger as a zombie).
+  parent=$PPID
+  ppid_now() { local s; s=$(cat "/proc/$1/stat" 2>/dev/null) || return 1; s=${s##*) }; set -- $s; echo "$2"; }
+  ( while [[ "$(ppid_now $$)" == "$parent" ]]; do sleep 1; done; kill -TERM $$ 2>/dev/null ) &
+  watchdog=$!
+fi
+export RIMP_STOP_WITH_PARENT=1
 
 start() {  # start NAME EXE ARGS...: start it, wait until it reports ready
   local name=$1; shift
@@ -92,21 +117,26 @@ start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" -
 start rimp-record "$rimp" record --out "$out/recording.mcap"
 pids=("${pids[1]}" "${pids[0]}"); names=("${names[1]}" "${names[0]}")  # the recorder stops last, after rimp-sim
 start rimp-informative "$build/services/informative/app/rimp-informative" "$scenario"
-start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario"
+start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario" "${baseline[@]}"
 start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario" --state "$out/symbolic_state.json"
 
 started_ms=$(( $(date +%s%N) / 1000000 ))  # wall time of the run itself, after start-up
-"$rimp" monitor --time-limit "$time_limit" | tee "$out/outcome.txt"
-code=${PIPESTATUS[0]}
+# In the background, then `wait`: bash runs a trap (SIGTERM, the watchdog) only once the
+# foreground command ends, and `wait` returns at once for a trapped signal.
+"$rimp" monitor --time-limit "$time_limit" > >(tee "$out/outcome.txt") &
+monitor=$!
+code=0; wait "$monitor" || code=$?
 ended_ms=$(( $(date +%s%N) / 1000000 ))
 stop_all
 trap - INT TERM
+[[ -n "${watchdog:-}" ]] && kill "$watchdog" 2>/dev/null
 case $code in
   0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; *) outcome=stopped ;;
 esac
 wall=$(( ended_ms - started_ms ))
-printf '{"scenario": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}}\n' \
-  "$name" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" >"$out/outcome.json"
+mode=full; [[ ${#baseline[@]} -gt 0 ]] && mode=$(IFS=' '; echo "${baseline[*]}")
+printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}}\n' \
+  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" >"$out/outcome.json"
 "$rimp" render "$out" >"$out/render.log" 2>&1 || echo "run: rendering failed (see $out/render.log)" >&2
 echo "run: $outcome; summary in $out/summary.json"
 exit "$code"

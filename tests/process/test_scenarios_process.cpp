@@ -5,6 +5,8 @@
 #include "process_util.hpp"
 
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include <fstream>
@@ -41,6 +43,7 @@ constexpr auto kRunBudget = std::chrono::seconds(170);
 TEST_P(PaperScenario, RunsEndToEndAsExpected) {
   const auto& e = GetParam();
   const std::string out = ::testing::TempDir() + "/rimp-run-" + e.scenario;
+  std::filesystem::remove_all(out);  // run.sh refuses a folder holding an earlier run
   const auto shm_before = rimp::test::fastddsShm();
   auto env = rimp::test::envFor(e.domain);
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
@@ -77,3 +80,64 @@ INSTANTIATE_TEST_SUITE_P(
         Expectation{"failure_large_range", 66, 0, {"succeeded"}, {}},
         Expectation{"rotation", 67, 0, {"Fix mode"}, {}}),
     [](const ::testing::TestParamInfo<Expectation>& info) { return std::string(info.param.scenario); });
+
+namespace {
+
+TEST(RunScript, RefusesAnOutputFolderThatHoldsAnEarlierRun) {
+  // An old run's task state would make rimp-symbolic resume it, and its recording would be lost.
+  const std::string out = ::testing::TempDir() + "/rimp-run-occupied";
+  std::filesystem::create_directories(out);
+  { std::ofstream(out + "/symbolic_state.json") << "{}"; }
+  auto env = rimp::test::envFor(68);
+  env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+  const std::string err = out + ".stderr";
+  rimp::test::Child run("/bin/bash",
+                        {"-c", "exec /bin/bash \"$0\" \"$@\" 2>" + err, RIMP_SOURCE_DIR "/deploy/run.sh",
+                         RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml", "--out", out},
+                        env);
+  const auto rc = run.waitExit(60s);
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 2);
+  EXPECT_NE(slurp(err).find("is not empty"), std::string::npos) << slurp(err);
+  EXPECT_FALSE(std::filesystem::exists(out + "/recording.mcap"));  // nothing was started
+  std::filesystem::remove_all(out);
+}
+
+TEST(BatchScript, CompareRunsTheFullSystemAndBothBaselinesOnTheSameSeeds) {
+  const std::string out = ::testing::TempDir() + "/rimp-batch-compare";
+  std::filesystem::remove_all(out);
+  auto env = rimp::test::envFor(68);
+  env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+  rimp::test::Child batch("/bin/bash",
+                          {RIMP_SOURCE_DIR "/deploy/batch.sh", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml",
+                           "--runs", "1", "--seed", "3", "--compare", "--out", out},
+                          env, out + ".stdout");
+  const auto rc = batch.waitExit(3 * kRunBudget);
+  ASSERT_TRUE(rc.has_value()) << slurp(out + ".stdout");
+  ASSERT_EQ(*rc, 0) << slurp(out + ".stdout");
+  const auto result = nlohmann::json::parse(slurp(out + "/batch.json"));
+  const auto& modes = result.at("modes");
+  ASSERT_EQ(modes.size(), 3u) << result.dump();
+  for (const char* mode : {"full", "no-replan", "no-informative"}) {
+    ASSERT_TRUE(modes.contains(mode)) << mode;
+    const auto& rows = modes.at(mode).at("rows");
+    ASSERT_EQ(rows.size(), 1u) << mode;
+    EXPECT_EQ(rows[0].at("seed").get<int>(), 3);
+    EXPECT_EQ(rows[0].at("collisions").get<int>(), 0) << mode;
+    EXPECT_EQ(nlohmann::json::parse(slurp(out + "/" + mode + "/run-3/outcome.json")).at("mode").get<std::string>(),
+              std::string(mode) == "full" ? "full" : "--" + std::string(mode));
+  }
+  EXPECT_EQ(modes.at("full").at("accomplished").get<int>(), 1);
+  // The baselines really ran without what they switch off.
+  const std::string informative_off = slurp(out + "/no-informative/run-3/rimp-reactive.log");
+  EXPECT_NE(informative_off.find("without informative planning"), std::string::npos);
+  EXPECT_EQ(informative_off.find("plan request"), std::string::npos);
+  const std::string replan_off = slurp(out + "/no-replan/run-3/rimp-reactive.log");
+  EXPECT_NE(replan_off.find("baseline mode: no replanning"), std::string::npos);
+  EXPECT_EQ(modes.at("no-replan").at("mean_replans").get<double>(), 0.0);
+  // The table names every mode.
+  const std::string table = slurp(out + ".stdout");
+  for (const char* mode : {"full", "no-replan", "no-informative"}) EXPECT_NE(table.find(mode), std::string::npos);
+}
+
+}  // namespace
