@@ -25,7 +25,8 @@ namespace rimp::test {
 /// Environment for a child process on its own domain with the loopback profile, in lockstep.
 inline std::vector<std::string> envFor(int domain) {
   return {"RIMP_DOMAIN_ID=" + std::to_string(domain), "RIMP_DDS_PROFILE=loopback",
-          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep"};
+          "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep",
+          "RIMP_STOP_WITH_PARENT=1"};  // no orphans when ctest kills a test on its timeout
 }
 
 /// The same settings for the test's own participant.
@@ -42,7 +43,8 @@ inline rimp::dds::DdsSettings settingsFor(int domain) {
 class Child {
  public:
   Child(const std::string& path, const std::vector<std::string>& args,
-        const std::vector<std::string>& env_overrides, const std::string& stdout_file = "/dev/null") {
+        const std::vector<std::string>& env_overrides, const std::string& stdout_file = "/dev/null")
+      : path_(path) {
     std::vector<std::string> env;
     for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
     for (const auto& o : env_overrides) {
@@ -73,6 +75,7 @@ class Child {
   Child& operator=(const Child&) = delete;
 
   pid_t pid() const { return pid_; }
+  const std::string& path() const { return path_; }
   bool started() const { return pid_ > 0; }
   void signal(int sig) const { ::kill(pid_, sig); }
 
@@ -103,6 +106,7 @@ class Child {
   }
 
  private:
+  std::string path_;
   pid_t pid_{-1};
   std::optional<int> status_;
 };

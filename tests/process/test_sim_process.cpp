@@ -203,7 +203,7 @@ TEST(Shutdown, SigtermStopsEveryProcessWithinTwoSecondsAndLeavesNoSharedMemory) 
   for (auto& c : children) c->signal(SIGTERM);
   for (auto& c : children) {
     const auto rc = c->waitExit(2s);
-    ASSERT_TRUE(rc.has_value()) << "pid " << c->pid() << " still running 2 s after SIGTERM";
+    ASSERT_TRUE(rc.has_value()) << c->path() << " (pid " << c->pid() << ") still running 2 s after SIGTERM";
     EXPECT_EQ(*rc, 0) << "pid " << c->pid();
   }
   EXPECT_EQ(rimp::test::fastddsShm(), shm_before);

@@ -10,6 +10,7 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -385,6 +386,14 @@ SignalGuard::SignalGuard() : impl_(std::make_unique<Impl>()) {
   // Blocked here, before Fast DDS starts its threads, so every thread inherits the mask and
   // only sigwait below ever sees the signals: no async-signal-unsafe work in a handler.
   pthread_sigmask(SIG_BLOCK, &impl_->set, nullptr);
+  // RIMP_STOP_WITH_PARENT=1 (deploy/run.sh and the tests set it): a SIGTERM, handled like any
+  // other, when the parent dies, so a launcher killed outright leaves no process behind.
+  if (const char* with_parent = std::getenv("RIMP_STOP_WITH_PARENT");
+      with_parent != nullptr && std::string(with_parent) == "1") {
+    const pid_t parent = getppid();
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) kill(getpid(), SIGTERM);  // it died before prctl took effect
+  }
   impl_->thread = std::thread([this]() {
     for (;;) {
       int sig = 0;
