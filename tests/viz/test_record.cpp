@@ -121,12 +121,15 @@ TEST(RecordProcess, RecordsEveryTopicWithSimTimeAndFinalizesOnSigterm) {
     std::ifstream in(report);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     fs::remove(report);
-    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n" << text;
-    const auto j = nlohmann::json::parse(text);
-    EXPECT_EQ(j.at("channels").get<std::size_t>(), file.channels.size());
-    EXPECT_EQ(j.at("messages").get<std::size_t>(), file.messages.size());
-    EXPECT_EQ(j.at("indexed_messages").get<std::size_t>(), file.messages.size());
-    EXPECT_EQ(j.at("library").get<std::string>(), "rimp record");
+    const bool passed = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    EXPECT_TRUE(passed) << cmd << "\n" << text;
+    if (passed) {  // (not ASSERT: the recording below is still removed)
+      const auto j = nlohmann::json::parse(text);
+      EXPECT_EQ(j.at("channels").get<std::size_t>(), file.channels.size());
+      EXPECT_EQ(j.at("messages").get<std::size_t>(), file.messages.size());
+      EXPECT_EQ(j.at("indexed_messages").get<std::size_t>(), file.messages.size());
+      EXPECT_EQ(j.at("library").get<std::string>(), "rimp record");
+    }
   }
   fs::remove(out);
 }
