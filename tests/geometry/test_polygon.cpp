@@ -38,6 +38,23 @@ TEST(Polygon, StrictConvexityRejectsCollinearAndReflexVertices) {
   EXPECT_FALSE(isStrictlyConvex({{0, 0}, {1, 0}, {2, 0}, {2, 2}, {0, 2}}));
 }
 
+TEST(Polygon, HullPocketsAreTheHullsRegionsOutsideThePolygon) {
+  // U shape: one pocket between the arms; the convex square and a collinear vertex have none.
+  const Polygon u{{0, 0}, {6, 0}, {6, 4}, {4, 4}, {4, 2}, {2, 2}, {2, 4}, {0, 4}};
+  const Polygon hull = convexHull(std::vector<Vec2>(u.begin(), u.end()));
+  EXPECT_NEAR(signedArea(hull), 24.0, 1e-12);
+  const auto pockets = hullPockets(u);
+  ASSERT_EQ(pockets.size(), 1u);
+  EXPECT_NEAR(signedArea(pockets[0]), 4.0, 1e-12);  // counter-clockwise, the 2 x 2 notch
+  EXPECT_TRUE(contains(pockets[0], Vec2(3, 3)));
+  EXPECT_NEAR(signedArea(u) + signedArea(pockets[0]), signedArea(hull), 1e-12);
+  EXPECT_TRUE(hullPockets({{0, 0}, {4, 0}, {4, 4}, {0, 4}}).empty());
+  EXPECT_TRUE(hullPockets({{0, 0}, {2, 0}, {4, 0}, {4, 4}, {0, 4}}).empty());
+  // Two pockets, clockwise input.
+  const Polygon h{{0, 0}, {0, 4}, {1, 4}, {1, 3}, {2, 3}, {2, 4}, {3, 4}, {3, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 0}};
+  EXPECT_EQ(hullPockets(h).size(), 2u);
+}
+
 TEST(Polygon, ContainsCountsBoundaryAsInside) {
   EXPECT_TRUE(contains(lShape(), {0.5, 2.5}));
   EXPECT_FALSE(contains(lShape(), {2.0, 2.0}));

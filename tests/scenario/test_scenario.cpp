@@ -299,6 +299,29 @@ TEST(Loading, ClockwisePolygonsAreNormalizedToCounterClockwise) {
   EXPECT_GT(geometry::signedArea(s.truth.unknown_obstacles[0].polygon), 0.0);
 }
 
+TEST(Loading, NonConvexBoundaryBecomesItsHullWithTheNotchAsAKnownPolygon) {
+  // An L-shaped room: the top-right 4 x 4 corner is not part of it. Every process works with a
+  // convex workspace (reactive.md §2), so the hull (the corner cut along x + y = 16) is the
+  // workspace and the triangle between the cut and the room a known polygon touching it.
+  const std::string text = replaced(kBase, "[[0, 0], [10, 0], [10, 10], [0, 10]]",
+                                    "[[0, 0], [10, 0], [10, 6], [6, 6], [6, 10], [0, 10]]");
+  const std::string room = replaced(replaced(text, "[[7.5, 7.5], [9, 7.5], [9, 9], [7.5, 9]]",
+                                             "[[1, 7.5], [2.5, 7.5], [2.5, 9], [1, 9]]"),
+                                    "[6.0, 6.0]", "[5.0, 5.0]");
+  const Knowledge k = parseKnowledge(replaced(room, "position: [6.0, 6.5]", "position: [5.0, 5.5]"), "t.yaml");
+  EXPECT_TRUE(geometry::isStrictlyConvex(k.workspace.boundary));
+  EXPECT_NEAR(geometry::signedArea(k.workspace.boundary), 92.0, 1e-9);
+  ASSERT_EQ(k.workspace.known.size(), 2u);
+  EXPECT_EQ(k.workspace.known[0].name, "wall");
+  EXPECT_EQ(k.workspace.known[1].name, "boundary_notch_1");
+  EXPECT_NEAR(geometry::signedArea(k.workspace.known[1].vertices), 8.0, 1e-9);
+  EXPECT_TRUE(geometry::contains(k.workspace.known[1].vertices, Vec2(7, 7)));
+  EXPECT_FALSE(geometry::contains(k.workspace.known[1].vertices, Vec2(5, 5)));
+  // An object in the corner is outside the room as written, and the message says so.
+  const std::string in_corner = replaced(room, "position: [6.0, 6.5]", "position: [7.0, 7.0]");
+  expectDiagnostic(check(in_corner), "truth.objects[1].position", "outside the workspace boundary");
+}
+
 TEST(Loading, ObjectsAreSortedByIdAndLookupsFindThem) {
   // Swap the ids of the two objects and of their truths.
   std::string text = replaced(kBase, "  - id: 1\n    radius: 0.25", "  - id: 2\n    radius: 0.25");

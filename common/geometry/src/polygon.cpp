@@ -110,6 +110,60 @@ bool isStrictlyConvex(const Polygon& polygon) {
   return true;
 }
 
+Polygon convexHull(std::vector<Vec2> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3) return Polygon(pts.begin(), pts.end());
+  auto cross = [](const Vec2& o, const Vec2& a, const Vec2& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Vec2> h(2 * pts.size());
+  std::size_t k = 0;
+  for (const auto& p : pts) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 1e-12) --k;
+    h[k++] = p;
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 1e-12) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k - 1);
+  return Polygon(h.begin(), h.end());
+}
+
+std::vector<Polygon> hullPockets(const Polygon& polygon) {
+  const Polygon p = counterClockwise(polygon);
+  const std::size_t n = p.size();
+  std::vector<Polygon> pockets;
+  if (n < 4) return pockets;
+  // The hull's vertices are polygon vertices, met in the same cyclic order along a simple
+  // polygon; between two consecutive ones the polygon's chain and the hull edge bound a pocket.
+  const Polygon hull = convexHull(std::vector<Vec2>(p.begin(), p.end()));
+  std::vector<std::size_t> at;
+  for (const Vec2& h : hull) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p[i] == h) {
+        at.push_back(i);
+        break;
+      }
+    }
+  }
+  std::sort(at.begin(), at.end());
+  for (std::size_t k = 0; k < at.size(); ++k) {
+    const std::size_t i = at[k];
+    const std::size_t j = at[(k + 1) % at.size()];
+    Polygon chain;
+    for (std::size_t m = i;; m = (m + 1) % n) {
+      chain.push_back(p[m]);
+      if (m == j) break;
+    }
+    if (chain.size() >= 3 && std::abs(signedArea(chain)) > 1e-12) pockets.push_back(counterClockwise(chain));
+  }
+  return pockets;
+}
+
 bool contains(const Polygon& polygon, const Vec2& point) {
   const std::size_t n = polygon.size();
   if (n < 3) return false;

@@ -623,6 +623,7 @@ class Loader {
     }
     parseTop(root);
     checkConsistency();
+    if (report_.empty()) convexifyBoundary();
     if (out && report_.empty()) *out = std::move(parse_.scenario);
     return report_.take();
   }
@@ -630,6 +631,26 @@ class Loader {
  private:
   Knowledge& knowledge() { return parse_.scenario.knowledge; }
   Truth& truth() { return parse_.scenario.truth; }
+
+  // The reactive controller's workspace is convex (reactive.md §2: walls that bend it are
+  // familiar polygons). A non-convex boundary becomes its convex hull, and each pocket of the
+  // hull outside it a known polygon named boundary_notch_<k> touching the boundary: the same
+  // free space for every process, in the form they all take. Done after the checks, so their
+  // messages speak of the boundary as written.
+  void convexifyBoundary() {
+    Workspace& w = knowledge().workspace;
+    const auto pockets = geometry::hullPockets(w.boundary);
+    if (pockets.empty()) return;
+    w.boundary = geometry::convexHull(std::vector<Vec2>(w.boundary.begin(), w.boundary.end()));
+    int k = 0;
+    for (const auto& pocket : pockets) {
+      std::string name;
+      do {
+        name = "boundary_notch_" + std::to_string(++k);
+      } while (std::any_of(w.known.begin(), w.known.end(), [&](const NamedPolygon& p) { return p.name == name; }));
+      w.known.push_back({name, pocket});
+    }
+  }
 
   void parseTop(const YAML::Node& root) {
     MapView top(report_, root, "",

@@ -18,29 +18,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
 
-// Andrew's monotone chain: the convex hull of points, counter-clockwise, no collinear points.
-Polygon convexHull(std::vector<Vec2> pts) {
-  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (pts.size() < 3) return Polygon(pts.begin(), pts.end());
-  auto cross = [](const Vec2& o, const Vec2& a, const Vec2& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Vec2> h(2 * pts.size());
-  std::size_t k = 0;
-  for (const auto& p : pts) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 1e-12) --k;
-    h[k++] = p;
-  }
-  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 1e-12) --k;
-    h[k++] = pts[i];
-  }
-  h.resize(k - 1);
-  return Polygon(h.begin(), h.end());
-}
-
 Eigen::Matrix2d rotation(double psi) {
   Eigen::Matrix2d r;
   r << std::cos(psi), -std::sin(psi), std::sin(psi), std::cos(psi);
@@ -369,7 +346,7 @@ std::vector<ActionExecutor::SensedCluster> ActionExecutor::sensedClusters() cons
           if (cells.count(n) && done.insert(n).second) stack.push_back(n);
         }
     }
-    c.hull = convexHull(c.points);
+    c.hull = geometry::convexHull(c.points);
     clusters.push_back(std::move(c));
   }
   return clusters;
@@ -390,7 +367,7 @@ informative::PlanningMap ActionExecutor::planningMap(int except_object) const {
     std::vector<Vec2> corners;
     for (const auto& p : c.points)
       for (const Vec2& d : {Vec2(w, w), Vec2(-w, w), Vec2(-w, -w), Vec2(w, -w)}) corners.push_back(p + d);
-    const Polygon hull = convexHull(corners);
+    const Polygon hull = geometry::convexHull(corners);
     if (hull.size() >= 3 && geometry::signedDistance(hull, last_pose_.position) > r + 0.01) {
       map.polygons.push_back(hull);
       continue;

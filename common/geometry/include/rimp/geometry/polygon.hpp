@@ -46,6 +46,14 @@ bool isSimple(const Polygon& polygon);
 /// convex; a strictly convex polygon is the polygonal stand-in used in scenarios.
 bool isStrictlyConvex(const Polygon& polygon);
 
+/// Convex hull (Andrew's monotone chain): counter-clockwise, without collinear points.
+Polygon convexHull(std::vector<Vec2> points);
+
+/// The pockets of a simple polygon: the regions of its convex hull outside it, one per hull
+/// edge that is not a polygon edge, each counter-clockwise (empty for a convex polygon).
+/// A workspace whose walls bend it inwards is its hull with the pockets as obstacles.
+std::vector<Polygon> hullPockets(const Polygon& polygon);
+
 /// Point-in-polygon (even-odd); points on the boundary count as inside.
 bool contains(const Polygon& polygon, const Vec2& point);
 
