@@ -252,7 +252,7 @@ int main(int argc, char** argv) {
   try {
     scenario = rimp::scenario::loadScenarioWithTruth(options.scenario);
   } catch (const rimp::scenario::ScenarioError& e) {
-    std::cerr << e.what();
+    std::cerr << e.what() << "\n";
     return 2;
   }
   if (options.time_limit) scenario.knowledge.sim.time_limit = *options.time_limit;

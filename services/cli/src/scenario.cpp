@@ -18,7 +18,7 @@ int scenario(const Args& args) {
       std::cout << args[i] << ": ok (" << s.knowledge.objects.size() << " objects, "
                 << s.knowledge.regions.size() << " regions, task " << s.knowledge.task << ")\n";
     } catch (const rimp::scenario::ScenarioError& e) {
-      std::cerr << e.what();
+      std::cerr << e.what() << "\n";
       status = 2;
     }
   }

@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
   try {
     knowledge = rimp::scenario::loadKnowledge(scenario_path);  // no truth: the planner never sees it
   } catch (const rimp::scenario::ScenarioError& e) {
-    std::cerr << e.what();
+    std::cerr << e.what() << "\n";
     return 2;
   }
   try {

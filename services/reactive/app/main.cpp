@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
   try {
     knowledge = rimp::scenario::loadKnowledge(scenario_file);  // no truth: the controller never sees it
   } catch (const rimp::scenario::ScenarioError& e) {
-    std::cerr << e.what();
+    std::cerr << e.what() << "\n";
     return 2;
   }
   try {

@@ -258,7 +258,7 @@ int main(int argc, char** argv) {
   try {
     knowledge = rimp::scenario::loadKnowledge(scenario_path);
   } catch (const rimp::scenario::ScenarioError& e) {
-    std::cerr << e.what();
+    std::cerr << e.what() << "\n";
     return 2;
   }
   std::optional<sym::SymbolicController> controller;
