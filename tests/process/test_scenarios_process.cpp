@@ -141,3 +141,34 @@ TEST(BatchScript, CompareRunsTheFullSystemAndBothBaselinesOnTheSameSeeds) {
 }
 
 }  // namespace
+
+namespace {
+
+nlohmann::json runOnce(const std::string& name, int seed) {
+  const std::string out = ::testing::TempDir() + "/rimp-run-" + name;
+  std::filesystem::remove_all(out);
+  auto env = rimp::test::envFor(69);
+  env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+  rimp::test::Child run("/bin/bash",
+                        {RIMP_SOURCE_DIR "/deploy/run.sh", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml",
+                         "--seed", std::to_string(seed), "--out", out},
+                        env, out + ".stdout");
+  const auto rc = run.waitExit(kRunBudget);
+  if (!rc || *rc != 0) ADD_FAILURE() << name << ": run failed: " << slurp(out + ".stdout");
+  return nlohmann::json::parse(slurp(out + "/summary.json"));
+}
+
+TEST(Determinism, TheSameSeedGivesTheSameRunAndAnotherSeedAnother) {
+  // In lockstep sim time stands still while processes exchange messages, so neither message
+  // latency nor machine load changes a run: the same seed must give the same trajectory.
+  const auto a = runOnce("determinism-a", 5);
+  const auto b = runOnce("determinism-b", 5);
+  const auto c = runOnce("determinism-c", 6);
+  EXPECT_EQ(a.at("sim_time"), b.at("sim_time"));
+  EXPECT_EQ(a.at("path_length"), b.at("path_length"));
+  EXPECT_EQ(a.at("final_pose"), b.at("final_pose"));
+  EXPECT_EQ(a.at("steps"), b.at("steps"));
+  EXPECT_NE(a.at("path_length"), c.at("path_length"));  // the seed drives the sensor noise
+}
+
+}  // namespace

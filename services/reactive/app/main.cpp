@@ -22,6 +22,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr auto kStaleState = std::chrono::milliseconds(500);  // real time: no state => stop
 constexpr std::uint64_t kBeliefEvery = 10;                    // steps between belief samples
+constexpr auto kPeerWait = std::chrono::seconds(5);  // lockstep: longest hold for a peer's answer
 constexpr std::uint64_t kMapEvery = 20;                       // steps between map samples
 
 class ReactiveProcess {
@@ -44,10 +45,12 @@ class ReactiveProcess {
     node_.subscribe(rd::topics::kWaypoints, std::function<void(const msg::WaypointBundle&)>(
                                                 [this](const msg::WaypointBundle& b) {
       executor_.onPlan(b.request_id(), rimp::reactive_app::fromMsg(b));
+      releaseHold();
     }));
     node_.subscribe(rd::topics::kGripperResult, std::function<void(const msg::GripperResult&)>(
                                                     [this](const msg::GripperResult& r) {
       executor_.onGripperResult(r.command_id(), r.accepted(), r.reason());
+      releaseHold();
     }));
     node_.subscribe(rd::topics::kScan, std::function<void(const msg::LaserScan&)>([this](const msg::LaserScan& m) {
       scans_[m.step()] = m;
@@ -72,6 +75,17 @@ class ReactiveProcess {
     if (!node_.settings().lockstep) {
       node_.addTimer(std::chrono::milliseconds(100), [this] {
         if (cmd_ && Clock::now() - last_state_at_ > kStaleState) publishCommand(last_step_, 0.0, 0.0);
+      });
+    } else {
+      // A peer that never answers must not stop sim time for good.
+      node_.addTimer(std::chrono::milliseconds(200), [this] {
+        if (holding_ && Clock::now() - hold_since_ > kPeerWait) {
+          spdlog::warn("rimp-reactive: no answer from {} within {} s; sim time runs on",
+                       executor_.busy() ? "the planner or the simulator's gripper" : "the symbolic controller",
+                       std::chrono::duration_cast<std::chrono::seconds>(kPeerWait).count());
+          holding_ = false;
+          publishCommand(last_step_, held_v_, held_omega_);
+        }
       });
     }
     // Publish the prior beliefs once, so observers see every object from the start.
@@ -101,6 +115,14 @@ class ReactiveProcess {
       return;
     }
     executor_.startAction(rimp::reactive_app::fromMsg(a));
+    releaseHold();
+  }
+
+  // Lockstep: the command of the held step goes out once the peer answered (see runStep).
+  void releaseHold() {
+    if (!holding_ || executor_.waitingForPeer()) return;
+    holding_ = false;
+    publishCommand(last_step_, held_v_, held_omega_);
   }
 
   void tryStep() {
@@ -110,7 +132,7 @@ class ReactiveProcess {
       for (auto it = states_.begin(); it != states_.end();) {
         const auto k = it->first;
         if (answered_ && k <= last_step_) {
-          if (k == last_step_) publishCommand(k, last_v_, last_omega_);  // the sim asks again
+          if (k == last_step_ && !holding_) publishCommand(k, last_v_, last_omega_);  // the sim asks again
           it = states_.erase(it);
           continue;
         }
@@ -142,7 +164,18 @@ class ReactiveProcess {
       spdlog::error("rimp-reactive: step {} failed: {}", state.step(), e.what());
       out = rimp::reactive::StepOutput{};
     }
-    publishCommand(state.step(), out.v, out.omega);
+    // Lockstep: while the executor waits for another process (the next action, a plan, a
+    // gripper answer) this step's command is held back, so sim time stands still during the
+    // exchange and a run's sim time does not depend on message latency (same seed, same run).
+    // The held command (zero: nothing moves while waiting) goes out when the answer arrives.
+    if (node_.settings().lockstep && executor_.waitingForPeer()) {
+      holding_ = true;
+      hold_since_ = Clock::now();
+      held_v_ = out.v;
+      held_omega_ = out.omega;
+    } else {
+      publishCommand(state.step(), out.v, out.omega);
+    }
     if (out.plan_request) {
       auto m = rimp::reactive_app::toMsg(*out.plan_request);
       spdlog::info("rimp-reactive: plan request {} for object {} ({})", out.plan_request->request_id,
@@ -222,6 +255,9 @@ class ReactiveProcess {
   Clock::time_point last_state_at_{Clock::now()};
   std::uint64_t last_step_{0};
   bool answered_{false};
+  bool holding_{false};
+  Clock::time_point hold_since_{};
+  double held_v_{0.0}, held_omega_{0.0};
   double last_v_{0.0}, last_omega_{0.0};
   bool beliefs_dirty_{false}, map_dirty_{false};
   std::uint64_t last_belief_step_{0}, last_map_step_{0}, map_revision_{0};

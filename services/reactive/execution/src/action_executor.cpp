@@ -216,6 +216,15 @@ StepOutput ActionExecutor::step(const StepInput& in) {
   return out;
 }
 
+bool ActionExecutor::waitingForPeer() const {
+  if (!current_) return !pending_outcome_;
+  if (current_->agenda.empty()) return false;
+  const Task& t = current_->agenda.front();
+  if (t.phase == Task::Phase::WaitPlan) return !t.plan_failure;
+  if (t.phase == Task::Phase::WaitGrip) return !t.gripper_answer;
+  return false;
+}
+
 void ActionExecutor::updateFamiliar(const StepInput& in) {
   if (familiar_built_ && in.recognized.size() == recognized_.size()) return;
   familiar_built_ = true;

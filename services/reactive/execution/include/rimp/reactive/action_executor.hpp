@@ -170,6 +170,11 @@ class ActionExecutor {
   informative::PlanningMap planningMap(int except_object) const;
   const ExecutorStatus& status() const { return status_; }
   bool busy() const { return current_ != nullptr; }
+  /// True while nothing can happen until another process answers: no action (the symbolic
+  /// controller's next one), a plan requested and not yet received, or a gripper command not
+  /// yet confirmed. In lockstep rimp-reactive holds sim time still then, so the sim time a run
+  /// takes does not depend on how fast messages travel (the same seed gives the same run).
+  bool waitingForPeer() const;
   /// The waypoints of the plan being followed (empty when none).
   const std::vector<informative::PlannedWaypoint>& waypoints() const;
 
