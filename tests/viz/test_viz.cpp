@@ -122,6 +122,11 @@ TEST(Viz, ReadRecordingTurnsTopicsIntoTimeSeries) {
   ASSERT_EQ(run.requests.size(), 2U);
   EXPECT_FALSE(run.requests[0].isReplan());
   EXPECT_TRUE(run.requests[1].isReplan());
+  // A Fix-mode sub-action's plan is a first plan, not a replan (as the executor counts).
+  rimp::viz::PlanRequestEvent fix;
+  fix.reason = "PLAN_FIX_MODE";
+  EXPECT_FALSE(fix.isReplan());
+  EXPECT_TRUE(fix.isFixMode());
   EXPECT_EQ(run.beliefs.size(), 10U);
   EXPECT_DOUBLE_EQ(run.t_end, 10.0);
   ASSERT_EQ(run.scan_hits.size(), 1U);  // the ray at range_max is no return

@@ -338,10 +338,12 @@ void drawMap(cairo_t* cr, const MapFrame& f, const scenario::ScenarioWithTruth& 
   // Replans: red marker where the robot asked, with the reason.
   int n_replans = 0;
   std::vector<Vec2> labels;  // replans asked from about the same place get stacked labels
+  int n_fix = 0;
   for (const auto& r : run.requests) {
-    if (r.t > t || !r.isReplan() || !r.start.allFinite()) continue;
-    ++n_replans;
-    colour(cr, kRed);
+    if (r.t > t || !(r.isReplan() || r.isFixMode()) || !r.start.allFinite()) continue;
+    const bool fix = r.isFixMode();
+    fix ? ++n_fix : ++n_replans;
+    colour(cr, fix ? kOrange : kRed);
     cairo_set_line_width(cr, 2.5);
     cross(cr, f.px(r.start.x()), f.py(r.start.y()), 7.0);
     cairo_stroke(cr);
@@ -356,7 +358,10 @@ void drawMap(cairo_t* cr, const MapFrame& f, const scenario::ScenarioWithTruth& 
       }
     }
     labels.push_back(at);
-    text(cr, at.x(), at.y(), "replan " + std::to_string(n_replans) + ": " + shortReason(r.reason), 10.0);
+    text(cr, at.x(), at.y(),
+         fix ? "Fix mode plan " + std::to_string(n_fix) + ": object " + std::to_string(r.object_id)
+             : "replan " + std::to_string(n_replans) + ": " + shortReason(r.reason),
+         10.0);
   }
 
   cairo_restore(cr);  // the clip

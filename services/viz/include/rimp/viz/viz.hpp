@@ -72,7 +72,9 @@ struct PlanRequestEvent {
   int object_id{0};
   Vec2 start{0.0, 0.0};
   std::string reason;
-  bool isReplan() const { return reason != "PLAN_INITIAL"; }
+  /// A replan (paper §V-B, or a stall); the plans of Fix mode's sub-actions are first plans.
+  bool isReplan() const { return reason != "PLAN_INITIAL" && reason != "PLAN_FIX_MODE"; }
+  bool isFixMode() const { return reason == "PLAN_FIX_MODE"; }
 };
 
 struct ActionSpan {
