@@ -1,5 +1,7 @@
 #include "rimp/sim/triangulation.hpp"
 
+#include "rimp/geometry/triangulation.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -15,12 +17,6 @@ double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(
 
 // Twice the signed area of (a, b, c); positive for a left turn.
 double turn(const Vec2& a, const Vec2& b, const Vec2& c) { return cross(b - a, c - b); }
-
-// Closed point-in-triangle test for a counter-clockwise triangle (points on an edge count as
-// inside, so a reflex vertex touching a candidate ear's edge blocks it).
-bool inTriangle(const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c, double eps) {
-  return cross(b - a, p - a) >= -eps && cross(c - b, p - b) >= -eps && cross(a - c, p - c) >= -eps;
-}
 
 }  // namespace
 
@@ -53,51 +49,14 @@ std::vector<Triangle> triangulate(const Polygon& input) {
   if (polygon.size() < 3 || std::abs(geometry::signedArea(polygon)) <= eps)
     throw std::invalid_argument("triangulate: polygon has fewer than 3 distinct non-collinear vertices");
 
-  std::vector<std::size_t> index(polygon.size());
-  for (std::size_t i = 0; i < index.size(); ++i) index[i] = i;
   std::vector<Triangle> triangles;
-  triangles.reserve(polygon.size() - 2);
-
-  std::size_t i = 0;
-  std::size_t since_last_ear = 0;
-  while (index.size() > 3) {
-    const std::size_t n = index.size();
-    const std::size_t ia = index[(i + n - 1) % n];
-    const std::size_t ib = index[i % n];
-    const std::size_t ic = index[(i + 1) % n];
-    const Vec2& a = polygon[ia];
-    const Vec2& b = polygon[ib];
-    const Vec2& c = polygon[ic];
-    bool ear = turn(a, b, c) > eps;  // convex vertex
-    if (ear) {
-      for (std::size_t j = 0; j < n && ear; ++j) {
-        const std::size_t k = index[j];
-        if (k == ia || k == ib || k == ic) continue;
-        const Vec2& p = polygon[k];
-        // A vertex coinciding with a corner of the ear (polygon touching itself) blocks too.
-        if (inTriangle(p, a, b, c, eps)) ear = false;
-      }
-    }
-    if (ear) {
-      triangles.push_back({a, b, c});
-      index.erase(index.begin() + static_cast<std::ptrdiff_t>(i % n));
-      since_last_ear = 0;
-      if (i >= index.size()) i = 0;
-      continue;
-    }
-    i = (i + 1) % n;
-    if (++since_last_ear > n)
-      throw std::invalid_argument("triangulate: polygon is not simple (no ear among " +
-                                  std::to_string(n) + " remaining vertices, near " +
-                                  geometry::toString(b) + ")");
+  try {
+    for (const auto& t : geometry::earClipping(polygon))
+      triangles.push_back({polygon[static_cast<std::size_t>(t[0])], polygon[static_cast<std::size_t>(t[1])],
+                           polygon[static_cast<std::size_t>(t[2])]});
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("triangulate: polygon is not simple (") + e.what() + ")");
   }
-  const Vec2& a = polygon[index[0]];
-  const Vec2& b = polygon[index[1]];
-  const Vec2& c = polygon[index[2]];
-  if (turn(a, b, c) <= eps)
-    throw std::invalid_argument("triangulate: polygon is not simple (last triangle near " +
-                                geometry::toString(b) + " is degenerate or clockwise)");
-  triangles.push_back({a, b, c});
   return triangles;
 }
 

@@ -1,5 +1,5 @@
 // Convex decomposition of a simple polygon without Steiner points (reactive.md §2 step 2):
-// ear-clipping triangulation, then Hertel–Mehlhorn (drop every diagonal whose removal keeps
+// ear-clipping triangulation (geometry::earClipping), then Hertel–Mehlhorn (drop every diagonal whose removal keeps
 // both of its end vertices convex). At most 4x the optimal number of pieces.
 #pragma once
 
@@ -9,10 +9,6 @@
 #include <vector>
 
 namespace rimp::reactive {
-
-/// Triangles as vertex indices into `polygon` (simple, counter-clockwise, no repeated or
-/// collinear vertices). Throws std::invalid_argument when the polygon is not simple.
-std::vector<std::array<int, 3>> earClippingTriangulation(const geometry::Polygon& polygon);
 
 /// Convex pieces as vertex-index lists (counter-clockwise) into `polygon`. Two pieces are
 /// adjacent exactly when one has the consecutive indices (i, j) and the other (j, i).
