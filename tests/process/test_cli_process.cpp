@@ -115,3 +115,29 @@ TEST(CliSymbolic, Ltl2baRejectsNextInTaskModeWithExitTwo) {
   ASSERT_EQ(rc, 0);
   EXPECT_NE(out.find("HOA: v1"), std::string::npos) << out;
 }
+
+namespace {
+
+TEST(CliSymbolic, ScenarioCheckRefusesATaskRimpSymbolicWouldRefuse) {
+  // The loader accepts any string as the task; the check runs the symbolic translator too, so a
+  // formula naming an unknown region fails here, before any process is started (run.sh checks).
+  std::ifstream in(RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("task: F(grasp_1 && F release_1_r1)");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("task: F(grasp_1 && F release_1_r1)").size(), "task: F(grasp_1 && F release_1_r9)");
+  const std::string file = ::testing::TempDir() + "/rimp_bad_task.yaml";
+  { std::ofstream(file) << text; }
+  const std::string err = ::testing::TempDir() + "/rimp_bad_task.err";
+  rimp::test::Child cli("/bin/bash", {"-c", "exec \"$0\" scenario check \"$1\" 2>\"$2\"", kCli, file, err}, envFor(43));
+  const auto rc = cli.waitExit(30s);
+  ASSERT_TRUE(rc.has_value());
+  EXPECT_EQ(*rc, 2);
+  const std::string message = slurp(err);
+  EXPECT_NE(message.find("rimp_bad_task.yaml: task:"), std::string::npos) << message;
+  EXPECT_NE(message.find("unknown region 'r9'"), std::string::npos) << message;
+  const auto [ok, out] = runCli({"scenario", "check", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml"}, 43, "check_ok");
+  EXPECT_EQ(ok, 0) << out;
+}
+
+}  // namespace

@@ -4,8 +4,13 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
+
+namespace rimp::scenario {
+struct Knowledge;
+}
 
 namespace rimp::cli {
 
@@ -28,6 +33,9 @@ int pub(const Args& args);
 int scenario(const Args& args);
 int ltl2ba(const Args& args);
 int task(const Args& args);
+/// Why the scenario's task formula would be refused by rimp-symbolic, if it would (nothing in a
+/// build without the symbolic library).
+std::optional<std::string> taskProblem(const scenario::Knowledge& knowledge);
 int wait(const Args& args);
 int monitor(const Args& args);
 int batch(const Args& args);

@@ -15,6 +15,11 @@ int scenario(const Args& args) {
   for (std::size_t i = 1; i < args.size(); ++i) {
     try {
       const auto s = rimp::scenario::loadScenarioWithTruth(args[i]);
+      if (const auto problem = taskProblem(s.knowledge)) {
+        std::cerr << args[i] << ": task: " << *problem << "\n";
+        status = 2;
+        continue;
+      }
       std::cout << args[i] << ": ok (" << s.knowledge.objects.size() << " objects, "
                 << s.knowledge.regions.size() << " regions, task " << s.knowledge.task << ")\n";
     } catch (const rimp::scenario::ScenarioError& e) {

@@ -9,6 +9,20 @@
 
 namespace rimp::cli {
 
+std::optional<std::string> taskProblem(const scenario::Knowledge& k) {
+  // What rimp-symbolic does at start: translate the formula over the scenario's objects and
+  // regions (a proposition naming neither is an error there too).
+  symbolic::PredicateSet predicates;
+  for (const auto& o : k.objects) predicates.objects.push_back(o.id);
+  for (const auto& r : k.regions) predicates.regions.push_back(r.name);
+  try {
+    symbolic::SymbolicController::fromTask(k.task, predicates);
+  } catch (const std::exception& e) {
+    return std::string(e.what());
+  }
+  return std::nullopt;
+}
+
 int task(const Args& args) {
   if (args.size() != 2 || args[0] != "explain") {
     std::cerr << "usage: rimp task explain SCENARIO.yaml\n";
@@ -18,7 +32,7 @@ int task(const Args& args) {
   try {
     k = scenario::loadKnowledge(args[1]);
   } catch (const scenario::ScenarioError& e) {
-    std::cerr << e.what();
+    std::cerr << e.what() << "\n";
     return 2;
   }
   symbolic::PredicateSet predicates;

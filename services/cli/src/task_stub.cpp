@@ -2,8 +2,13 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "rimp/scenario/scenario.hpp"
 
 namespace rimp::cli {
+
+std::optional<std::string> taskProblem(const scenario::Knowledge&) {
+  return std::nullopt;  // nothing to check the formula with; rimp-symbolic is not built either
+}
 
 int task(const Args&) {
   std::cerr << "rimp task: this build has no symbolic library (services/symbolic)\n";
