@@ -657,13 +657,15 @@ void ActionExecutor::fail(const StepInput& in, StepOutput& out, FailureReason re
   finish(out, false, reason, message);
 }
 
-Command ActionExecutor::lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode) const {
+Command ActionExecutor::lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode,
+                                std::optional<double> carried_radius) const {
   // Every command is the reactive law's (forward, reverse or turning in place; see DriveMode).
   Observation o;
   o.pose = in.pose;
   o.scan = *in.scan;
   o.target = target;
   o.drive = mode;
+  o.carried_radius = carried_radius;
   Command c;
   try {
     c = controller_->step(o);
@@ -802,13 +804,10 @@ Vec2 ActionExecutor::guide(Task& t, const Vec2& body, const Vec2& goal, double r
 
 bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& target, bool carrying,
                            std::optional<double> progress) {
-  Observation o;
-  o.pose = in.pose;
-  o.scan = *in.scan;
-  o.target = target;
+  std::optional<double> carried_radius;
   if (carrying) {
     const ObjectBeliefState* b = belief(in.held_object);
-    if (b != nullptr) o.carried_radius = b->radius;
+    if (b != nullptr) carried_radius = b->radius;
   }
   Task& t = current_->agenda.front();
   // With a progress measure given (the remaining length of a guiding path), the moving
@@ -818,33 +817,24 @@ bool ActionExecutor::drive(const StepInput& in, StepOutput& out, const Vec2& tar
     t.best_distance = kInf;
     t.best_time = in.time;
   }
-  const Vec2 body = o.carried_radius
-                        ? Vec2(in.pose.position + (knowledge_.robot.radius + *o.carried_radius) * heading(in.pose.psi))
+  const Vec2 body = carried_radius
+                        ? Vec2(in.pose.position + (knowledge_.robot.radius + *carried_radius) * heading(in.pose.psi))
                         : in.pose.position;
   const double distance = progress ? *progress : (body - target).norm();
   if (distance < t.best_distance - params_.stall_progress) {
     t.best_distance = distance;
     t.best_time = in.time;
   }
-  Command c;
-  try {
-    c = controller_->step(o);
-  } catch (const std::invalid_argument& e) {
-    spdlog::error("reactive: control step refused: {}", e.what());
-    c = Command{};
-    c.status = CommandStatus::kBlocked;
-  }
-  out.v = c.v;
-  out.omega = c.omega;
+  const Command c = lawStep(in, out, target, DriveMode::kForward, carried_radius);
   spdlog::trace("reactive: t = {:.2f} x = {} psi = {:.2f} target {} -> v = {:.3f} omega = {:.3f} status {} safety {:.3f}{} model {} -> {} det Dh {:.3f} masked {}",
                 in.time, geometry::toString(in.pose.position), in.pose.psi, geometry::toString(target), c.v,
                 c.omega, static_cast<int>(c.status), c.safety_scale, c.safety_turn_only ? " (turn only)" : "",
                 geometry::toString(c.model_position), geometry::toString(c.model_target), c.det_Dh, c.masked_rays);
   if (spdlog::should_log(spdlog::level::trace)) {
-    const auto& rr = o.scan.ranges;
+    const auto& rr = in.scan->ranges;
     const auto it = std::min_element(rr.begin(), rr.end());
     const std::size_t j = static_cast<std::size_t>(it - rr.begin());
-    spdlog::trace("reactive:   nearest return {:.3f} m at bearing {:.2f} rad", *it, o.scan.angles[j]);
+    spdlog::trace("reactive:   nearest return {:.3f} m at bearing {:.2f} rad", *it, in.scan->angles[j]);
   }
   if (c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle) {
     spdlog::debug("reactive: control law stopped ({}) at {} towards {}",

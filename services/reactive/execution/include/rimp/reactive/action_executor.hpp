@@ -209,7 +209,8 @@ class ActionExecutor {
   std::function<double(const Vec2&)> gridDistance(const Vec2& from, double radius, int ignore_object) const;
   std::optional<int> blockerOf(int carried, const Vec2& goal, const Vec2& carried_centre,
                               bool stalled) const;
-  Command lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode) const;
+  Command lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode,
+                  std::optional<double> carried_radius = std::nullopt) const;
   void startRecovery(const StepInput& in, Task& t) const;
   bool recover(const StepInput& in, StepOutput& out, Task& t);
   bool freeForDisk(const Vec2& p, double radius, int ignore_object) const;
