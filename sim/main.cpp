@@ -287,6 +287,8 @@ int main(int argc, char** argv) {
     while (!node.stopRequested()) {
       if (sim.timeLimitReached()) {
         if (!limit_logged) {
+          // The final state too, so observers (rimp monitor) see the limit's time itself.
+          process.publishSensors();
           spdlog::info("rimp-sim: time limit {} s reached; holding", scenario.knowledge.sim.time_limit);
           node.setState(msg::NODE_READY, "time limit reached");
           limit_logged = true;

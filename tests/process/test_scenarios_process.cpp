@@ -172,3 +172,29 @@ TEST(Determinism, TheSameSeedGivesTheSameRunAndAnotherSeedAnother) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RunScript, ATimeLimitEndsTheRunWithExitThreeAndEveryProcessStopped) {
+  // The simulator holds at its limit; the monitor must see that time and stop the run.
+  const std::string out = ::testing::TempDir() + "/rimp-run-time-limit";
+  std::filesystem::remove_all(out);
+  const auto shm_before = rimp::test::fastddsShm();
+  auto env = rimp::test::envFor(70);
+  env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+  rimp::test::Child run("/bin/bash",
+                        {RIMP_SOURCE_DIR "/deploy/run.sh", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml",
+                         "--time-limit", "20", "--out", out},
+                        env, out + ".stdout");
+  const auto rc = run.waitExit(kRunBudget);
+  ASSERT_TRUE(rc.has_value()) << "run.sh did not end at its time limit: " << slurp(out + ".stdout");
+  EXPECT_EQ(*rc, 3) << slurp(out + ".stdout");
+  const auto outcome = nlohmann::json::parse(slurp(out + "/outcome.json"));
+  EXPECT_EQ(outcome.at("outcome").get<std::string>(), "time_limit");
+  for (const auto& [process, code] : outcome.at("processes").items()) EXPECT_EQ(code.get<int>(), 0) << process;
+  const auto summary = nlohmann::json::parse(slurp(out + "/summary.json"));
+  EXPECT_NEAR(summary.at("sim_time").get<double>(), 20.0, 1e-6);
+  EXPECT_EQ(rimp::test::fastddsShm(), shm_before);
+}
+
+}  // namespace

@@ -80,7 +80,8 @@ int monitor(const Args& args) {
   std::string last_message;
   node.subscribe(dds::topics::kClock, std::function<void(const msg::SimClock&)>([&](const msg::SimClock& c) {
     sim_time = c.time();
-    if (time_limit > 0 && sim_time > time_limit) {
+    // >=: a simulator whose own limit is the same holds at exactly that time.
+    if (time_limit > 0 && sim_time >= time_limit - 1e-9) {
       exit_code = 3;
       last_message = "time limit of " + std::to_string(time_limit) + " s sim time reached";
       node.requestStop();
