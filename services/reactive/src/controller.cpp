@@ -70,6 +70,33 @@ std::vector<double> virtualAngles(const Scan& scan, bool& scan_is_full_turn) {
   return a;
 }
 
+// The model-space scan from (y, heading) sees the model disks (at disk_offset beyond their
+// surface when they stand for obstacles already dilated by the body) and the walls; the walls
+// bound the model space everywhere, also behind masked rays (a polygon purged into the wall
+// hides it from the real scan).
+void addModelObstacles(Scan& virt, const DiffeoMap& map, const Vec2& y, double heading, double disk_offset) {
+  const double rmax = virt.range_max;
+  for (const Disk& d : map.modelDisks()) {
+    const Vec2 dc = d.center - y;
+    const double dist = dc.norm();
+    if (dist - d.radius + disk_offset >= rmax) continue;
+    if (dist <= d.radius) {
+      std::fill(virt.ranges.begin(), virt.ranges.end(), 0.0);
+      return;
+    }
+    const double bearing = std::atan2(dc.y(), dc.x()) - heading;
+    const double half = std::asin(std::min(1.0, d.radius / dist));
+    visitRays(virt.angles, bearing - half, bearing + half, [&](std::size_t k) {
+      const auto t = geometry::rayDiskIntersection(y, unit(heading + virt.angles[k]), d);
+      if (t) virt.ranges[k] = std::min(virt.ranges[k], *t + disk_offset);
+    });
+  }
+  for (std::size_t k = 0; k < virt.angles.size(); ++k) {
+    const auto t = geometry::rayPolygonIntersection(y, unit(heading + virt.angles[k]), map.workspace());
+    if (t) virt.ranges[k] = std::min(virt.ranges[k], *t);
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -429,29 +456,7 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
   virt.ranges = identity_here
                     ? ranges
                     : rebaseReturns(hits, gaps, y, phi, virt.angles, rmax, full_turn);
-  const std::size_t nv = virt.angles.size();
-  const double disk_offset = params_.model_disks_are_dilated ? radius_ : 0.0;
-  for (const Disk& d : map.modelDisks()) {
-    const Vec2 dc = d.center - y;
-    const double dist = dc.norm();
-    if (dist - d.radius + disk_offset >= rmax) continue;
-    if (dist <= d.radius) {
-      std::fill(virt.ranges.begin(), virt.ranges.end(), 0.0);
-      break;
-    }
-    const double bearing = std::atan2(dc.y(), dc.x()) - phi;
-    const double half = std::asin(std::min(1.0, d.radius / dist));
-    visitRays(virt.angles, bearing - half, bearing + half, [&](std::size_t k) {
-      const auto t = geometry::rayDiskIntersection(y, unit(phi + virt.angles[k]), d);
-      if (t) virt.ranges[k] = std::min(virt.ranges[k], *t + disk_offset);
-    });
-  }
-  // The walls bound the model space everywhere, also behind masked rays (a polygon purged
-  // into the wall hides it from the real scan).
-  for (std::size_t k = 0; k < nv; ++k) {
-    const auto t = geometry::rayPolygonIntersection(y, unit(phi + virt.angles[k]), map.workspace());
-    if (t) virt.ranges[k] = std::min(virt.ranges[k], *t);
-  }
+  addModelObstacles(virt, map, y, phi, params_.model_disks_are_dilated ? radius_ : 0.0);
 
   // 5. LF in model space, goals, model commands.
   LocalFreeSpaceOptions lf_options;
@@ -545,18 +550,7 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
   virt.range_max = rmax;
   virt.range_cutoff = 0.0;
   virt.ranges = rebaseReturns(hits, gaps, y, psi, virt.angles, rmax, full_turn);
-  const std::size_t nv = virt.angles.size();
-  const double disk_offset = params_.model_disks_are_dilated ? body : 0.0;
-  for (const Disk& d : map.modelDisks()) {
-    for (std::size_t k = 0; k < nv; ++k) {
-      const auto t = geometry::rayDiskIntersection(y, unit(psi + virt.angles[k]), d);
-      if (t) virt.ranges[k] = std::min(virt.ranges[k], *t + disk_offset);
-    }
-  }
-  for (std::size_t k = 0; k < nv; ++k) {
-    const auto t = geometry::rayPolygonIntersection(y, unit(psi + virt.angles[k]), map.workspace());
-    if (t) virt.ranges[k] = std::min(virt.ranges[k], *t);
-  }
+  addModelObstacles(virt, map, y, psi, params_.model_disks_are_dilated ? body : 0.0);
   if (body >= rmax) {
     throw std::invalid_argument("ReactiveController::step: body radius r + rho exceeds the scan range");
   }
