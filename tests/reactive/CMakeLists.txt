@@ -21,8 +21,14 @@ gtest_discover_tests(test_reactive DISCOVERY_TIMEOUT 60)
 # 100 random closed-loop worlds: labelled "long" (ctest -L long); skipped in the fast suite.
 add_test(NAME reactive_closed_loop_100_worlds
   COMMAND test_reactive --gtest_filter=ClosedLoopRandomWorldsLong.*)
+# About 5 s in Release; Debug with sanitizers runs it about 150x slower (some 800 s).
+if(RIMP_SANITIZE)
+  set(rimp_long_timeout 2400)
+else()
+  set(rimp_long_timeout 600)
+endif()
 set_tests_properties(reactive_closed_loop_100_worlds PROPERTIES
-  ENVIRONMENT RIMP_LONG_TESTS=1 LABELS long TIMEOUT 600)
+  ENVIRONMENT RIMP_LONG_TESTS=1 LABELS long TIMEOUT ${rimp_long_timeout})
 
 if(RIMP_BUILD_BENCHMARKS)
   add_executable(bench_reactive bench_reactive.cpp)
