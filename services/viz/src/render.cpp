@@ -357,11 +357,16 @@ void drawMap(cairo_t* cr, const MapFrame& f, const scenario::ScenarioWithTruth& 
         }
       }
     }
+    const std::string label = fix ? "Fix mode plan " + std::to_string(n_fix) + ": object " + std::to_string(r.object_id)
+                                  : "replan " + std::to_string(n_replans) + ": " + shortReason(r.reason);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 10.0);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, label.c_str(), &e);
+    // Near the right edge the label goes to the marker's left instead of off the picture.
+    if (at.x() + e.x_advance > f.width - 4.0) at.x() = f.px(r.start.x()) - 8.0 - e.x_advance;
     labels.push_back(at);
-    text(cr, at.x(), at.y(),
-         fix ? "Fix mode plan " + std::to_string(n_fix) + ": object " + std::to_string(r.object_id)
-             : "replan " + std::to_string(n_replans) + ": " + shortReason(r.reason),
-         10.0);
+    text(cr, at.x(), at.y(), label, 10.0);
   }
 
   cairo_restore(cr);  // the clip
@@ -370,8 +375,18 @@ void drawMap(cairo_t* cr, const MapFrame& f, const scenario::ScenarioWithTruth& 
   cairo_rectangle(cr, 0, 0, f.width, f.top);
   cairo_fill(cr);
   colour(cr, kBlack);
-  text(cr, 8, 19, title, 13.0, true);
   double x = f.width - 310.0;
+  // A long title (scenario, time, action, phase) gets a smaller font rather than running into
+  // the legend.
+  double size = 13.0;
+  for (; size > 8.0; size -= 0.5) {
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    cairo_set_font_size(cr, size);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, title.c_str(), &e);
+    if (8.0 + e.x_advance + 12.0 <= x) break;
+  }
+  text(cr, 8, 19, title, size, true);
   for (const auto& [label, c] : std::vector<std::pair<std::string, Rgb>>{
            {"grasp", kBlue}, {"release", kPurple}, {"idle", activityColour(Activity::Idle)}, {"waypoints", kGreen}}) {
     colour(cr, c);
