@@ -38,19 +38,32 @@ msg::ActionResult result(std::uint64_t id, bool ok) {
   return r;
 }
 
+// The test stands in for rimp-reactive: it takes the symbolic controller's actions and task
+// status and answers with results.
+struct ReactivePeer {
+  explicit ReactivePeer(int domain) : node("test-reactive", settingsFor(domain)) {
+    node.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
+                                            [this](const msg::SymbolicAction& a) { actions.push_back(a); }));
+    node.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
+                                                [this](const msg::TaskStatus& s) { statuses.push_back(s); }));
+    results = node.createWriter(rd::topics::kResult);
+  }
+  rd::Node node;
+  std::vector<msg::SymbolicAction> actions;
+  std::vector<msg::TaskStatus> statuses;
+  std::shared_ptr<rd::Writer<msg::ActionResult>> results;
+};
+
 }  // namespace
 
 #ifdef RIMP_SYMBOLIC_EXE
 TEST(SymbolicProcess, CommandsFigureOneTaskIgnoresStaleResultsAndResumesAfterRestart) {
   const int domain = 51;
-  std::vector<msg::SymbolicAction> actions;
-  std::vector<msg::TaskStatus> statuses;
-  rd::Node peer("test-reactive", settingsFor(domain));
-  peer.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
-                                          [&](const msg::SymbolicAction& a) { actions.push_back(a); }));
-  peer.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
-                                              [&](const msg::TaskStatus& s) { statuses.push_back(s); }));
-  auto results = peer.createWriter(rd::topics::kResult);
+  ReactivePeer fake(domain);
+  auto& peer = fake.node;
+  auto& actions = fake.actions;
+  auto& statuses = fake.statuses;
+  auto& results = fake.results;
   const std::string state = ::testing::TempDir() + "/symbolic_state.json";
   std::remove(state.c_str());
   {
@@ -92,14 +105,11 @@ TEST(SymbolicProcess, CommandsFigureOneTaskIgnoresStaleResultsAndResumesAfterRes
 
 TEST(SymbolicProcess, AReleaseThatAlwaysFailsEndsInfeasibleNamingIt) {
   const int domain = 52;
-  std::vector<msg::SymbolicAction> actions;
-  std::vector<msg::TaskStatus> statuses;
-  rd::Node peer("test-reactive", settingsFor(domain));
-  peer.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
-                                          [&](const msg::SymbolicAction& a) { actions.push_back(a); }));
-  peer.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
-                                              [&](const msg::TaskStatus& s) { statuses.push_back(s); }));
-  auto results = peer.createWriter(rd::topics::kResult);
+  ReactivePeer fake(domain);
+  auto& peer = fake.node;
+  auto& actions = fake.actions;
+  auto& statuses = fake.statuses;
+  auto& results = fake.results;
   rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle}, envFor(domain));
   std::size_t answered = 0;
   ASSERT_TRUE(spinUntil(peer, [&] {
