@@ -134,7 +134,9 @@ TEST(ReactiveController, TurnDriveTurnsInPlaceTowardsTheTargetWithinTheRateLimit
     const auto cmd = c.step(o);
     EXPECT_EQ(cmd.v, 0.0);
     EXPECT_LE(std::abs(cmd.omega), params.omega_max);
-    if (k == 0) EXPECT_GT(cmd.omega, 0.0);
+    if (k == 0) {
+      EXPECT_GT(cmd.omega, 0.0);
+    }
     pose = testing::integrateUnicycle(pose, cmd.v, cmd.omega, 0.05);
   }
   EXPECT_EQ(pose.position, Vec2(2, 5));

@@ -314,6 +314,10 @@ TEST(Loading, NonConvexBoundaryBecomesItsHullWithTheNotchAsAKnownPolygon) {
   ASSERT_EQ(k.workspace.known.size(), 2u);
   EXPECT_EQ(k.workspace.known[0].name, "wall");
   EXPECT_EQ(k.workspace.known[1].name, "boundary_notch_1");
+  EXPECT_TRUE(k.workspace.known[1].notch);
+  EXPECT_FALSE(k.workspace.known[0].notch);
+  EXPECT_EQ(k.workspace.outline.size(), 6u);  // the room as written, for pictures
+  EXPECT_NEAR(geometry::signedArea(k.workspace.outline), 84.0, 1e-9);
   EXPECT_NEAR(geometry::signedArea(k.workspace.known[1].vertices), 8.0, 1e-9);
   EXPECT_TRUE(geometry::contains(k.workspace.known[1].vertices, Vec2(7, 7)));
   EXPECT_FALSE(geometry::contains(k.workspace.known[1].vertices, Vec2(5, 5)));

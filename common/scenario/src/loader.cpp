@@ -639,6 +639,7 @@ class Loader {
   // messages speak of the boundary as written.
   void convexifyBoundary() {
     Workspace& w = knowledge().workspace;
+    w.outline = w.boundary;
     const auto pockets = geometry::hullPockets(w.boundary);
     if (pockets.empty()) return;
     w.boundary = geometry::convexHull(std::vector<Vec2>(w.boundary.begin(), w.boundary.end()));
@@ -648,7 +649,7 @@ class Loader {
       do {
         name = "boundary_notch_" + std::to_string(++k);
       } while (std::any_of(w.known.begin(), w.known.end(), [&](const NamedPolygon& p) { return p.name == name; }));
-      w.known.push_back({name, pocket});
+      w.known.push_back({name, pocket, true});
     }
   }
 

@@ -159,12 +159,14 @@ void drawMap(cairo_t* cr, const MapFrame& f, const scenario::ScenarioWithTruth& 
     centredText(cr, f.px(c.x()), f.py(top_y) + 11, r.name, 13.0);
   }
 
-  // Workspace boundary and known polygons: black.
+  // Workspace boundary (as written: a non-convex room's outline, not its hull) and known
+  // polygons: black. The pockets the loader added outside the outline stay blank.
   colour(cr, kBlack);
   cairo_set_line_width(cr, 3.0);
-  polygonPath(cr, f, k.workspace.boundary);
+  polygonPath(cr, f, k.workspace.outline.size() >= 3 ? k.workspace.outline : k.workspace.boundary);
   cairo_stroke(cr);
   for (const auto& p : k.workspace.known) {
+    if (p.notch) continue;
     polygonPath(cr, f, p.vertices);
     cairo_fill(cr);
   }

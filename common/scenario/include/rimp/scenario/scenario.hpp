@@ -45,10 +45,15 @@ struct SensorSpec {
 struct NamedPolygon {
   std::string name;
   Polygon vertices;  ///< counter-clockwise after loading
+  /// A pocket of a non-convex boundary (outside the room as written), added by the loader.
+  bool notch{false};
 };
 
 struct Workspace {
-  Polygon boundary;                 ///< outer boundary, counter-clockwise
+  Polygon boundary;                 ///< outer boundary, counter-clockwise and convex
+  /// The boundary as written (counter-clockwise); differs from `boundary` only when that was
+  /// not convex: then `boundary` is its hull and `known` holds the pockets (NamedPolygon::notch).
+  Polygon outline;
   std::vector<NamedPolygon> known;  ///< known polygonal obstacles (may touch the boundary)
 };
 
