@@ -300,7 +300,7 @@ int main(int argc, char** argv) {
       if (settings.lockstep) {
         // Wait for the command of this step; without a controller, hold time still.
         const auto k = sim.robotState().step;
-        const auto start = Clock::now();
+        auto start = Clock::now();
         auto last_publish = start;
         std::optional<msg::VelocityCommand> command;
         while (!node.stopRequested()) {
@@ -312,7 +312,12 @@ int main(int argc, char** argv) {
             process.publishSensors();
             last_publish = Clock::now();
           }
-          if (!process.controllerPresent()) continue;
+          // The bounded wait counts from when a controller is there: the time before its
+          // writer matched is start-up, not a controller failing to answer.
+          if (!process.controllerPresent()) {
+            start = Clock::now();
+            continue;
+          }
           if (Clock::now() - start > timeout) {
             ++process.missed;
             spdlog::warn("rimp-sim: no command for step {} within {} s; applying zero velocity", k,

@@ -37,11 +37,11 @@ class ReactiveProcess {
     result_ = node_.createWriter(rd::topics::kResult);
     node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
                                              [this](const msg::SymbolicAction& a) { onAction(a); }));
-    // The velocity writer appears only once a task is live (the symbolic controller's first
-    // TaskStatus): until then rimp-sim sees no controller and, in lockstep, holds time still, so
-    // no sim time passes while the processes are still starting.
-    node_.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
-                                                 [this](const msg::TaskStatus&) { engage(); }));
+    // The velocity writer appears only with the first action (onAction): until then rimp-sim
+    // sees no controller and, in lockstep, holds time still, so no sim time passes while the
+    // processes start, however long discovery takes (the symbolic controller's first action can
+    // come seconds after its first TaskStatus on a loaded machine; engaging on that status let
+    // the simulator's lockstep timeout step on without us, and the same seed gave another run).
     node_.subscribe(rd::topics::kWaypoints, std::function<void(const msg::WaypointBundle&)>(
                                                 [this](const msg::WaypointBundle& b) {
       executor_.onPlan(b.request_id(), rimp::reactive_app::fromMsg(b));
