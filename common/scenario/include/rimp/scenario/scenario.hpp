@@ -10,6 +10,7 @@
 #pragma once
 
 #include "rimp/geometry/polygon.hpp"
+#include "rimp/scenario/executor_settings.hpp"
 
 #include <Eigen/Core>
 
@@ -129,6 +130,7 @@ struct Knowledge {
   Thresholds thresholds;
   PlannerParams planner;
   ControllerParams controller;
+  ExecutorSettings executor;  ///< the section executor: (action execution tuning)
   SimParams sim;
 
   const ObjectPrior* object(int id) const;

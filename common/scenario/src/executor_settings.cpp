@@ -1,0 +1,136 @@
+#include "rimp/scenario/executor_settings.hpp"
+
+#include <sstream>
+
+namespace rimp::scenario {
+namespace {
+
+using K = ExecutorParameter::Kind;
+using S = ExecutorSettings;
+
+ExecutorParameter real(const char* name, const char* unit, const char* doc, double S::*field, double min = 0.0,
+                       bool open = true) {
+  ExecutorParameter p{name, unit, doc, K::Real, min, open};
+  p.real = field;
+  return p;
+}
+ExecutorParameter integer(const char* name, const char* doc, int S::*field, int min) {
+  ExecutorParameter p{name, "", doc, K::Integer, static_cast<double>(min), false};
+  p.integer = field;
+  return p;
+}
+ExecutorParameter choice(const char* name, const char* doc, std::string S::*field, std::vector<std::string> choices) {
+  ExecutorParameter p{name, "", doc, K::Choice, 0.0, false};
+  p.text = field;
+  p.choices = std::move(choices);
+  return p;
+}
+
+}  // namespace
+
+const std::vector<ExecutorParameter>& executorParameters() {
+  static const std::vector<ExecutorParameter> kTable{
+      real("approach_margin", "m", "gap between body and object at the grasp point", &S::approach_margin, 0.0, false),
+      real("approach_tolerance", "m", "grasp point reached within this distance", &S::approach_tolerance),
+      real("face_tolerance", "rad", "facing the object within this bearing", &S::face_tolerance),
+      real("grasp_clearance", "m", "preferred clearance of the body at a grasp point", &S::grasp_clearance, 0.0, false),
+      real("grasp_min_clearance", "m", "clearance a grasp point needs when none has the preferred",
+           &S::grasp_min_clearance, 0.0, false),
+      integer("grasp_ring_samples", "candidate grasp points on the ring around the object", &S::grasp_ring_samples, 4),
+      real("failed_approach_radius", "m", "candidates this close to a failed grasp point are not tried",
+           &S::failed_approach_radius, 0.0, false),
+      real("approach_reselect_shift", "m", "the mean moved more than this: choose the grasp point anew",
+           &S::approach_reselect_shift),
+      integer("max_grip_retries", "approaches again after a refused grasp or an unreachable grasp point",
+              &S::max_grip_retries, 0),
+      integer("max_replans", "plan requests per action before giving up", &S::max_replans, 0),
+      integer("max_skipped_waypoints", "unreachable waypoints skipped before a new plan is asked for",
+              &S::max_skipped_waypoints, 0),
+      real("stall_progress", "m", "less progress than this over controller.stall_time is a stall", &S::stall_progress),
+      real("sensed_cell", "m", "grid of sensed unknown-obstacle points", &S::sensed_cell),
+      real("sensed_point_radius", "m", "half-width a sensed return is widened by on the planning map",
+           &S::sensed_point_radius),
+      real("carve_min_distance", "m", "stored points closer than this to the robot are never carved",
+           &S::carve_min_distance, 0.0, false),
+      real("carve_range_margin", "m", "nor those farther than range_max minus this", &S::carve_range_margin, 0.0,
+           false),
+      real("carve_lateral", "m", "a ray carves a point it passes this close laterally (at most half a ray gap)",
+           &S::carve_lateral),
+      real("carve_beyond", "m", "when its return lies this much beyond the point", &S::carve_beyond),
+      real("known_return_margin", "m", "a return this close to the boundary or a familiar polygon is explained",
+           &S::known_return_margin, 0.0, false),
+      real("object_return_margin", "m", "a return within an object's radius plus this of its mean is the object",
+           &S::object_return_margin, 0.0, false),
+      real("held_return_margin", "m", "the same for the held object (its own disk only)", &S::held_return_margin, 0.0,
+           false),
+      real("cluster_object_margin", "m", "sensed points this close to an object disk form no obstacle cluster",
+           &S::cluster_object_margin, 0.0, false),
+      real("free_object_margin", "m", "clearance queries: sensed points this close to an object disk are the object",
+           &S::free_object_margin, 0.0, false),
+      real("free_held_margin", "m", "the same for the held object's disk (plus the grasp snap)", &S::free_held_margin,
+           0.0, false),
+      real("start_clearance", "m", "the planner's start keeps clear of every map obstacle by this",
+           &S::start_clearance),
+      real("min_object_disk", "m", "an object shrunk to clear the start below this radius leaves the map",
+           &S::min_object_disk),
+      real("held_covariance", "m^2", "covariance (times I) of the held object's belief", &S::held_covariance),
+      choice("guide", "global guide: grid (grid path for the law) or none (the paper's law alone)", &S::guide,
+             {"grid", "none"}),
+      real("corridor_cell", "m", "grid of the corridor searches (guide, Fix mode)", &S::corridor_cell),
+      real("carry_path_margin", "m", "carry path: clearance beyond the law's carried radius", &S::carry_path_margin,
+           0.0, false),
+      real("approach_path_margin", "m", "grasp-approach path: clearance beyond r", &S::approach_path_margin, 0.0,
+           false),
+      real("waypoint_path_margin", "m", "waypoint path when no wide one exists: clearance beyond r",
+           &S::waypoint_path_margin, 0.0, false),
+      real("carry_lookahead", "m", "look-ahead of the law's sub-target on the path", &S::carry_lookahead),
+      real("carry_path_refresh", "s", "the path is recomputed this often (new sensed obstacles)",
+           &S::carry_path_refresh),
+      real("back_off_distance", "m", "the reverse law's target after a release lies this far behind",
+           &S::back_off_distance),
+      real("recovery_distance", "m", "and after a stall pressed against something", &S::recovery_distance),
+      real("retreat_time", "s", "the reverse law gets at most this long for either", &S::retreat_time),
+      real("recovery_trigger_gap", "m", "pressed against: nearest return within r plus this",
+           &S::recovery_trigger_gap),
+      real("blocker_release_margin", "m", "an object this close (beyond both radii) to the release target blocks it",
+           &S::blocker_release_margin, 0.0, false),
+      real("blocker_stall_gap", "m", "a stalled carried body blames the nearest object within this gap",
+           &S::blocker_stall_gap),
+      real("fix_clearance", "m", "extra clearance of a Fix-mode drop point x**", &S::fix_clearance, 0.0, false),
+      real("drop_ring_min", "m", "x** candidates on rings around the blocker from this radius", &S::drop_ring_min),
+      real("drop_ring_max", "m", "to this radius", &S::drop_ring_max),
+      real("drop_ring_step", "m", "this far apart", &S::drop_ring_step),
+      integer("drop_ring_samples", "candidates per ring", &S::drop_ring_samples, 1),
+      real("drop_approach_gap", "m", "x** needs a free robot pose this far beyond the two radii",
+           &S::drop_approach_gap, 0.0, false),
+      real("drop_approach_clearance", "m", "with this clearance", &S::drop_approach_clearance, 0.0, false),
+      integer("drop_approach_sides", "directions tried for that pose", &S::drop_approach_sides, 1),
+      real("drop_region_margin", "m", "x** keeps this far (beyond the object's radius) out of task regions",
+           &S::drop_region_margin, 0.0, false),
+      real("drop_robot_weight", "", "cost of x**: carry distance plus this times the distance to the robot",
+           &S::drop_robot_weight, 0.0, false),
+  };
+  return kTable;
+}
+
+std::string valueText(const ExecutorSettings& s, const ExecutorParameter& p) {
+  std::ostringstream o;
+  switch (p.kind) {
+    case K::Real: o << s.*(p.real); break;
+    case K::Integer: o << s.*(p.integer); break;
+    case K::Boolean: o << (s.*(p.boolean) ? "true" : "false"); break;
+    case K::Choice: o << s.*(p.text); break;
+  }
+  return o.str();
+}
+
+std::vector<std::string> crossCheck(const ExecutorSettings& s) {
+  std::vector<std::string> problems;
+  if (s.drop_ring_min > s.drop_ring_max)
+    problems.push_back("drop_ring_min: must not exceed drop_ring_max");
+  if (s.grasp_min_clearance > s.grasp_clearance)
+    problems.push_back("grasp_min_clearance: must not exceed grasp_clearance");
+  return problems;
+}
+
+}  // namespace rimp::scenario

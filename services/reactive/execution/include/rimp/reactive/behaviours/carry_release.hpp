@@ -1,0 +1,54 @@
+// ReleaseObject(i, l) (paper §V): carry the held object to the target (the region's centroid)
+// with the carrying law, release it and back off. Towards the action's own region, Fix mode
+// watches for a movable object that blocks the release and runs DisassembleObject first
+// (invisible to the symbolic controller). Without a target it only sets the object down where
+// it is (Fix mode's first step).
+#pragma once
+
+#include "rimp/reactive/behaviours/behaviour.hpp"
+#include "rimp/reactive/behaviours/recovery.hpp"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+
+namespace rimp::reactive {
+
+class CarryReleaseBehaviour final : public Behaviour {
+ public:
+  enum class Phase { Carry, Release, WaitGrip, BackOff };
+
+  /// target: where the carried object's centre goes (none: set down here). release_goal: the
+  /// action's own region (Fix-mode checks apply).
+  CarryReleaseBehaviour(int object, std::optional<Vec2> target, bool release_goal)
+      : object_(object), target_(target), release_goal_(release_goal),
+        phase_(target ? Phase::Carry : Phase::Release) {}
+  static std::unique_ptr<CarryReleaseBehaviour> setDown(int object) {
+    return std::make_unique<CarryReleaseBehaviour>(object, std::nullopt, false);
+  }
+  std::string name() const override;
+  int object() const override { return object_; }
+  void start(ExecutionContext& ctx, const StepInput& in) override;
+  BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
+  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const informative::PlanResult& plan) override;
+  void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
+  bool waitingForPeer() const override;
+  const std::vector<informative::PlannedWaypoint>& waypoints() const override;
+
+ private:
+  BehaviourState carry(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
+
+  int object_;
+  std::optional<Vec2> target_;
+  bool release_goal_;
+  Phase phase_;
+  std::unique_ptr<Behaviour> fix_;  // DisassembleObject running inside this release
+  std::unique_ptr<GlobalGuide> guide_;
+  std::optional<ProgressChecker> progress_;
+  std::uint64_t gripper_id_{0};
+  std::optional<std::pair<bool, std::string>> gripper_answer_;
+  BackUp back_off_;
+};
+
+}  // namespace rimp::reactive

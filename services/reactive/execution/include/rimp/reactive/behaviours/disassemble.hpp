@@ -1,0 +1,51 @@
+// Fix mode (reactive.md §6, a reconstruction): DisassembleObject(j, x**) while ReleaseObject(i)
+// is blocked by the movable object j: set i down where it is, grasp j, carry it to x**, release
+// it (its position is remembered, paper Remark 1), grasp i again. A failure on the way first
+// restores what the symbolic controller believes (i in the gripper) and then reports Blocked.
+#pragma once
+
+#include "rimp/reactive/behaviours/behaviour.hpp"
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+
+namespace rimp::reactive {
+
+/// The object that blocks releasing `carried` at `goal`: one occupying the release spot, or,
+/// when the carried body stalled, the nearest one within params.blocker_stall_gap of it.
+std::optional<int> blockerOf(const ExecutionContext& ctx, int carried, const Vec2& goal, const Vec2& carried_centre,
+                             bool stalled);
+
+/// x** for `object`: candidates on rings around it, reachable while carrying it, away from the
+/// way the blocked release takes to `goal` (more than 2 (r + rho_max) + rho from a path computed
+/// without it), outside every task region; the cheapest by carry distance plus a share of the
+/// distance to the robot.
+std::optional<Vec2> dropPoint(const ExecutionContext& ctx, int object, const Vec2& robot, const Vec2& goal);
+
+class DisassembleBehaviour final : public Behaviour {
+ public:
+  /// carried: i (set down, then grasped again); blocker: j; drop: x**.
+  DisassembleBehaviour(int carried, int blocker, const Vec2& drop);
+  std::string name() const override;
+  int object() const override { return blocker_; }
+  BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
+  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const informative::PlanResult& plan) override;
+  void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
+  bool waitingForPeer() const override;
+  const std::vector<informative::PlannedWaypoint>& waypoints() const override;
+
+ private:
+  BehaviourState subFailed(ExecutionContext& ctx, const StepInput& in, StepOutput& out, const BehaviourResult& r);
+
+  int carried_;
+  int blocker_;
+  Vec2 drop_;
+  std::deque<std::unique_ptr<Behaviour>> agenda_;
+  // Set once a sub-step failed: the failure to report after i is in the gripper again.
+  std::optional<std::pair<FailureReason, std::string>> restoring_;
+};
+
+}  // namespace rimp::reactive

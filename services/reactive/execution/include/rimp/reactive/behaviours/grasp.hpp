@@ -1,0 +1,65 @@
+// GraspObject(i) (paper §V): ask the informative planner for waypoints, follow them measuring
+// on the way (replanning when the monitor fires), approach x* (a grasp point on the ring around
+// the online mean), wait there until the object is localized, face it and grip.
+#pragma once
+
+#include "rimp/reactive/behaviours/behaviour.hpp"
+#include "rimp/reactive/behaviours/recovery.hpp"
+
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace rimp::reactive {
+
+/// A collision-free grasp point for `object` on the ring of radius r + rho + approach_margin
+/// around `centre`, nearest `from`, with params.grasp_clearance around the body if any has it,
+/// else params.grasp_min_clearance; never within failed_approach_radius of a `failed` one.
+std::optional<Vec2> graspPoint(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& from,
+                               const std::vector<Vec2>& failed = {});
+
+class GraspBehaviour final : public Behaviour {
+ public:
+  enum class Phase { Start, WaitPlan, Follow, Approach, Face, WaitGrip };
+
+  explicit GraspBehaviour(int object, PlanReason reason = PlanReason::Initial) : object_(object), reason_(reason) {}
+  std::string name() const override { return "grasp " + std::to_string(object_); }
+  int object() const override { return object_; }
+  void start(ExecutionContext& ctx, const StepInput& in) override;
+  BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
+  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const informative::PlanResult& plan) override;
+  void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
+  bool waitingForPeer() const override;
+  const std::vector<informative::PlannedWaypoint>& waypoints() const override { return waypoints_; }
+  Phase phase() const { return phase_; }
+
+ private:
+  BehaviourState follow(ExecutionContext& ctx, const StepInput& in, StepOutput& out, const ObjectBeliefState& b);
+  BehaviourState approach(ExecutionContext& ctx, const StepInput& in, StepOutput& out, const ObjectBeliefState& b);
+  BehaviourState requestPlan(ExecutionContext& ctx, const StepInput& in, StepOutput& out, PlanReason reason);
+
+  int object_;
+  PlanReason reason_;
+  Phase phase_{Phase::Start};
+  std::uint64_t request_id_{0};
+  double plan_time_{0.0};
+  std::optional<std::string> plan_failure_;
+  std::vector<informative::PlannedWaypoint> waypoints_;  // w(0..F), then x*
+  std::size_t k_{1};
+  int skipped_{0};                       // waypoints skipped since the last plan (unreachable)
+  Vec2 approach_{0.0, 0.0};
+  Vec2 approach_for_mean_{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // the mean approach_ was chosen for
+  int grip_retries_{0};
+  std::vector<Vec2> failed_approaches_;  // grasp points the robot could not reach
+  std::optional<Vec2> prior_mean_;       // ExecutorParams::informative off: where it grasps
+  std::uint64_t gripper_id_{0};
+  std::optional<std::pair<bool, std::string>> gripper_answer_;
+  std::unique_ptr<GlobalGuide> guide_;
+  std::optional<ProgressChecker> progress_;
+  BackUp recovery_;
+};
+
+}  // namespace rimp::reactive

@@ -1,0 +1,81 @@
+// What every behaviour of the executor works with: the parts (belief tracker, sensed map, the
+// reactive law, the replan monitor), the action's counters, and the few services they share
+// (drive the law towards a target with a progress check, ask for a plan, command the gripper).
+// The executor owns one and hands it to the behaviour it runs.
+#pragma once
+
+#include "rimp/reactive/belief_tracker.hpp"
+#include "rimp/reactive/controller.hpp"
+#include "rimp/reactive/execution_types.hpp"
+#include "rimp/reactive/executor_params.hpp"
+#include "rimp/reactive/guide.hpp"
+#include "rimp/reactive/progress_checker.hpp"
+#include "rimp/reactive/replan_monitor.hpp"
+#include "rimp/reactive/sensed_map.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace rimp::reactive {
+
+class ExecutionContext {
+ public:
+  ExecutionContext(const scenario::Knowledge& knowledge, const ExecutorParams& params,
+                   const ReactiveController& controller, BeliefTracker& beliefs, SensedMap& map)
+      : knowledge(knowledge), params(params), controller(controller), tracker(beliefs), map(map),
+        monitor(knowledge.thresholds) {}
+
+  const scenario::Knowledge& knowledge;
+  const ExecutorParams& params;
+  const ReactiveController& controller;
+  BeliefTracker& tracker;
+  SensedMap& map;
+  ReplanMonitor monitor;
+  ExecutorStatus status;     ///< of the running action
+  int plans{0};              ///< plan requests of the running action (its budget: params.max_replans)
+  double now{0.0};           ///< time of the step being run
+  geometry::Pose2 pose;      ///< pose of the step being run
+
+  const std::vector<ObjectBeliefState>& beliefs() const { return tracker.beliefs(); }
+  const ObjectBeliefState* belief(int id) const { return tracker.belief(id); }
+  double robotRadius() const { return knowledge.robot.radius; }
+
+  bool freeForDisk(const Vec2& p, double radius, int ignore_object) const {
+    return map.freeForDisk(p, radius, ignore_object, beliefs());
+  }
+  /// Cell centres from `from` to `goal` for a disk of `radius`; {from, goal} when none (found false).
+  std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
+                             bool& found) const;
+
+  /// A fresh guide of the kind params.guide names, and a fresh progress checker.
+  std::unique_ptr<GlobalGuide> makeGuide() const;
+  ProgressChecker makeProgressChecker() const {
+    return ProgressChecker(params.stall_progress, knowledge.controller.stall_time);
+  }
+  /// Asks the guide for the law's target; a new leg restarts the progress clock, a new route
+  /// rebases its measure.
+  GuideAnswer guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const;
+
+  /// One step of the reactive law (forward, reverse or turning in place; every command is the
+  /// law's); writes v, omega into out.
+  Command lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode,
+                  std::optional<double> carried_radius = std::nullopt) const;
+  /// The forward law towards target (carried_radius: carrying an object of that radius), with
+  /// `remaining` as the progress measure. True when stalled: the law stopped (blocked, inside a
+  /// familiar obstacle) or no progress for controller.stall_time.
+  bool drive(const StepInput& in, StepOutput& out, const Vec2& target, std::optional<double> carried_radius,
+             double remaining, ProgressChecker& progress) const;
+
+  /// A plan request for `object` from the current pose and beliefs; returns its id.
+  std::uint64_t requestPlan(const StepInput& in, StepOutput& out, int object, PlanReason reason);
+  /// A gripper command; returns its id.
+  std::uint64_t gripper(StepOutput& out, bool grasp, int object);
+
+ private:
+  std::uint64_t next_request_id_{1};
+  std::uint64_t next_gripper_id_{1};
+};
+
+}  // namespace rimp::reactive

@@ -1,0 +1,90 @@
+// The global guide (Nav2's global planner slot): where the reactive law is sent on the way to a
+// goal. `grid` (a reconstruction, not the paper's): a 4-connected grid path for a disk wide
+// enough to turn the body, whose look-ahead point is the law's target, so that the greedy law is
+// led around dead ends it cannot leave alone. `none`: the goal itself, the paper's controller
+// alone (rimp-reactive --guide none).
+#pragma once
+
+#include "rimp/geometry/polygon.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace rimp::reactive {
+
+using geometry::Vec2;
+
+struct GuideRequest {
+  Vec2 body;                  ///< the point the law moves (robot centre, or x_c carrying)
+  Vec2 goal;
+  double radius{0.0};         ///< disk the path must fit (room to turn)
+  double narrow_radius{0.0};  ///< ... failing that, this one (0: none); failing that, straight on
+  double law_radius{0.0};     ///< the law's body radius (its dilated familiar polygons)
+  int ignore_object{0};       ///< the object the body is about to grasp or carries
+  double now{0.0};
+};
+
+struct GuideAnswer {
+  Vec2 target;             ///< the law's target this step
+  double remaining{0.0};   ///< distance still to go along the guide (the progress measure)
+  bool new_leg{false};     ///< first answer since reset(): the progress clock restarts
+  bool refreshed{false};   ///< the guide changed its route: progress is measured anew
+};
+
+class GlobalGuide {
+ public:
+  virtual ~GlobalGuide() = default;
+  virtual const char* name() const = 0;
+  virtual GuideAnswer next(const GuideRequest& request) = 0;
+  /// The next request starts a new leg (from wherever the body then is).
+  virtual void reset() = 0;
+  /// The route being followed (body to goal), empty for none.
+  virtual const std::vector<Vec2>& route() const = 0;
+};
+
+/// The goal itself; remaining is the straight distance.
+class NoGuide final : public GlobalGuide {
+ public:
+  const char* name() const override { return "none"; }
+  GuideAnswer next(const GuideRequest& request) override;
+  void reset() override { started_ = false; }
+  const std::vector<Vec2>& route() const override { return empty_; }
+
+ private:
+  bool started_{false};
+  Vec2 goal_{0.0, 0.0};
+  std::vector<Vec2> empty_;
+};
+
+struct GridGuideParams {
+  double lookahead{1.0};  ///< [m]
+  double refresh{5.0};    ///< [s]
+};
+
+class GridGuide final : public GlobalGuide {
+ public:
+  /// A path of cell centres from `from` to `goal` for a disk of `radius` (found = false: none).
+  using PathSearch = std::function<std::vector<Vec2>(const Vec2& from, const Vec2& goal, double radius,
+                                                     int ignore_object, bool& found)>;
+  /// Whether a point is usable as the law's target for a body of law_radius (outside the law's
+  /// dilated familiar polygons).
+  using Usable = std::function<bool(const Vec2& p, double law_radius)>;
+
+  GridGuide(PathSearch search, Usable usable, GridGuideParams params)
+      : search_(std::move(search)), usable_(std::move(usable)), params_(params) {}
+  const char* name() const override { return "grid"; }
+  GuideAnswer next(const GuideRequest& request) override;
+  void reset() override { path_.clear(); }
+  const std::vector<Vec2>& route() const override { return path_; }
+
+ private:
+  PathSearch search_;
+  Usable usable_;
+  GridGuideParams params_;
+  std::vector<Vec2> path_;
+  double path_time_{-1e9};
+};
+
+}  // namespace rimp::reactive

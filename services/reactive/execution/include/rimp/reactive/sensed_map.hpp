@@ -1,0 +1,75 @@
+// What the executor knows of the obstacles (one place): the known and recognized polygons and the
+// unknown obstacles' scan returns, stored on a grid of cells with the time each was first seen,
+// carved where later rays pass beyond them, clustered into convex hulls; the clearance queries
+// every behaviour asks (is a disk free here, is this point in something sensed since t) and the
+// map the informative planner is sent.
+#pragma once
+
+#include "rimp/geometry/grid_search.hpp"
+#include "rimp/informative/plan_request.hpp"
+#include "rimp/reactive/belief_tracker.hpp"
+#include "rimp/reactive/executor_params.hpp"
+#include "rimp/reactive/local_free_space.hpp"
+
+#include <map>
+#include <optional>
+#include <utility>
+#include <vector>
+
+namespace rimp::reactive {
+
+class SensedMap {
+ public:
+  struct Cluster {
+    std::vector<Vec2> points;
+    Polygon hull;        ///< convex hull of the points (CCW)
+    double newest{0.0};  ///< when its newest point was first seen
+  };
+
+  SensedMap(const scenario::Knowledge& knowledge, const ExecutorParams& params);
+
+  /// The polygons identified so far (replaces the list).
+  void setRecognized(const std::vector<scenario::NamedPolygon>& recognized) { recognized_ = recognized; }
+  const std::vector<scenario::NamedPolygon>& recognized() const { return recognized_; }
+
+  /// Carves and adds the returns of one scan taken at `pose`; returns whether the map changed.
+  /// Returns explained by the boundary, a familiar polygon or an object's belief are not stored.
+  bool update(const geometry::Pose2& pose, const Scan& scan, double time,
+              const std::vector<ObjectBeliefState>& beliefs);
+
+  /// Stored points less those the beliefs explain as movable objects, clustered over
+  /// neighbouring cells. Unknown obstacles are convex (paper §II), so the hull of one obstacle's
+  /// returns lies inside it, up to the scan noise.
+  std::vector<Cluster> clusters(const std::vector<ObjectBeliefState>& beliefs) const;
+
+  /// A disk of `radius` at p lies inside the workspace and clear of every familiar polygon,
+  /// sensed point and object other than `ignore_object` (and the held one).
+  bool freeForDisk(const Vec2& p, double radius, int ignore_object, const std::vector<ObjectBeliefState>& beliefs) const;
+
+  /// Condition (iii): a disk of `radius` at p touches a return sensed after `since`, or p lies
+  /// inside the hull of a cluster with such a return; recognized polygons count as sensed.
+  bool nearSensedSince(const Vec2& p, double radius, double since, const std::vector<ObjectBeliefState>& beliefs) const;
+
+  /// The map as the planner should see it: familiar polygons, sensed clusters (hulls, or small
+  /// disks where a hull would reach the robot at `robot`), and the objects other than
+  /// `except_object` as disks at their means (shrunk to clear the robot).
+  informative::PlanningMap planningMap(int except_object, const std::vector<ObjectBeliefState>& beliefs,
+                                       const Vec2& robot) const;
+
+  /// Breadth-first search on the corridor grid over the centres free for a disk of `radius`
+  /// (see freeForDisk); with a goal it stops there.
+  geometry::GridSearchResult search(const Vec2& from, double radius, int ignore_object,
+                                    const std::vector<ObjectBeliefState>& beliefs,
+                                    const std::optional<Vec2>& goal = std::nullopt) const;
+
+  std::size_t size() const { return sensed_.size(); }
+
+ private:
+  const scenario::Knowledge& knowledge_;
+  const ExecutorParams& params_;
+  std::vector<scenario::NamedPolygon> recognized_;
+  // Sensed unknown-obstacle points on a grid: cell -> (point, time first seen).
+  std::map<std::pair<long, long>, std::pair<Vec2, double>> sensed_;
+};
+
+}  // namespace rimp::reactive

@@ -1,0 +1,251 @@
+#include "rimp/reactive/behaviours/grasp.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <limits>
+
+namespace rimp::reactive {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
+
+}  // namespace
+
+std::optional<Vec2> graspPoint(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& from,
+                               const std::vector<Vec2>& failed) {
+  const ObjectBeliefState* b = ctx.belief(object);
+  if (b == nullptr) return std::nullopt;
+  const auto& P = ctx.params;
+  const double r = ctx.robotRadius();
+  const double ring = r + b->radius + P.approach_margin;
+  // (reconstruction) A grasp point with room around the body first: one that clears a wall by a
+  // centimetre is where the law slows to a crawl and stalls. Points whose approach already
+  // failed are not chosen again.
+  for (double clearance : {P.grasp_clearance, P.grasp_min_clearance}) {
+    std::optional<Vec2> best;
+    double best_distance = kInf;
+    for (int a = 0; a < P.grasp_ring_samples; ++a) {
+      const double angle = 2.0 * M_PI * a / P.grasp_ring_samples;
+      const Vec2 c = centre + ring * heading(angle);
+      bool tried = false;
+      for (const auto& f : failed) tried = tried || (f - c).norm() < P.failed_approach_radius;
+      if (tried || !ctx.freeForDisk(c, r + clearance, object)) continue;
+      const double d = (c - from).norm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = c;
+      }
+    }
+    if (best) return best;
+  }
+  return std::nullopt;
+}
+
+void GraspBehaviour::start(ExecutionContext& ctx, const StepInput& in) {
+  guide_ = ctx.makeGuide();
+  progress_ = ctx.makeProgressChecker();
+}
+
+bool GraspBehaviour::waitingForPeer() const {
+  if (phase_ == Phase::WaitPlan) return !plan_failure_;
+  if (phase_ == Phase::WaitGrip) return !gripper_answer_;
+  return false;
+}
+
+void GraspBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id, const informative::PlanResult& result) {
+  if (phase_ != Phase::WaitPlan || request_id_ != request_id) return;
+  if (result.outcome == informative::PlanOutcome::found && result.waypoints.size() >= 1) {
+    waypoints_ = result.waypoints;
+    k_ = 1;
+    phase_ = Phase::Follow;
+    plan_time_ = ctx.now;
+    if (guide_) guide_->reset();
+  } else if (result.outcome == informative::PlanOutcome::interrupted) {
+    // A newer request of ours is pending; its answer will come.
+  } else {
+    plan_failure_ = std::string(informative::toString(result.outcome)) + ": " + result.reason;
+  }
+}
+
+void GraspBehaviour::onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {
+  if (phase_ != Phase::WaitGrip || gripper_id_ != command_id) return;
+  gripper_answer_ = std::make_pair(accepted, reason);
+}
+
+BehaviourState GraspBehaviour::requestPlan(ExecutionContext& ctx, const StepInput& in, StepOutput& out,
+                                           PlanReason reason) {
+  request_id_ = ctx.requestPlan(in, out, object_, reason);
+  phase_ = Phase::WaitPlan;
+  plan_failure_.reset();
+  waypoints_.clear();
+  return BehaviourState::Running;
+}
+
+BehaviourState GraspBehaviour::step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
+  const ObjectBeliefState& b = *ctx.belief(object_);
+  const std::string self = "object " + std::to_string(object_);
+  if (in.held_object == object_) return BehaviourState::Succeeded;  // in hand
+  if (in.held_object != 0)
+    return fail(FailureReason::Gripper,
+                "cannot grasp object " + std::to_string(object_) + " while holding " + std::to_string(in.held_object));
+  switch (phase_) {
+    case Phase::Start:
+      if (!ctx.params.informative) {
+        // Baseline without informative planning: straight to the (prior) mean, grasp there.
+        prior_mean_ = b.mean;
+        phase_ = Phase::Approach;
+        spdlog::info("reactive: GraspObject({}) without informative planning: grasping at the mean {}", object_,
+                     geometry::toString(b.mean));
+        return BehaviourState::Again;
+      }
+      ctx.status.phase = "grasp " + std::to_string(object_) + ": waiting for a plan";
+      return requestPlan(ctx, in, out, reason_);
+    case Phase::WaitPlan:
+      if (plan_failure_) return fail(FailureReason::NoPlan, self + ": " + *plan_failure_);
+      return BehaviourState::Running;  // hold still while the planner works
+    case Phase::Follow: return follow(ctx, in, out, b);
+    case Phase::Approach: return approach(ctx, in, out, b);
+    case Phase::Face: {
+      const Vec2 face_at = prior_mean_.value_or(b.mean);
+      const Vec2 d = face_at - in.pose.position;
+      const double bearing = geometry::wrapAngle(std::atan2(d.y(), d.x()) - in.pose.psi);
+      ctx.status.phase = "grasp " + std::to_string(object_) + ": facing";
+      if (std::abs(bearing) <= ctx.params.face_tolerance) {
+        gripper_id_ = ctx.gripper(out, true, object_);
+        gripper_answer_.reset();
+        phase_ = Phase::WaitGrip;
+        return BehaviourState::Running;
+      }
+      // The law turning in place towards the object (a disk sweeps no new area doing so).
+      ctx.lawStep(in, out, face_at, DriveMode::kTurn);
+      return BehaviourState::Running;
+    }
+    case Phase::WaitGrip:
+      if (!gripper_answer_) return BehaviourState::Running;
+      if (gripper_answer_->first) return BehaviourState::Running;  // succeeded once RobotState shows it held
+      if (++grip_retries_ > ctx.params.max_grip_retries)
+        return fail(FailureReason::Gripper,
+                    "grasp of object " + std::to_string(object_) + " refused: " + gripper_answer_->second);
+      spdlog::info("reactive: grasp refused ({}); approaching again", gripper_answer_->second);
+      phase_ = Phase::Approach;
+      approach_for_mean_ = Vec2(kInf, kInf);
+      return BehaviourState::Running;
+  }
+  return BehaviourState::Running;
+}
+
+BehaviourState GraspBehaviour::follow(ExecutionContext& ctx, const StepInput& in, StepOutput& out,
+                                      const ObjectBeliefState& b) {
+  const auto& P = ctx.params;
+  const double r = ctx.robotRadius();
+  const std::size_t F = waypoints_.size() - 1;  // index of x*
+  if (k_ >= F) {
+    // Past the last waypoint the target is x* (paper §V): approach it, measuring on the way;
+    // the grasp itself waits until the object is localized.
+    phase_ = Phase::Approach;
+    return BehaviourState::Again;
+  }
+  const auto& w = waypoints_[k_];
+  ctx.status.phase = "grasp " + std::to_string(object_) + ": waypoint " + std::to_string(k_) + "/" +
+                     std::to_string(F - 1);
+  if ((in.pose.position - w.position).norm() <= ctx.knowledge.controller.waypoint_tolerance) {
+    guide_->reset();  // the next leg has its own path and stall clock
+    // At w(k): the replanning conditions of paper §V-B against the plan's statistics.
+    auto firing = ctx.monitor.atWaypoint(k_, b, w, waypoints_[k_ + 1].position, k_ + 1 < F, [&](const Vec2& p) {
+      return ctx.map.nearSensedSince(p, r, plan_time_, ctx.beliefs());
+    });
+    if (firing && !P.replan) {
+      spdlog::info("reactive: replanning is off (baseline): following the plan on");
+      firing.reset();
+    }
+    if (firing) {
+      if (ctx.plans > P.max_replans)
+        return fail(FailureReason::CannotLocalize,
+                    "object " + std::to_string(object_) + ": still replanning after " + std::to_string(ctx.plans) +
+                        " plans");
+      return requestPlan(ctx, in, out, firing->reason);
+    }
+    ++k_;
+    return BehaviourState::Again;
+  }
+  // (reconstruction) The waypoints are viewpoints planned for the robot's bare disk, often with
+  // centimetres to spare. The law alone can sit at a fixed point in front of such a gap (a
+  // waypoint inside a wall's collar maps far away in model space), and a new plan from the same
+  // start gives the same waypoint. So the robot follows the guide to w(k) (as for the grasp
+  // approach), and a waypoint it still cannot reach is skipped: it is a place to measure from,
+  // and the conditions at the next waypoint reached (or at x*) replan when the measurements it
+  // would have given are missing.
+  const auto rec = recovery_.step(ctx, in, out);
+  if (rec == BackUp::State::Running) return BehaviourState::Running;
+  if (rec == BackUp::State::Finished) guide_->reset();  // the next leg starts from here
+  const GuideAnswer a = ctx.guide(*guide_, *progress_,
+                                  {in.pose.position, w.position, r + P.approach_path_margin,
+                                   r + P.waypoint_path_margin, r, object_, in.time});
+  if (ctx.drive(in, out, a.target, std::nullopt, a.remaining, *progress_)) {
+    recovery_.startIfPressed(ctx, in);
+    ++skipped_;
+    spdlog::info("reactive: no progress towards w({}) = {} for {:.0f} s: skipping it ({} skipped)", k_,
+                 geometry::toString(w.position), ctx.knowledge.controller.stall_time, skipped_);
+    if (const auto firing = ctx.monitor.afterSkipping(skipped_, P.max_skipped_waypoints,
+                                                      ctx.knowledge.controller.stall_time)) {
+      if (ctx.plans > P.max_replans || !P.replan)
+        return fail(FailureReason::Unreachable, "waypoints of object " + std::to_string(object_) + " cannot be reached");
+      skipped_ = 0;
+      return requestPlan(ctx, in, out, firing->reason);
+    }
+    ++k_;
+    guide_->reset();
+  }
+  return BehaviourState::Running;
+}
+
+BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& in, StepOutput& out,
+                                        const ObjectBeliefState& b) {
+  const auto& P = ctx.params;
+  const double r = ctx.robotRadius();
+  const Vec2 grasp_at = prior_mean_.value_or(b.mean);
+  if ((grasp_at - approach_for_mean_).norm() > P.approach_reselect_shift) {
+    const auto point = graspPoint(ctx, object_, grasp_at, in.pose.position, failed_approaches_);
+    if (!point) return fail(FailureReason::Unreachable, "no free grasp point around object " + std::to_string(object_));
+    approach_ = *point;
+    approach_for_mean_ = grasp_at;
+  }
+  ctx.status.phase = "grasp " + std::to_string(object_) + ": approaching";
+  if ((in.pose.position - approach_).norm() <= P.approach_tolerance) {
+    if (P.informative) {
+      if (const auto firing = ctx.monitor.atGraspPoint(b)) {
+        // At x* and still det Sigma_i > eps: grasping is unsafe (paper §II-B); plan anew from
+        // the online belief.
+        if (ctx.plans > P.max_replans || !P.replan)
+          return fail(FailureReason::CannotLocalize,
+                      "det Sigma_" + std::to_string(object_) + " = " + std::to_string(firing->value) +
+                          " > eps = " + std::to_string(firing->threshold) + " after " + std::to_string(ctx.plans) +
+                          " plans");
+        return requestPlan(ctx, in, out, firing->reason);
+      }
+    }
+    phase_ = Phase::Face;
+    return BehaviourState::Again;
+  }
+  const auto rec = recovery_.step(ctx, in, out);
+  if (rec == BackUp::State::Running) return BehaviourState::Running;
+  if (rec == BackUp::State::Finished) guide_->reset();
+  const GuideAnswer a =
+      ctx.guide(*guide_, *progress_, {in.pose.position, approach_, r + P.approach_path_margin, 0.0, r, object_, in.time});
+  if (ctx.drive(in, out, a.target, std::nullopt, a.remaining, *progress_)) {
+    recovery_.startIfPressed(ctx, in);
+    guide_->reset();
+    failed_approaches_.push_back(approach_);
+    spdlog::info("reactive: no progress towards the grasp point {} of object {}", geometry::toString(approach_),
+                 object_);
+    if (++grip_retries_ > P.max_grip_retries)
+      return fail(FailureReason::Unreachable, "cannot reach the grasp point " + geometry::toString(approach_) +
+                                                  " of object " + std::to_string(object_));
+    approach_for_mean_ = Vec2(kInf, kInf);  // choose again
+  }
+  return BehaviourState::Running;
+}
+
+}  // namespace rimp::reactive

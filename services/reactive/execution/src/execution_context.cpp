@@ -1,0 +1,110 @@
+#include "rimp/reactive/execution_context.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace rimp::reactive {
+
+std::vector<Vec2> ExecutionContext::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
+                                             bool& found) const {
+  const auto r = map.search(from, radius, ignore_object, beliefs(), goal);
+  found = r.reached_goal;
+  if (!found) return {from, goal};  // no grid path: the straight segment is the best guess
+  return r.path();
+}
+
+std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide() const {
+  if (params.guide == "none") return std::make_unique<NoGuide>();
+  auto search = [this](const Vec2& from, const Vec2& goal, double radius, int ignore, bool& found) {
+    return corridor(from, goal, radius, ignore, found);
+  };
+  auto usable = [this](const Vec2& p, double law_radius) {
+    const auto law_map = controller.map(law_radius);
+    return !law_map || !law_map->insideObstacle(p);
+  };
+  return std::make_unique<GridGuide>(search, usable, GridGuideParams{params.carry_lookahead, params.carry_path_refresh});
+}
+
+GuideAnswer ExecutionContext::guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const {
+  const GuideAnswer a = guide.next(request);
+  if (a.new_leg) progress.reset(request.now);
+  if (a.refreshed) progress.rebase(a.remaining);
+  return a;
+}
+
+Command ExecutionContext::lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode,
+                                  std::optional<double> carried_radius) const {
+  Observation o;
+  o.pose = in.pose;
+  o.scan = *in.scan;
+  o.target = target;
+  o.drive = mode;
+  o.carried_radius = carried_radius;
+  Command c;
+  try {
+    c = controller.step(o);
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("reactive: control step refused: {}", e.what());
+    c = Command{};
+    c.status = CommandStatus::kBlocked;
+  }
+  out.v = c.v;
+  out.omega = c.omega;
+  return c;
+}
+
+bool ExecutionContext::drive(const StepInput& in, StepOutput& out, const Vec2& target,
+                             std::optional<double> carried_radius, double remaining, ProgressChecker& progress) const {
+  const bool no_progress = progress.check(remaining, in.time);
+  const Command c = lawStep(in, out, target, DriveMode::kForward, carried_radius);
+  spdlog::trace("reactive: t = {:.2f} x = {} psi = {:.2f} target {} -> v = {:.3f} omega = {:.3f} status {} safety {:.3f}{} model {} -> {} det Dh {:.3f} masked {}",
+                in.time, geometry::toString(in.pose.position), in.pose.psi, geometry::toString(target), c.v,
+                c.omega, static_cast<int>(c.status), c.safety_scale, c.safety_turn_only ? " (turn only)" : "",
+                geometry::toString(c.model_position), geometry::toString(c.model_target), c.det_Dh, c.masked_rays);
+  if (c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle) {
+    spdlog::debug("reactive: control law stopped ({}) at {} towards {}",
+                  c.status == CommandStatus::kBlocked ? "empty local free space" : "inside a familiar obstacle",
+                  geometry::toString(in.pose.position), geometry::toString(target));
+  }
+  return c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle || no_progress;
+}
+
+std::uint64_t ExecutionContext::requestPlan(const StepInput& in, StepOutput& out, int object, PlanReason reason) {
+  ++plans;
+  if (reason != PlanReason::Initial && reason != PlanReason::FixMode) {
+    ++status.replans;
+    status.replan_reasons.push_back(reason);
+  }
+  PlanRequestOut req;
+  req.request_id = next_request_id_++;
+  req.reason = reason;
+  auto& r = req.request;
+  r.object_id = object;
+  r.start = in.pose;
+  for (const auto& b : beliefs()) {
+    informative::PriorObject o;
+    o.id = b.id;
+    o.radius = b.radius;
+    o.mean = b.mean;
+    o.covariance = b.covariance;
+    r.objects.push_back(o);
+  }
+  r.map = map.planningMap(object, beliefs(), in.pose.position);
+  r.robot_radius = knowledge.robot.radius;
+  r.sensor = knowledge.sensor;
+  r.eps = knowledge.thresholds.eps;
+  r.params = knowledge.planner;
+  r.params.seed = knowledge.planner.seed + req.request_id;  // distinct, reproducible per request
+  out.plan_request = req;
+  return req.request_id;
+}
+
+std::uint64_t ExecutionContext::gripper(StepOutput& out, bool grasp, int object) {
+  GripperRequestOut g{next_gripper_id_++, grasp, object};
+  out.gripper = g;
+  return g.command_id;
+}
+
+}  // namespace rimp::reactive

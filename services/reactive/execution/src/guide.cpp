@@ -1,0 +1,61 @@
+#include "rimp/reactive/guide.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <optional>
+
+namespace rimp::reactive {
+
+GuideAnswer NoGuide::next(const GuideRequest& q) {
+  GuideAnswer a;
+  a.target = q.goal;
+  a.remaining = (q.body - q.goal).norm();
+  a.new_leg = !started_;
+  a.refreshed = started_ && (goal_ - q.goal).norm() > 1e-9;
+  started_ = true;
+  goal_ = q.goal;
+  return a;
+}
+
+GuideAnswer GridGuide::next(const GuideRequest& q) {
+  GuideAnswer a;
+  a.new_leg = path_.empty();
+  if (path_.empty() || q.now - path_time_ > params_.refresh || (path_.back() - q.goal).norm() > 1e-9) {
+    a.refreshed = true;
+    // First a path wide enough to turn the body in place anywhere on it; failing that (a gap
+    // the body passes only lengthwise) one for `narrow_radius`; failing that, straight on.
+    bool found = false;
+    path_ = search_(q.body, q.goal, q.radius, q.ignore_object, found);
+    if (!found && q.narrow_radius > 0.0) path_ = search_(q.body, q.goal, q.narrow_radius, q.ignore_object, found);
+    // Straight on: the goal alone, so progress is the straight distance from wherever the body is.
+    if (!found) path_ = {q.goal};
+    path_.back() = q.goal;
+    path_time_ = q.now;
+    spdlog::debug("reactive: path from {} to {}: {} cells", geometry::toString(q.body), geometry::toString(q.goal),
+                  path_.size());
+  }
+  std::size_t nearest = 0;
+  for (std::size_t k = 0; k < path_.size(); ++k)
+    if ((path_[k] - q.body).norm() < (path_[nearest] - q.body).norm()) nearest = k;
+  a.remaining = (path_[nearest] - q.body).norm();
+  for (std::size_t k = nearest; k + 1 < path_.size(); ++k) a.remaining += (path_[k + 1] - path_[k]).norm();
+  // The look-ahead point must lie outside the familiar polygons as the law dilates them (for
+  // its body radius): a grid cell centre that clears the polygon by the grid's disk can still
+  // be inside the law's dilated, simplified polygon near a corner, and the law stops dead on
+  // such a target. So the farthest usable path point within the look-ahead is taken.
+  auto usable = [&](const Vec2& p) { return !usable_ || usable_(p, q.law_radius); };
+  double along = 0.0;
+  std::optional<Vec2> pick;
+  a.target = q.goal;
+  for (std::size_t k = nearest; k + 1 < path_.size(); ++k) {
+    along += (path_[k + 1] - path_[k]).norm();
+    if (along >= params_.lookahead) {
+      a.target = (usable(path_[k + 1]) || !pick) ? path_[k + 1] : *pick;
+      return a;
+    }
+    if (usable(path_[k + 1])) pick = path_[k + 1];
+  }
+  return a;
+}
+
+}  // namespace rimp::reactive

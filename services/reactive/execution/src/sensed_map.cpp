@@ -1,0 +1,190 @@
+#include "rimp/reactive/sensed_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace rimp::reactive {
+namespace {
+
+Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
+
+}  // namespace
+
+SensedMap::SensedMap(const scenario::Knowledge& knowledge, const ExecutorParams& params)
+    : knowledge_(knowledge), params_(params) {}
+
+bool SensedMap::update(const geometry::Pose2& pose, const Scan& scan, double time,
+                       const std::vector<ObjectBeliefState>& beliefs) {
+  bool changed = false;
+  const auto& boundary = knowledge_.workspace.boundary;
+  const auto& P = params_;
+  // (reconstruction) Free-space carving: a stored point that a ray now passes clearly beyond
+  // is gone (a movable object that was moved, or returns on an object recorded while its
+  // belief was still elsewhere); otherwise such phantoms block the corridors for good.
+  const std::size_t n = scan.angles.size();
+  const double dtheta = n > 1 ? (scan.angles.back() - scan.angles.front()) / static_cast<double>(n - 1) : 0.0;
+  for (auto it = sensed_.begin(); it != sensed_.end();) {
+    const Vec2 d = it->second.first - pose.position;
+    const double dist = d.norm();
+    bool carved = false;
+    if (n > 0 && dist < scan.range_max - P.carve_range_margin && dist > P.carve_min_distance) {
+      const double bearing = geometry::wrapAngle(std::atan2(d.y(), d.x()) - pose.psi);
+      const auto k = std::lower_bound(scan.angles.begin(), scan.angles.end(), bearing);
+      for (auto c : {k, k == scan.angles.begin() ? k : k - 1}) {
+        if (c == scan.angles.end()) continue;
+        const std::size_t j = static_cast<std::size_t>(c - scan.angles.begin());
+        const double lateral = dist * std::abs(geometry::wrapAngle(scan.angles[j] - bearing));
+        const double rj = std::isfinite(scan.ranges[j]) ? scan.ranges[j] : scan.range_max;
+        if (lateral < std::min(0.5 * dist * dtheta, P.carve_lateral) + 1e-9 && rj > dist + P.carve_beyond)
+          carved = true;
+      }
+    }
+    if (carved) {
+      it = sensed_.erase(it);
+      changed = true;
+    } else {
+      ++it;
+    }
+  }
+  for (std::size_t j = 0; j < scan.ranges.size(); ++j) {
+    const double range = scan.ranges[j];
+    if (!std::isfinite(range) || range <= scan.range_cutoff || range >= scan.range_max - 1e-6) continue;
+    const Vec2 p = pose.position + range * heading(pose.psi + scan.angles[j]);
+    // Returns explained by what is already known are not new obstacles.
+    if (!geometry::contains(boundary, p) || geometry::distanceToBoundary(boundary, p) < P.known_return_margin) continue;
+    bool known = false;
+    for (const auto& poly : knowledge_.workspace.known)
+      if (geometry::signedDistance(poly.vertices, p) < P.known_return_margin) known = true;
+    for (const auto& poly : recognized_)
+      if (!known && geometry::signedDistance(poly.vertices, p) < P.known_return_margin) known = true;
+    // Returns on a movable object are not obstacles of the map; the carried object is where
+    // the gripper holds it (the simulator's scanner sees through it), so only returns inside
+    // its own disk are discarded: what touches it from outside is a real obstacle.
+    for (const auto& b : beliefs)
+      if (!known && (p - b.mean).norm() < b.radius + (b.held ? P.held_return_margin : P.object_return_margin))
+        known = true;
+    if (known) continue;
+    const std::pair<long, long> cell{static_cast<long>(std::floor(p.x() / P.sensed_cell)),
+                                     static_cast<long>(std::floor(p.y() / P.sensed_cell))};
+    if (sensed_.emplace(cell, std::make_pair(p, time)).second) changed = true;
+  }
+  return changed;
+}
+
+std::vector<SensedMap::Cluster> SensedMap::clusters(const std::vector<ObjectBeliefState>& beliefs) const {
+  std::map<std::pair<long, long>, std::pair<Vec2, double>> cells;
+  for (const auto& [cell, entry] : sensed_) {
+    bool object = false;
+    for (const auto& b : beliefs)
+      if ((entry.first - b.mean).norm() < b.radius + params_.cluster_object_margin) object = true;
+    if (!object) cells.emplace(cell, entry);
+  }
+  std::vector<Cluster> out;
+  std::set<std::pair<long, long>> done;
+  for (const auto& [start, first] : cells) {
+    if (done.count(start)) continue;
+    Cluster c;
+    c.newest = first.second;
+    std::vector<std::pair<long, long>> stack{start};
+    done.insert(start);
+    while (!stack.empty()) {
+      const auto cell = stack.back();
+      stack.pop_back();
+      const auto& entry = cells.at(cell);
+      c.points.push_back(entry.first);
+      c.newest = std::max(c.newest, entry.second);
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = -1; dy <= 1; ++dy) {
+          const std::pair<long, long> nb{cell.first + dx, cell.second + dy};
+          if (cells.count(nb) && done.insert(nb).second) stack.push_back(nb);
+        }
+    }
+    c.hull = geometry::convexHull(c.points);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+bool SensedMap::freeForDisk(const Vec2& p, double radius, int ignore_object,
+                            const std::vector<ObjectBeliefState>& beliefs) const {
+  const auto& boundary = knowledge_.workspace.boundary;
+  if (!geometry::contains(boundary, p) || geometry::distanceToBoundary(boundary, p) < radius) return false;
+  for (const auto& poly : knowledge_.workspace.known)
+    if (geometry::signedDistance(poly.vertices, p) < radius) return false;
+  for (const auto& poly : recognized_)
+    if (geometry::signedDistance(poly.vertices, p) < radius) return false;
+  for (const auto& [cell, entry] : sensed_) {
+    if ((entry.first - p).norm() >= radius) continue;
+    // Returns the beliefs explain as movable objects are checked as those objects below. The
+    // held one too, but only its own disk (plus the grasp snap): returns recorded on it before
+    // the grasp are stale, anything further out is a real obstacle next to it.
+    bool object = false;
+    for (const auto& b : beliefs)
+      if ((entry.first - b.mean).norm() < b.radius + (b.held ? params_.free_held_margin : params_.free_object_margin))
+        object = true;
+    if (!object) return false;
+  }
+  for (const auto& b : beliefs) {
+    if (b.id == ignore_object || b.held) continue;
+    if ((b.mean - p).norm() < radius + b.radius) return false;
+  }
+  return true;
+}
+
+bool SensedMap::nearSensedSince(const Vec2& p, double radius, double since,
+                                const std::vector<ObjectBeliefState>& beliefs) const {
+  for (const auto& [cell, entry] : sensed_)
+    if (entry.second > since && (entry.first - p).norm() < radius) return true;
+  for (const auto& c : clusters(beliefs))
+    if (c.newest > since && c.hull.size() >= 3 && geometry::contains(c.hull, p)) return true;
+  for (const auto& poly : recognized_)
+    if (geometry::signedDistance(poly.vertices, p) < radius) return true;
+  return false;
+}
+
+informative::PlanningMap SensedMap::planningMap(int except_object, const std::vector<ObjectBeliefState>& beliefs,
+                                                const Vec2& robot) const {
+  informative::PlanningMap map;
+  map.boundary = knowledge_.workspace.boundary;
+  for (const auto& p : knowledge_.workspace.known) map.polygons.push_back(p.vertices);
+  for (const auto& p : recognized_) map.polygons.push_back(p.vertices);
+  // Each cluster of sensed points becomes the convex hull of its points, each point widened to
+  // a small square so that a face seen edge-on still has area. The robot stands where it
+  // stands: a hull that would reach its disk (noise, two obstacles merged) falls back to small
+  // disks at the points that keep clear of it, so the planner never sees its start in collision.
+  const double r = knowledge_.robot.radius;
+  const double w = params_.sensed_point_radius;
+  const double gap = params_.start_clearance;
+  for (const auto& c : clusters(beliefs)) {
+    std::vector<Vec2> corners;
+    for (const auto& p : c.points)
+      for (const Vec2& d : {Vec2(w, w), Vec2(-w, w), Vec2(-w, -w), Vec2(w, -w)}) corners.push_back(p + d);
+    const Polygon hull = geometry::convexHull(corners);
+    if (hull.size() >= 3 && geometry::signedDistance(hull, robot) > r + gap) {
+      map.polygons.push_back(hull);
+      continue;
+    }
+    for (const auto& p : c.points)
+      if ((p - robot).norm() > r + w + gap) map.disks.push_back(geometry::Disk{p, w});
+  }
+  for (const auto& b : beliefs) {
+    if (b.id == except_object || b.held) continue;
+    // An object the robot touches (just released, or a mean off by the contact) is shrunk to
+    // clear the start: the planner refuses a start in collision.
+    const double room = (b.mean - robot).norm() - r - gap;
+    const double radius = std::min(b.radius, room);
+    if (radius > params_.min_object_disk) map.disks.push_back(geometry::Disk{b.mean, radius});
+  }
+  return map;
+}
+
+geometry::GridSearchResult SensedMap::search(const Vec2& from, double radius, int ignore_object,
+                                             const std::vector<ObjectBeliefState>& beliefs,
+                                             const std::optional<Vec2>& goal) const {
+  const auto grid = geometry::GridSpec::covering(knowledge_.workspace.boundary, params_.corridor_cell);
+  return geometry::gridBreadthFirst(
+      grid, from, [&](const Vec2& c) { return freeForDisk(c, radius, ignore_object, beliefs); }, goal);
+}
+
+}  // namespace rimp::reactive

@@ -1,0 +1,174 @@
+// The behaviours alone, on a context built from the parts (no executor, no simulator): what
+// each one asks for (plans, gripper commands, motion) and how it ends.
+#include "world.hpp"
+
+#include "rimp/reactive/behaviours/carry_release.hpp"
+#include "rimp/reactive/behaviours/disassemble.hpp"
+#include "rimp/reactive/behaviours/grasp.hpp"
+#include "rimp/reactive/behaviours/recovery.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using rimp::geometry::Pose2;
+using rimp::geometry::Vec2;
+using namespace rimp::reactive;
+
+struct Parts {
+  explicit Parts(const rimp::scenario::Knowledge& knowledge, ExecutorParams p = {})
+      : k(knowledge), params(std::move(p)),
+        controller(k.workspace.boundary, k.robot.radius, ReactiveParams::fromScenario(k.robot, k.controller)),
+        tracker(k, params.held_covariance), map(k, params), ctx(k, params, controller, tracker, map) {
+    std::vector<rimp::geometry::Polygon> familiar;
+    for (const auto& w : k.workspace.known) familiar.push_back(w.vertices);
+    std::vector<double> radii;
+    for (const auto& o : k.objects) radii.push_back(o.radius);
+    controller.setFamiliarPolygons(familiar, radii);
+  }
+  StepInput input(const Pose2& pose, int held = 0, double t = 0.0) const {
+    StepInput in;
+    in.time = t;
+    in.pose = pose;
+    in.held_object = held;
+    in.scan = rimp::test::scanOf(pose, {});
+    return in;
+  }
+  rimp::scenario::Knowledge k;
+  ExecutorParams params;
+  ReactiveController controller;
+  BeliefTracker tracker;
+  SensedMap map;
+  ExecutionContext ctx;
+};
+
+TEST(GraspBehaviour, AsksForAPlanThenFailsWithTheplannersReason) {
+  Parts p(rimp::test::world());
+  GraspBehaviour g(1);
+  StepOutput out;
+  const auto in = p.input({{1.0, 1.0}, 0.0});
+  EXPECT_EQ(g.tick(p.ctx, in, out), BehaviourState::Running);
+  ASSERT_TRUE(out.plan_request);
+  EXPECT_EQ(out.plan_request->request.object_id, 1);
+  EXPECT_EQ(out.plan_request->reason, PlanReason::Initial);
+  EXPECT_TRUE(g.waitingForPeer());
+  rimp::informative::PlanResult none;
+  none.outcome = rimp::informative::PlanOutcome::infeasible;
+  none.reason = "no way";
+  g.onPlan(p.ctx, out.plan_request->request_id + 7, none);  // stale: ignored
+  EXPECT_TRUE(g.waitingForPeer());
+  g.onPlan(p.ctx, out.plan_request->request_id, none);
+  StepOutput out2;
+  EXPECT_EQ(g.tick(p.ctx, in, out2), BehaviourState::Failed);
+  EXPECT_EQ(g.result().reason, FailureReason::NoPlan);
+  EXPECT_NE(g.result().message.find("no way"), std::string::npos);
+}
+
+TEST(GraspBehaviour, WithoutInformativePlanningDrivesToAGraspPointAtThePriorMean) {
+  ExecutorParams params;
+  params.informative = false;
+  Parts p(rimp::test::world(), params);
+  GraspBehaviour g(1);
+  StepOutput out;
+  EXPECT_EQ(g.tick(p.ctx, p.input({{1.0, 1.0}, M_PI / 2}), out), BehaviourState::Again);
+  EXPECT_EQ(g.phase(), GraspBehaviour::Phase::Approach);
+  EXPECT_EQ(g.tick(p.ctx, p.input({{1.0, 1.0}, M_PI / 2}), out), BehaviourState::Running);
+  EXPECT_FALSE(out.plan_request);
+  EXPECT_GT(out.v, 0.0) << "moving towards the object";
+}
+
+TEST(GraspBehaviour, FailsWhileHoldingAnotherObjectAndSucceedsOnceHeld) {
+  Parts p(rimp::test::world());
+  GraspBehaviour g(1);
+  StepOutput out;
+  EXPECT_EQ(g.tick(p.ctx, p.input({{1.0, 1.0}, 0.0}, 1), out), BehaviourState::Succeeded);
+  GraspBehaviour h(1);
+  EXPECT_EQ(h.tick(p.ctx, p.input({{1.0, 1.0}, 0.0}, 2), out), BehaviourState::Failed);
+  EXPECT_EQ(h.result().reason, FailureReason::Gripper);
+}
+
+TEST(GraspPoint, IsOnTheRingClearOfTheWallAndNearestTheRobot) {
+  Parts p(rimp::test::world());
+  const auto c = graspPoint(p.ctx, 1, Vec2(4.5, 3.0), Vec2(1.0, 3.0));  // 0.5 m west of the wall
+  ASSERT_TRUE(c);
+  EXPECT_NEAR((*c - Vec2(4.5, 3.0)).norm(), 0.25 + 0.2 + p.params.approach_margin, 1e-9);
+  EXPECT_TRUE(p.map.freeForDisk(*c, 0.25 + p.params.grasp_clearance, 1, p.tracker.beliefs()));
+  EXPECT_LT(c->x(), 4.5);
+  // The failed one is not offered again.
+  const auto d = graspPoint(p.ctx, 1, Vec2(4.5, 3.0), Vec2(1.0, 3.0), {*c});
+  ASSERT_TRUE(d);
+  EXPECT_GT((*d - *c).norm(), p.params.failed_approach_radius);
+}
+
+TEST(CarryRelease, SetDownCommandsTheGripperBacksOffAndSucceeds) {
+  Parts p(rimp::test::world());
+  auto b = CarryReleaseBehaviour::setDown(1);
+  StepOutput out;
+  const Pose2 pose{{3.0, 3.0}, 0.0};
+  EXPECT_EQ(b->tick(p.ctx, p.input(pose, 1), out), BehaviourState::Running);
+  ASSERT_TRUE(out.gripper);
+  EXPECT_FALSE(out.gripper->grasp);
+  EXPECT_TRUE(b->waitingForPeer());
+  b->onGripper(out.gripper->command_id, true, "");
+  StepOutput o2;
+  EXPECT_EQ(b->tick(p.ctx, p.input(pose, 0, 0.05), o2), BehaviourState::Running);
+  EXPECT_LT(o2.v, 0.0) << "the reverse law backs off";
+  StepOutput o3;
+  EXPECT_EQ(b->tick(p.ctx, p.input({{2.8, 3.0}, 0.0}, 0, 1.0), o3), BehaviourState::Succeeded);
+}
+
+TEST(CarryRelease, ARefusedReleaseFails) {
+  Parts p(rimp::test::world());
+  auto b = CarryReleaseBehaviour::setDown(1);
+  StepOutput out;
+  b->tick(p.ctx, p.input({{3.0, 3.0}, 0.0}, 1), out);
+  b->onGripper(out.gripper->command_id, false, "stuck");
+  EXPECT_EQ(b->tick(p.ctx, p.input({{3.0, 3.0}, 0.0}, 1), out), BehaviourState::Failed);
+  EXPECT_EQ(b->result().reason, FailureReason::Gripper);
+}
+
+TEST(CarryRelease, ReleasingOnAnOccupiedTargetStartsFixMode) {
+  Parts p(rimp::test::world());
+  // Object 2 sits at r1's centroid; the robot carries object 1 towards it.
+  CarryReleaseBehaviour b(1, p.k.region("r1")->centroid(), true);
+  StepInput in = p.input({{3.0, 3.0}, 0.0}, 1);
+  p.tracker.update(in.pose, 1, {});
+  StepOutput out;
+  EXPECT_EQ(b.tick(p.ctx, in, out), BehaviourState::Running);
+  EXPECT_EQ(p.ctx.status.fix_episodes, 1);
+  EXPECT_EQ(out.v, 0.0);
+  // The first step of DisassembleObject: set object 1 down.
+  StepOutput o2;
+  b.tick(p.ctx, in, o2);
+  ASSERT_TRUE(o2.gripper);
+  EXPECT_FALSE(o2.gripper->grasp);
+  EXPECT_EQ(o2.gripper->object, 1);
+}
+
+TEST(Disassemble, TheBlockerAndADropPointAwayFromTheReleaseAndOutOfRegions) {
+  Parts p(rimp::test::world());
+  const Vec2 goal = p.k.region("r1")->centroid();
+  EXPECT_EQ(blockerOf(p.ctx, 1, goal, Vec2(3, 3), false), 2);
+  const auto drop = dropPoint(p.ctx, 2, Vec2(3.0, 3.0), goal);
+  ASSERT_TRUE(drop);
+  EXPECT_GT((*drop - goal).norm(), 2.0 * (0.25 + 0.2));
+  EXPECT_GT(rimp::geometry::signedDistance(p.k.region("r1")->polygon, *drop), 0.2);
+  EXPECT_TRUE(p.map.freeForDisk(*drop, 0.2 + p.params.fix_clearance, 2, p.tracker.beliefs()));
+}
+
+TEST(BackUp, StartsOnlyWhenPressedAgainstSomethingAndReverses) {
+  Parts p(rimp::test::world());
+  BackUp b;
+  StepInput in = p.input({{3.0, 3.0}, 0.0});
+  EXPECT_FALSE(b.startIfPressed(p.ctx, in));
+  in.scan = rimp::test::scanOf(in.pose, {{Vec2(3.28, 2.0), Vec2(3.28, 4.0)}});  // 3 cm ahead
+  EXPECT_TRUE(b.startIfPressed(p.ctx, in));
+  StepOutput out;
+  EXPECT_EQ(b.step(p.ctx, in, out), BackUp::State::Running);
+  EXPECT_LT(out.v, 0.0);
+  in.pose.position = Vec2(2.6, 3.0);  // moved the recovery distance
+  EXPECT_EQ(b.step(p.ctx, in, out), BackUp::State::Finished);
+  EXPECT_EQ(b.step(p.ctx, in, out), BackUp::State::Idle);
+}
+
+}  // namespace

@@ -1,0 +1,203 @@
+// The executor's parts alone: belief tracker, sensed map, progress checker, replan monitor, guides.
+#include "world.hpp"
+
+#include "rimp/reactive/belief_tracker.hpp"
+#include "rimp/reactive/guide.hpp"
+#include "rimp/reactive/progress_checker.hpp"
+#include "rimp/reactive/replan_monitor.hpp"
+#include "rimp/reactive/sensed_map.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using rimp::geometry::Pose2;
+using rimp::geometry::Vec2;
+using namespace rimp::reactive;
+
+TEST(BeliefTracker, AReadingPullsTheMeanAndShrinksTheCovariance) {
+  const auto k = rimp::test::world();
+  BeliefTracker t(k, 1e-6);
+  const double det0 = t.belief(1)->covariance.determinant();
+  CameraReading c;
+  c.object_id = 1;
+  c.y = Vec2(1.0, 0.0);  // 1 m ahead of a robot at (2, 6) facing +y: the object at (2, 7)... rotated
+  c.R = Eigen::Matrix2d::Identity() * 0.01;
+  EXPECT_TRUE(t.update(Pose2{{1.0, 7.5}, 0.0}, 0, {c}));  // world reading (2, 7.5)
+  EXPECT_LT(t.belief(1)->covariance.determinant(), det0);
+  EXPECT_GT(t.belief(1)->mean.y(), 7.3);
+  EXPECT_FALSE(t.update(Pose2{{1.0, 7.5}, 0.0}, 0, {}));  // nothing new
+}
+
+TEST(BeliefTracker, TheHeldObjectRidesInTheGripperAndIsRememberedWhereReleased) {
+  const auto k = rimp::test::world();
+  BeliefTracker t(k, 1e-6);
+  EXPECT_TRUE(t.update(Pose2{{3.0, 3.0}, M_PI / 2}, 1, {}));
+  EXPECT_TRUE(t.belief(1)->held);
+  EXPECT_NEAR((t.belief(1)->mean - Vec2(3.0, 3.45)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(t.belief(1)->covariance(0, 0), 1e-6, 1e-18);
+  EXPECT_TRUE(t.update(Pose2{{3.0, 3.0}, M_PI / 2}, 0, {}));
+  EXPECT_FALSE(t.belief(1)->held);
+  EXPECT_TRUE(t.belief(1)->placed);
+  auto saved = t.beliefs();
+  BeliefTracker fresh(k, 1e-6);
+  fresh.restoreBeliefs(saved);
+  EXPECT_TRUE(fresh.belief(1)->placed);
+  EXPECT_NEAR((fresh.belief(1)->mean - Vec2(3.0, 3.45)).norm(), 0.0, 1e-12);
+}
+
+struct MapFixture : ::testing::Test {
+  rimp::scenario::Knowledge k = rimp::test::world();
+  ExecutorParams params;
+  BeliefTracker tracker{k, 1e-6};
+  SensedMap map{k, params};
+};
+
+TEST_F(MapFixture, ReturnsOnUnknownObstaclesAreStoredThoseOnKnownThingsAreNot) {
+  const Pose2 pose{{4.0, 3.0}, 0.0};
+  // A face 1 m west (unknown) and the known wall's west face 1 m east.
+  const auto scan = rimp::test::scanOf(pose, {{Vec2(3.0, 2.5), Vec2(3.0, 3.5)}, {Vec2(5.0, 0.5), Vec2(5.0, 5.5)}});
+  EXPECT_TRUE(map.update(pose, scan, 1.0, tracker.beliefs()));
+  EXPECT_GT(map.size(), 0u);
+  EXPECT_FALSE(map.freeForDisk(Vec2(3.0, 3.0), 0.25, 0, tracker.beliefs()));
+  EXPECT_TRUE(map.freeForDisk(Vec2(4.0, 3.0), 0.25, 0, tracker.beliefs()));
+  EXPECT_FALSE(map.freeForDisk(Vec2(5.2, 3.0), 0.25, 0, tracker.beliefs())) << "the known wall";
+  for (const auto& c : map.clusters(tracker.beliefs()))
+    for (const auto& p : c.points) EXPECT_LT(p.x(), 4.0) << "only the unknown face is a cluster";
+  // Condition (iii) sees what was sensed after the plan, not before.
+  EXPECT_TRUE(map.nearSensedSince(Vec2(3.1, 3.0), 0.25, 0.5, tracker.beliefs()));
+  EXPECT_FALSE(map.nearSensedSince(Vec2(3.1, 3.0), 0.25, 1.5, tracker.beliefs()));
+}
+
+TEST_F(MapFixture, AReturnThatLaterRaysPassBeyondIsCarved) {
+  const Pose2 pose{{2.0, 2.0}, 0.0};
+  EXPECT_TRUE(map.update(pose, rimp::test::scanOf(pose, {{Vec2(3.0, 1.7), Vec2(3.0, 2.3)}}), 0.0, tracker.beliefs()));
+  EXPECT_GT(map.size(), 0u);
+  EXPECT_TRUE(map.update(pose, rimp::test::scanOf(pose, {}), 1.0, tracker.beliefs()));
+  EXPECT_EQ(map.size(), 0u);
+}
+
+TEST_F(MapFixture, ThePlanningMapNeverPutsTheRobotInCollision) {
+  const Pose2 pose{{2.0, 2.0}, 0.0};
+  // A face 2 cm from the body: a hull would reach the disk, so it becomes small disks.
+  map.update(pose, rimp::test::scanOf(pose, {{Vec2(2.27, 1.5), Vec2(2.27, 2.5)}}), 0.0, tracker.beliefs());
+  const auto m = map.planningMap(1, tracker.beliefs(), pose.position);
+  bool near_face = false;
+  for (const auto& poly : m.polygons) EXPECT_GT(rimp::geometry::signedDistance(poly, pose.position), 0.25);
+  for (const auto& d : m.disks) {
+    EXPECT_GT((d.center - pose.position).norm(), 0.25 + d.radius);
+    near_face = near_face || (d.center - Vec2(2.27, 2.0)).norm() < 0.6;
+  }
+  EXPECT_TRUE(near_face);
+}
+
+TEST_F(MapFixture, TheCorridorSearchGoesAroundTheKnownWall) {
+  const auto r = map.search(Vec2(3.0, 1.0), 0.3, 0, tracker.beliefs(), Vec2(7.0, 1.0));
+  ASSERT_TRUE(r.reached_goal);
+  double top = 0.0;
+  for (const auto& p : r.path()) top = std::max(top, p.y());
+  EXPECT_GT(top, 6.0) << "the wall ends at y = 6";
+  EXPECT_GT(r.distanceAt(Vec2(7.0, 1.0)), 10.0);
+}
+
+TEST(ProgressChecker, StallsOnlyAfterTheTimeWithoutProgress) {
+  ProgressChecker p(0.05, 10.0);
+  p.reset(0.0);
+  EXPECT_FALSE(p.check(5.0, 0.0));
+  EXPECT_FALSE(p.check(4.98, 9.0));  // less than 5 cm: no progress
+  EXPECT_TRUE(p.check(4.97, 10.5));
+  EXPECT_FALSE(p.check(4.0, 11.0));  // progress restarts the clock
+  EXPECT_FALSE(p.check(4.0, 20.0));
+  p.rebase(6.0);                     // a longer route: measured anew, clock kept
+  EXPECT_TRUE(p.check(5.99, 21.5));
+  p.reset(22.0);
+  EXPECT_FALSE(p.check(5.99, 30.0));
+}
+
+TEST(ReplanMonitor, EachConditionFiresWithItsValuesAndThresholds) {
+  rimp::scenario::Thresholds th;
+  th.eps_mu = 0.3;
+  th.eps_sigma = 1e-3;
+  ReplanMonitor m(th);
+  ObjectBeliefState b;
+  b.id = 1;
+  b.mean = Vec2(2.0, 7.0);
+  b.covariance = Eigen::Matrix2d::Identity() * 0.01;  // det 1e-4
+  rimp::informative::PlannedWaypoint w;
+  w.mu_offline = Vec2(2.0, 7.0);
+  w.det_sigma_offline = 1e-4;
+  auto none = [](const Vec2&) { return false; };
+  auto inside = [](const Vec2&) { return true; };
+  EXPECT_FALSE(m.atWaypoint(1, b, w, Vec2(1, 1), true, none));
+  // (iii) only towards a waypoint, not x*.
+  auto f = m.atWaypoint(1, b, w, Vec2(1, 1), true, inside);
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->reason, PlanReason::WaypointInObstacle);
+  EXPECT_FALSE(m.atWaypoint(1, b, w, Vec2(1, 1), false, inside));
+  // (i)
+  b.covariance = Eigen::Matrix2d::Identity() * 0.1;  // det 1e-2 > 1e-4 + 1e-3
+  f = m.atWaypoint(1, b, w, Vec2(1, 1), true, inside);
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->reason, PlanReason::Uncertainty);
+  EXPECT_NEAR(f->value, 1e-2, 1e-12);
+  EXPECT_NEAR(f->threshold, 1.1e-3, 1e-12);
+  EXPECT_NE(f->message.find("(i)"), std::string::npos);
+  // (ii) is the cause of both when the mean left the plan's.
+  b.mean = Vec2(2.5, 7.0);
+  f = m.atWaypoint(1, b, w, Vec2(1, 1), true, inside);
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->reason, PlanReason::MeanDeviation);
+  EXPECT_NEAR(f->value, 0.5, 1e-12);
+  EXPECT_NEAR(f->threshold, 0.3, 1e-12);
+  // At x*, and after skipping.
+  EXPECT_TRUE(m.atGraspPoint(b));
+  b.covariance = Eigen::Matrix2d::Identity() * 1e-3;
+  EXPECT_FALSE(m.atGraspPoint(b));
+  EXPECT_FALSE(m.afterSkipping(3, 3, 10.0));
+  ASSERT_TRUE(m.afterSkipping(4, 3, 10.0));
+  EXPECT_EQ(m.afterSkipping(4, 3, 10.0)->reason, PlanReason::Stalled);
+}
+
+TEST(Guide, NoneSendsTheLawToTheGoal) {
+  NoGuide g;
+  GuideRequest q{Vec2(0, 0), Vec2(3, 4), 0.3, 0.0, 0.25, 0, 0.0};
+  auto a = g.next(q);
+  EXPECT_TRUE(a.new_leg);
+  EXPECT_EQ(a.target, Vec2(3, 4));
+  EXPECT_DOUBLE_EQ(a.remaining, 5.0);
+  a = g.next(q);
+  EXPECT_FALSE(a.new_leg);
+  EXPECT_FALSE(a.refreshed);
+  q.goal = Vec2(3, 5);
+  EXPECT_TRUE(g.next(q).refreshed);
+  g.reset();
+  EXPECT_TRUE(g.next(q).new_leg);
+}
+
+TEST(Guide, GridTakesTheLookAheadPointOnItsPathAndRefreshes) {
+  int searches = 0;
+  GridGuide g(
+      [&](const Vec2& from, const Vec2& goal, double, int, bool& found) {
+        ++searches;
+        found = true;
+        return std::vector<Vec2>{from, Vec2(0, 2), Vec2(2, 2), goal};  // an L around something
+      },
+      nullptr, GridGuideParams{1.0, 5.0});
+  GuideRequest q{Vec2(0, 0), Vec2(2, 0), 0.3, 0.0, 0.25, 0, 0.0};
+  auto a = g.next(q);
+  EXPECT_TRUE(a.new_leg);
+  EXPECT_EQ(a.target, Vec2(0, 2));
+  EXPECT_DOUBLE_EQ(a.remaining, 6.0);
+  q.now = 1.0;
+  a = g.next(q);
+  EXPECT_FALSE(a.new_leg);
+  EXPECT_FALSE(a.refreshed);
+  EXPECT_EQ(searches, 1);
+  q.now = 6.5;  // past the refresh period
+  EXPECT_TRUE(g.next(q).refreshed);
+  EXPECT_EQ(searches, 2);
+  g.reset();
+  EXPECT_TRUE(g.next(q).new_leg);
+}
+
+}  // namespace
