@@ -52,8 +52,8 @@ TEST(GraspBehaviour, AsksForAPlanThenFailsWithTheplannersReason) {
   EXPECT_EQ(out.plan_request->request.object_id, 1);
   EXPECT_EQ(out.plan_request->reason, PlanReason::Initial);
   EXPECT_TRUE(g.waitingForPeer());
-  rimp::informative::PlanResult none;
-  none.outcome = rimp::informative::PlanOutcome::infeasible;
+  rimp::plan::PlanResult none;
+  none.outcome = rimp::plan::PlanOutcome::infeasible;
   none.reason = "no way";
   g.onPlan(p.ctx, out.plan_request->request_id + 7, none);  // stale: ignored
   EXPECT_TRUE(g.waitingForPeer());

@@ -123,7 +123,7 @@ TEST(ReplanMonitor, EachConditionFiresWithItsValuesAndThresholds) {
   b.id = 1;
   b.mean = Vec2(2.0, 7.0);
   b.covariance = Eigen::Matrix2d::Identity() * 0.01;  // det 1e-4
-  rimp::informative::PlannedWaypoint w;
+  rimp::plan::PlannedWaypoint w;
   w.mu_offline = Vec2(2.0, 7.0);
   w.det_sigma_offline = 1e-4;
   auto none = [](const Vec2&) { return false; };

@@ -75,7 +75,7 @@ TEST(ActionExecutorMap, AReturnThatLaterRaysPassBeyondIsErased) {
   in.scan = scanOfSegments(in.pose, {{Vec2(2.0, 0.7), Vec2(2.0, 1.3)}}, 3.0);  // something 1 m ahead
   auto out = ex.step(in);
   EXPECT_TRUE(out.map_changed);
-  auto covers = [&](const rimp::informative::PlanningMap& m) {
+  auto covers = [&](const rimp::plan::PlanningMap& m) {
     for (const auto& poly : m.polygons)
       if (rimp::geometry::signedDistance(poly, Vec2(2.0, 1.0)) < 0.1) return true;
     for (const auto& d : m.disks)

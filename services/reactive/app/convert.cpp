@@ -30,17 +30,17 @@ reactive::Action fromMsg(const msg::SymbolicAction& m) {
   return a;
 }
 
-informative::PlanResult fromMsg(const msg::WaypointBundle& m) {
-  informative::PlanResult r;
+plan::PlanResult fromMsg(const msg::WaypointBundle& m) {
+  plan::PlanResult r;
   switch (m.outcome()) {
-    case msg::PLAN_FOUND: r.outcome = informative::PlanOutcome::found; break;
-    case msg::PLAN_INFEASIBLE: r.outcome = informative::PlanOutcome::infeasible; break;
-    case msg::PLAN_INVALID_REQUEST: r.outcome = informative::PlanOutcome::invalid_request; break;
-    case msg::PLAN_INTERRUPTED: r.outcome = informative::PlanOutcome::interrupted; break;
+    case msg::PLAN_FOUND: r.outcome = plan::PlanOutcome::found; break;
+    case msg::PLAN_INFEASIBLE: r.outcome = plan::PlanOutcome::infeasible; break;
+    case msg::PLAN_INVALID_REQUEST: r.outcome = plan::PlanOutcome::invalid_request; break;
+    case msg::PLAN_INTERRUPTED: r.outcome = plan::PlanOutcome::interrupted; break;
   }
   r.reason = m.reason();
   for (const auto& w : m.waypoints()) {
-    informative::PlannedWaypoint p;
+    plan::PlannedWaypoint p;
     p.position = dds::fromMsg(w.position());
     p.mu_offline = dds::fromMsg(w.mu_offline());
     p.sigma_offline = dds::fromRowMajor(w.sigma_offline());
@@ -48,9 +48,9 @@ informative::PlanResult fromMsg(const msg::WaypointBundle& m) {
     r.waypoints.push_back(p);
   }
   r.grasp_point = dds::fromMsg(m.grasp_point());
-  if (r.outcome == informative::PlanOutcome::found) {
+  if (r.outcome == plan::PlanOutcome::found) {
     // The contract carries x* apart; the executor expects it as the last waypoint.
-    informative::PlannedWaypoint x_star;
+    plan::PlannedWaypoint x_star;
     if (!r.waypoints.empty()) x_star = r.waypoints.back();
     x_star.position = r.grasp_point;
     x_star.is_grasp_point = true;
@@ -59,7 +59,7 @@ informative::PlanResult fromMsg(const msg::WaypointBundle& m) {
   // A bundle with non-finite numbers is a broken planner: refuse it rather than drive on it.
   for (const auto& w : r.waypoints) {
     if (!w.position.allFinite() || !w.mu_offline.allFinite() || !w.sigma_offline.allFinite()) {
-      r.outcome = informative::PlanOutcome::invalid_request;
+      r.outcome = plan::PlanOutcome::invalid_request;
       r.reason = "waypoint bundle holds non-finite numbers";
       r.waypoints.clear();
       break;
@@ -162,7 +162,7 @@ msg::ObjectBelief toMsg(const reactive::ObjectBeliefState& b) {
   return m;
 }
 
-msg::MapUpdate toMsg(const informative::PlanningMap& map, std::uint64_t revision) {
+msg::MapUpdate toMsg(const plan::PlanningMap& map, std::uint64_t revision) {
   msg::MapUpdate m;
   m.world_map().revision(revision);
   m.world_map().boundary(dds::toMsg(map.boundary, "boundary"));

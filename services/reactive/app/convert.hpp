@@ -13,7 +13,7 @@ namespace rimp::reactive_app {
 std::string checkAction(const msg::SymbolicAction& m, const scenario::Knowledge& knowledge);
 reactive::Action fromMsg(const msg::SymbolicAction& m);
 
-informative::PlanResult fromMsg(const msg::WaypointBundle& m);
+plan::PlanResult fromMsg(const msg::WaypointBundle& m);
 
 reactive::StepInput stepInput(const msg::RobotState& state, const msg::LaserScan* scan,
                               const msg::ObjectMeasurements* objects, const msg::ObstacleDetections* obstacles);
@@ -22,6 +22,6 @@ msg::PlanRequest toMsg(const reactive::PlanRequestOut& r);
 msg::GripperCommand toMsg(const reactive::GripperRequestOut& g);
 msg::ActionResult toMsg(const reactive::ActionOutcome& o);
 msg::ObjectBelief toMsg(const reactive::ObjectBeliefState& b);
-msg::MapUpdate toMsg(const informative::PlanningMap& map, std::uint64_t revision);
+msg::MapUpdate toMsg(const plan::PlanningMap& map, std::uint64_t revision);
 
 }  // namespace rimp::reactive_app

@@ -2,7 +2,7 @@
 # parts, one header and one source each: belief tracker, sensed map, replan monitor, progress
 # checker, global guide, and the behaviours (grasp, carry/release, disassemble, recovery).
 # Plain types; rimp-reactive and in-process tests wrap it.
-if(NOT TARGET rimp_reactive OR NOT TARGET rimp_informative OR NOT TARGET rimp_estimation)
+if(NOT TARGET rimp_reactive OR NOT TARGET rimp_plan OR NOT TARGET rimp_estimation)
   return()  # a partial build (RIMP_EXCLUDE) without its dependencies
 endif()
 add_library(rimp_reactive_execution
@@ -20,5 +20,5 @@ add_library(rimp_reactive_execution
 add_library(rimp::reactive_execution ALIAS rimp_reactive_execution)
 target_include_directories(rimp_reactive_execution PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rimp_reactive_execution
-  PUBLIC rimp::reactive rimp::informative rimp::geometry rimp::scenario Eigen3::Eigen
+  PUBLIC rimp::reactive rimp::plan rimp::geometry rimp::scenario Eigen3::Eigen
   PRIVATE rimp::estimation spdlog::spdlog rimp_warnings)

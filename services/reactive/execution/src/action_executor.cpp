@@ -58,12 +58,12 @@ const ObjectBeliefState* ActionExecutor::belief(int id) const { return tracker_-
 void ActionExecutor::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs) { tracker_->restoreBeliefs(beliefs); }
 const ExecutorStatus& ActionExecutor::status() const { return ctx_->status; }
 
-informative::PlanningMap ActionExecutor::planningMap(int except_object) const {
+plan::PlanningMap ActionExecutor::planningMap(int except_object) const {
   return map_->planningMap(except_object, tracker_->beliefs(), last_pose_.position);
 }
 
-const std::vector<informative::PlannedWaypoint>& ActionExecutor::waypoints() const {
-  static const std::vector<informative::PlannedWaypoint> kNone;
+const std::vector<plan::PlannedWaypoint>& ActionExecutor::waypoints() const {
+  static const std::vector<plan::PlannedWaypoint> kNone;
   if (!current_ || current_->agenda.empty()) return kNone;
   return current_->agenda.front()->waypoints();
 }
@@ -88,7 +88,7 @@ void ActionExecutor::startAction(const Action& action) {
                action.kind == ActionKind::Grasp ? "" : ", ", action.region);
 }
 
-void ActionExecutor::onPlan(std::uint64_t request_id, const informative::PlanResult& result) {
+void ActionExecutor::onPlan(std::uint64_t request_id, const plan::PlanResult& result) {
   if (!current_ || current_->agenda.empty()) return;
   current_->agenda.front()->onPlan(*ctx_, request_id, result);
 }

@@ -84,7 +84,7 @@ std::uint64_t ExecutionContext::requestPlan(const StepInput& in, StepOutput& out
   r.object_id = object;
   r.start = in.pose;
   for (const auto& b : beliefs()) {
-    informative::PriorObject o;
+    plan::PriorObject o;
     o.id = b.id;
     o.radius = b.radius;
     o.mean = b.mean;

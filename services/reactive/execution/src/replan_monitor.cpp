@@ -6,7 +6,7 @@
 namespace rimp::reactive {
 
 std::optional<ReplanFiring> ReplanMonitor::atWaypoint(std::size_t k, const ObjectBeliefState& online,
-                                                      const informative::PlannedWaypoint& w, const Vec2& next,
+                                                      const plan::PlannedWaypoint& w, const Vec2& next,
                                                       bool next_is_waypoint,
                                                       const std::function<bool(const Vec2&)>& next_in_obstacle) const {
   const double det_online = online.covariance.determinant();

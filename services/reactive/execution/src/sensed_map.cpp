@@ -143,9 +143,9 @@ bool SensedMap::nearSensedSince(const Vec2& p, double radius, double since,
   return false;
 }
 
-informative::PlanningMap SensedMap::planningMap(int except_object, const std::vector<ObjectBeliefState>& beliefs,
+plan::PlanningMap SensedMap::planningMap(int except_object, const std::vector<ObjectBeliefState>& beliefs,
                                                 const Vec2& robot) const {
-  informative::PlanningMap map;
+  plan::PlanningMap map;
   map.boundary = knowledge_.workspace.boundary;
   for (const auto& p : knowledge_.workspace.known) map.polygons.push_back(p.vertices);
   for (const auto& p : recognized_) map.polygons.push_back(p.vertices);

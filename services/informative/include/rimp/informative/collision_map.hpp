@@ -8,6 +8,7 @@
 #pragma once
 
 #include "rimp/geometry/polygon.hpp"
+#include "rimp/plan/plan_request.hpp"
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/StateValidityChecker.h>
@@ -21,13 +22,7 @@ using geometry::Disk;
 using geometry::Polygon;
 using geometry::Vec2;
 
-/// The map of a plan request: outer boundary, obstacle polygons (known walls and sensed ones)
-/// and obstacle disks (sensed round obstacles).
-struct PlanningMap {
-  Polygon boundary;
-  std::vector<Polygon> polygons;
-  std::vector<Disk> disks;
-};
+using plan::PlanningMap;  ///< the map of a plan request (rimp/plan/plan_request.hpp)
 
 /// Not thread-safe: queries reuse their FCL shapes (one map per planning call).
 class CollisionMap {

@@ -28,12 +28,12 @@ bool CarryReleaseBehaviour::waitingForPeer() const {
   return phase_ == Phase::WaitGrip && !gripper_answer_;
 }
 
-const std::vector<informative::PlannedWaypoint>& CarryReleaseBehaviour::waypoints() const {
+const std::vector<plan::PlannedWaypoint>& CarryReleaseBehaviour::waypoints() const {
   return fix_ ? fix_->waypoints() : Behaviour::waypoints();
 }
 
 void CarryReleaseBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id,
-                                   const informative::PlanResult& plan) {
+                                   const plan::PlanResult& plan) {
   if (fix_) fix_->onPlan(ctx, request_id, plan);
 }
 

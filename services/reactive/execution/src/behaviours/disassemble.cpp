@@ -107,12 +107,12 @@ bool DisassembleBehaviour::waitingForPeer() const {
   return !agenda_.empty() && agenda_.front()->waitingForPeer();
 }
 
-const std::vector<informative::PlannedWaypoint>& DisassembleBehaviour::waypoints() const {
+const std::vector<plan::PlannedWaypoint>& DisassembleBehaviour::waypoints() const {
   return agenda_.empty() ? Behaviour::waypoints() : agenda_.front()->waypoints();
 }
 
 void DisassembleBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id,
-                                  const informative::PlanResult& plan) {
+                                  const plan::PlanResult& plan) {
   if (!agenda_.empty()) agenda_.front()->onPlan(ctx, request_id, plan);
 }
 

@@ -54,18 +54,18 @@ bool GraspBehaviour::waitingForPeer() const {
   return false;
 }
 
-void GraspBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id, const informative::PlanResult& result) {
+void GraspBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& result) {
   if (phase_ != Phase::WaitPlan || request_id_ != request_id) return;
-  if (result.outcome == informative::PlanOutcome::found && result.waypoints.size() >= 1) {
+  if (result.outcome == plan::PlanOutcome::found && result.waypoints.size() >= 1) {
     waypoints_ = result.waypoints;
     k_ = 1;
     phase_ = Phase::Follow;
     plan_time_ = ctx.now;
     if (guide_) guide_->reset();
-  } else if (result.outcome == informative::PlanOutcome::interrupted) {
+  } else if (result.outcome == plan::PlanOutcome::interrupted) {
     // A newer request of ours is pending; its answer will come.
   } else {
-    plan_failure_ = std::string(informative::toString(result.outcome)) + ": " + result.reason;
+    plan_failure_ = std::string(plan::toString(result.outcome)) + ": " + result.reason;
   }
 }
 

@@ -15,7 +15,7 @@
 // The same object runs inside rimp-reactive and inside in-process system tests.
 #pragma once
 
-#include "rimp/informative/plan_request.hpp"
+#include "rimp/plan/plan_request.hpp"
 #include "rimp/reactive/belief_tracker.hpp"
 #include "rimp/reactive/controller.hpp"
 #include "rimp/reactive/execution_types.hpp"
@@ -49,7 +49,7 @@ class ActionExecutor {
   void startAction(const Action& action);
 
   /// The planner's answer to request_id (stale answers are ignored).
-  void onPlan(std::uint64_t request_id, const informative::PlanResult& result);
+  void onPlan(std::uint64_t request_id, const plan::PlanResult& result);
 
   /// The simulator's answer to a gripper command.
   void onGripperResult(std::uint64_t command_id, bool accepted, const std::string& reason);
@@ -63,7 +63,7 @@ class ActionExecutor {
   void restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs);
   /// The map as the planner should see it: known + recognized polygons, sensed obstacles
   /// (disks) and the movable objects other than `except_object` (disks at their means).
-  informative::PlanningMap planningMap(int except_object) const;
+  plan::PlanningMap planningMap(int except_object) const;
   const ExecutorStatus& status() const;
   const ExecutorParams& params() const { return params_; }
   bool busy() const { return current_ != nullptr; }
@@ -73,7 +73,7 @@ class ActionExecutor {
   /// takes does not depend on how fast messages travel (the same seed gives the same run).
   bool waitingForPeer() const;
   /// The waypoints of the plan being followed (empty when none).
-  const std::vector<informative::PlannedWaypoint>& waypoints() const;
+  const std::vector<plan::PlannedWaypoint>& waypoints() const;
 
  private:
   struct Current {

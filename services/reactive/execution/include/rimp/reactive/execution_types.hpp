@@ -2,7 +2,7 @@
 #pragma once
 
 #include "rimp/geometry/polygon.hpp"
-#include "rimp/informative/plan_request.hpp"
+#include "rimp/plan/plan_request.hpp"
 #include "rimp/reactive/controller.hpp"
 #include "rimp/scenario/scenario.hpp"
 
@@ -44,7 +44,7 @@ const char* toString(PlanReason reason);
 struct PlanRequestOut {
   std::uint64_t request_id{0};
   PlanReason reason{PlanReason::Initial};
-  informative::PlanRequest request;
+  plan::PlanRequest request;
 };
 
 struct GripperRequestOut {

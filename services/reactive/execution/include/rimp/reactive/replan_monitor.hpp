@@ -3,7 +3,7 @@
 // thresholds it compared, and is logged with them.
 #pragma once
 
-#include "rimp/informative/plan_request.hpp"
+#include "rimp/plan/plan_request.hpp"
 #include "rimp/reactive/belief_tracker.hpp"
 #include "rimp/reactive/execution_types.hpp"
 
@@ -30,7 +30,7 @@ class ReplanMonitor {
   /// then (iii) w(k+1) inside an obstacle sensed since the plan (`next_in_obstacle`, asked only
   /// when (i) and (ii) hold back and w(k+1) is a waypoint, not x*).
   std::optional<ReplanFiring> atWaypoint(std::size_t k, const ObjectBeliefState& online,
-                                         const informative::PlannedWaypoint& w, const Vec2& next, bool next_is_waypoint,
+                                         const plan::PlannedWaypoint& w, const Vec2& next, bool next_is_waypoint,
                                          const std::function<bool(const Vec2&)>& next_in_obstacle) const;
 
   /// At x*: grasping is unsafe while det Sigma_i > eps (paper §II-B).

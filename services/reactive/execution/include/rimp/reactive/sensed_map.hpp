@@ -6,7 +6,7 @@
 #pragma once
 
 #include "rimp/geometry/grid_search.hpp"
-#include "rimp/informative/plan_request.hpp"
+#include "rimp/plan/plan_request.hpp"
 #include "rimp/reactive/belief_tracker.hpp"
 #include "rimp/reactive/executor_params.hpp"
 #include "rimp/reactive/local_free_space.hpp"
@@ -53,7 +53,7 @@ class SensedMap {
   /// The map as the planner should see it: familiar polygons, sensed clusters (hulls, or small
   /// disks where a hull would reach the robot at `robot`), and the objects other than
   /// `except_object` as disks at their means (shrunk to clear the robot).
-  informative::PlanningMap planningMap(int except_object, const std::vector<ObjectBeliefState>& beliefs,
+  plan::PlanningMap planningMap(int except_object, const std::vector<ObjectBeliefState>& beliefs,
                                        const Vec2& robot) const;
 
   /// Breadth-first search on the corridor grid over the centres free for a disk of `radius`

@@ -33,13 +33,13 @@ class Behaviour {
   virtual BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) = 0;
   const BehaviourResult& result() const { return result_; }
 
-  virtual void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const informative::PlanResult& plan) {}
+  virtual void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) {}
   virtual void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {}
   /// Nothing can happen until another process answers (a plan, a gripper result).
   virtual bool waitingForPeer() const { return false; }
   /// The plan being followed (empty when none).
-  virtual const std::vector<informative::PlannedWaypoint>& waypoints() const {
-    static const std::vector<informative::PlannedWaypoint> kNone;
+  virtual const std::vector<plan::PlannedWaypoint>& waypoints() const {
+    static const std::vector<plan::PlannedWaypoint> kNone;
     return kNone;
   }
 

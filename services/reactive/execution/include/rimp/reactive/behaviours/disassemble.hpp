@@ -32,10 +32,10 @@ class DisassembleBehaviour final : public Behaviour {
   std::string name() const override;
   int object() const override { return blocker_; }
   BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
-  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const informative::PlanResult& plan) override;
+  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) override;
   void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
   bool waitingForPeer() const override;
-  const std::vector<informative::PlannedWaypoint>& waypoints() const override;
+  const std::vector<plan::PlannedWaypoint>& waypoints() const override;
 
  private:
   BehaviourState subFailed(ExecutionContext& ctx, const StepInput& in, StepOutput& out, const BehaviourResult& r);

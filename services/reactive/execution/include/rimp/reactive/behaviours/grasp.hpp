@@ -30,10 +30,10 @@ class GraspBehaviour final : public Behaviour {
   int object() const override { return object_; }
   void start(ExecutionContext& ctx, const StepInput& in) override;
   BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
-  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const informative::PlanResult& plan) override;
+  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) override;
   void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
   bool waitingForPeer() const override;
-  const std::vector<informative::PlannedWaypoint>& waypoints() const override { return waypoints_; }
+  const std::vector<plan::PlannedWaypoint>& waypoints() const override { return waypoints_; }
   Phase phase() const { return phase_; }
 
  private:
@@ -47,7 +47,7 @@ class GraspBehaviour final : public Behaviour {
   std::uint64_t request_id_{0};
   double plan_time_{0.0};
   std::optional<std::string> plan_failure_;
-  std::vector<informative::PlannedWaypoint> waypoints_;  // w(0..F), then x*
+  std::vector<plan::PlannedWaypoint> waypoints_;  // w(0..F), then x*
   std::size_t k_{1};
   int skipped_{0};                       // waypoints skipped since the last plan (unreachable)
   Vec2 approach_{0.0, 0.0};

@@ -1,4 +1,4 @@
-#include "rimp/informative/plan_request.hpp"
+#include "rimp/plan/plan_request.hpp"
 
 #include "rimp/estimation/camera_model.hpp"
 #include "rimp/estimation/spd.hpp"
@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-namespace rimp::informative {
+namespace rimp::plan {
 
 const char* toString(PlanOutcome outcome) {
   switch (outcome) {
@@ -121,4 +121,4 @@ std::string validateRequest(const PlanRequest& request) {
   return out.str();
 }
 
-}  // namespace rimp::informative
+}  // namespace rimp::plan
