@@ -8,17 +8,9 @@
 #include <string>
 
 namespace rimp::sim {
-namespace {
 
 using geometry::Polygon;
 using geometry::Vec2;
-
-double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-// Twice the signed area of (a, b, c); positive for a left turn.
-double turn(const Vec2& a, const Vec2& b, const Vec2& c) { return cross(b - a, c - b); }
-
-}  // namespace
 
 std::vector<Triangle> triangulate(const Polygon& input) {
   Polygon polygon = geometry::counterClockwise(input);
@@ -27,25 +19,9 @@ std::vector<Triangle> triangulate(const Polygon& input) {
   // Tolerance for "zero" doubled areas, relative to the scene size.
   const double eps = 1e-12 * scale * scale;
 
-  // Drop repeated and collinear vertices: they would make zero-area ears.
-  bool changed = true;
-  while (changed && polygon.size() >= 3) {
-    changed = false;
-    for (std::size_t i = 0; i < polygon.size() && polygon.size() >= 3; ++i) {
-      const std::size_t n = polygon.size();
-      const Vec2& a = polygon[(i + n - 1) % n];
-      const Vec2& b = polygon[i];
-      const Vec2& c = polygon[(i + 1) % n];
-      const bool repeated = (b - a).norm() <= 1e-12 * scale;
-      // Collinear and going straight on (a spike going back would be a non-simple polygon).
-      const bool straight = std::abs(turn(a, b, c)) <= eps && (b - a).dot(c - b) > 0.0;
-      if (repeated || straight) {
-        polygon.erase(polygon.begin() + static_cast<std::ptrdiff_t>(i));
-        changed = true;
-        break;
-      }
-    }
-  }
+  // Drop repeated and collinear vertices: they would make zero-area ears. A collinear vertex
+  // where the boundary goes back (a spike) is kept: the polygon is not simple then.
+  polygon = geometry::removeCollinearVertices(polygon, {1e-12 * scale, 0.0, eps, true});
   if (polygon.size() < 3 || std::abs(geometry::signedArea(polygon)) <= eps)
     throw std::invalid_argument("triangulate: polygon has fewer than 3 distinct non-collinear vertices");
 

@@ -26,7 +26,9 @@ TEST(GridSearch, FindsTheShortestFourConnectedPathAroundAWall) {
   double top = 0.0;
   for (std::size_t k = 0; k < path.size(); ++k) {
     EXPECT_TRUE(free(path[k]) || k == 0 || k + 1 == path.size());
-    if (k > 0) EXPECT_NEAR((path[k] - path[k - 1]).norm(), 0.2, 1e-9) << "4-connected";
+    if (k > 0) {
+      EXPECT_NEAR((path[k] - path[k - 1]).norm(), 0.2, 1e-9) << "4-connected";
+    }
     top = std::max(top, path[k].y());
   }
   EXPECT_GT(top, 3.0);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 using namespace rimp::geometry;
 
 namespace {
@@ -84,4 +86,27 @@ TEST(Angles, WrapToHalfOpenInterval) {
   EXPECT_NEAR(wrapAngle(3 * M_PI), M_PI, 1e-12);
   EXPECT_NEAR(wrapAngle(-M_PI), M_PI, 1e-12);
   EXPECT_NEAR(wrapAngle(0.5), 0.5, 1e-12);
+}
+
+// The one Sutherland–Hodgman clip and collinear-vertex removal (reactive LF, collars, sim).
+TEST(Polygon, ClipHalfPlaneKeepsTheSideTheNormalPointsTo) {
+  const rimp::geometry::Polygon square{{0, 0}, {2, 0}, {2, 2}, {0, 2}};
+  const auto left = rimp::geometry::clipHalfPlane(square, {1.0, 0.0}, {-1.0, 0.0});
+  EXPECT_NEAR(rimp::geometry::signedArea(left), 2.0, 1e-12);
+  for (const auto& v : left) EXPECT_LE(v.x(), 1.0 + 1e-12);
+  EXPECT_TRUE(rimp::geometry::clipHalfPlane(square, {3.0, 0.0}, {1.0, 0.0}).empty());
+  EXPECT_EQ(rimp::geometry::clipHalfPlane(square, {-1.0, 0.0}, {1.0, 0.0}).size(), 4u);
+}
+
+TEST(Polygon, RemoveCollinearVerticesDropsRepeatsAndStraightOnesAndOptionallyKeepsSpikes) {
+  const rimp::geometry::Polygon p{{0, 0}, {1, 0}, {2, 0}, {2, 2}, {2, 2}, {0, 2}};
+  const auto q = rimp::geometry::removeCollinearVertices(p, {1e-9, 1e-9});
+  EXPECT_EQ(q.size(), 4u);
+  EXPECT_NEAR(rimp::geometry::signedArea(q), 4.0, 1e-12);
+  // A spike (0,2) -> (0,3) -> back: removed by default, kept with keep_spikes.
+  const rimp::geometry::Polygon s{{0, 0}, {2, 0}, {2, 2}, {0, 2}, {0, 3}, {0, 2.5}};
+  EXPECT_LT(rimp::geometry::removeCollinearVertices(s, {1e-9, 1e-9}).size(), s.size() - 1);
+  const auto kept = rimp::geometry::removeCollinearVertices(s, {1e-12, 0.0, 1e-12, true});
+  EXPECT_EQ(kept.size(), s.size() - 1);  // (0, 2.5) goes on straight to (0, 0); the spike tip stays
+  EXPECT_TRUE(std::any_of(kept.begin(), kept.end(), [](const auto& v) { return v.y() > 2.9; }));
 }

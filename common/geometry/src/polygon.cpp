@@ -274,4 +274,45 @@ std::string toString(const Vec2& point) {
   return buffer;
 }
 
+Polygon clipHalfPlane(const Polygon& polygon, const Vec2& a, const Vec2& n) {
+  Polygon out;
+  const std::size_t m = polygon.size();
+  if (m == 0) return out;
+  out.reserve(m + 4);
+  for (std::size_t i = 0; i < m; ++i) {
+    const Vec2& p = polygon[i];
+    const Vec2& q = polygon[(i + 1) % m];
+    const double sp = (p - a).dot(n);
+    const double sq = (q - a).dot(n);
+    if (sp >= 0.0) out.push_back(p);
+    if ((sp >= 0.0) != (sq >= 0.0)) out.push_back(p + (sp / (sp - sq)) * (q - p));
+  }
+  return out;
+}
+
+Polygon removeCollinearVertices(Polygon p, const CollinearTolerance& tol) {
+  bool changed = true;
+  while (changed && p.size() >= 3) {
+    changed = false;
+    for (std::size_t i = 0; i < p.size() && p.size() >= 3; ++i) {
+      const std::size_t n = p.size();
+      const Vec2& a = p[(i + n - 1) % n];
+      const Vec2& b = p[i];
+      const Vec2& c = p[(i + 1) % n];
+      const Vec2 u = b - a, w = c - b;
+      const double turn = u.x() * w.y() - u.y() * w.x();
+      const double len = std::max(u.norm(), w.norm());
+      const bool repeated = u.norm() <= tol.repeat;
+      const bool straight = std::abs(turn) <= std::max(tol.relative_turn * len, tol.absolute_turn) &&
+                            (!tol.keep_spikes || u.dot(w) > 0.0);
+      if (repeated || straight) {
+        p.erase(p.begin() + static_cast<std::ptrdiff_t>(i));
+        changed = true;
+        break;
+      }
+    }
+  }
+  return p;
+}
+
 }  // namespace rimp::geometry

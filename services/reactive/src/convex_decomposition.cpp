@@ -22,26 +22,6 @@ double scaleOf(const Polygon& poly) {
 
 }  // namespace
 
-Polygon removeCollinearVertices(const Polygon& polygon, double tolerance) {
-  Polygon p = polygon;
-  bool changed = true;
-  while (changed && p.size() >= 3) {
-    changed = false;
-    for (std::size_t i = 0; i < p.size() && p.size() >= 3; ++i) {
-      const Vec2& a = p[(i + p.size() - 1) % p.size()];
-      const Vec2& b = p[i];
-      const Vec2& c = p[(i + 1) % p.size()];
-      const double len = std::max((b - a).norm(), (c - b).norm());
-      if ((b - a).norm() <= tolerance || std::abs(turn(a, b, c)) <= tolerance * len) {
-        p.erase(p.begin() + static_cast<long>(i));
-        changed = true;
-        break;
-      }
-    }
-  }
-  return p;
-}
-
 std::vector<std::vector<int>> hertelMehlhorn(const Polygon& polygon) {
   const int n = static_cast<int>(polygon.size());
   const double tol = 1e-9 * scaleOf(polygon) * scaleOf(polygon);

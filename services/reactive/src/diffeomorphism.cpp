@@ -105,7 +105,7 @@ bool boxesOverlap(const Polygon& a, const Polygon& b) {
   return alo.x() <= bhi.x() && blo.x() <= ahi.x() && alo.y() <= bhi.y() && blo.y() <= ahi.y();
 }
 
-Polygon cleanConvex(const Polygon& p) { return removeCollinearVertices(p, 1e-10); }
+Polygon cleanConvex(const Polygon& p) { return geometry::removeCollinearVertices(p, {1e-10, 1e-10}); }
 
 }  // namespace
 
@@ -284,15 +284,15 @@ PolygonTree buildPolygonTree(const MappedObstacle& obstacle, const Polygon& work
     Polygon hat{v0, c};
     hat.insert(hat.end(), P.begin() + 1, P.end());
     Polygon collar = dilatePolygon(hat, varepsilon, DilationJoin::kRound, params.collar_points_per_circle);
-    collar = clipByHalfPlane(collar, v0, leftNormal(c - v0));
-    collar = clipByHalfPlane(collar, c, leftNormal(v1 - c));
+    collar = geometry::clipHalfPlane(collar, v0, leftNormal(c - v0));
+    collar = geometry::clipHalfPlane(collar, c, leftNormal(v1 - c));
     // Minus every later piece except the parent (by a separating half-plane, which keeps
     // the collar convex), inside the workspace.
     for (int l = k + 1; l < np; ++l) {
       const int b = order[l];
       if (b == parent[a] || !boxesOverlap(collar, pieces[b])) continue;
       const auto h = separatingHalfPlane(hat, pieces[b]);
-      collar = clipByHalfPlane(collar, h.a, h.n);
+      collar = geometry::clipHalfPlane(collar, h.a, h.n);
     }
     piece.collar = cleanConvex(clipByConvex(collar, workspace));
     tree.pieces.push_back(std::move(piece));

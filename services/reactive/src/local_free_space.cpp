@@ -11,27 +11,7 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 
-// Sutherland–Hodgman clip of a polygon by the half-plane {q : (q - a)·n >= 0}. For a subject
-// that is star-shaped about a point inside the half-plane the output is exactly the
-// intersection (it stays star-shaped, so no degenerate bridges appear).
-Polygon clipHalfPlane(const Polygon& subject, const Vec2& a, const Vec2& n) {
-  Polygon out;
-  const std::size_t m = subject.size();
-  if (m == 0) return out;
-  out.reserve(m + 4);
-  for (std::size_t i = 0; i < m; ++i) {
-    const Vec2& p = subject[i];
-    const Vec2& q = subject[(i + 1) % m];
-    const double sp = (p - a).dot(n);
-    const double sq = (q - a).dot(n);
-    if (sp >= 0.0) out.push_back(p);
-    if ((sp >= 0.0) != (sq >= 0.0)) {
-      const double t = sp / (sp - sq);
-      out.push_back(p + t * (q - p));
-    }
-  }
-  return out;
-}
+using geometry::clipHalfPlane;
 
 Polygon dropDuplicates(const Polygon& poly, double tol) {
   Polygon out;

@@ -84,26 +84,12 @@ Polygon dilatePolygon(const Polygon& polygon, double distance, DilationJoin join
   return fromRing(largest->outer());
 }
 
-Polygon clipByHalfPlane(const Polygon& polygon, const Vec2& a, const Vec2& n) {
-  Polygon out;
-  const std::size_t m = polygon.size();
-  for (std::size_t i = 0; i < m; ++i) {
-    const Vec2& p = polygon[i];
-    const Vec2& q = polygon[(i + 1) % m];
-    const double sp = (p - a).dot(n);
-    const double sq = (q - a).dot(n);
-    if (sp >= 0.0) out.push_back(p);
-    if ((sp >= 0.0) != (sq >= 0.0)) out.push_back(p + (sp / (sp - sq)) * (q - p));
-  }
-  return out;
-}
-
 Polygon clipByConvex(const Polygon& polygon, const Polygon& convex) {
   Polygon out = polygon;
   for (std::size_t i = 0; i < convex.size() && out.size() >= 3; ++i) {
     const Vec2& a = convex[i];
     const Vec2 e = convex[(i + 1) % convex.size()] - a;
-    out = clipByHalfPlane(out, a, Vec2(-e.y(), e.x()));
+    out = geometry::clipHalfPlane(out, a, Vec2(-e.y(), e.x()));
   }
   return out;
 }
@@ -167,7 +153,7 @@ std::vector<MappedObstacle> preprocessFamiliarPolygons(const Polygon& workspace,
           if (geometry::distanceToSegment(a, b, v) < 1e-5) v = geometry::closestPointOnSegment(a, b, v);
         }
       }
-      ob.polygon = removeCollinearVertices(ring, 1e-9);
+      ob.polygon = geometry::removeCollinearVertices(ring, {1e-9, 1e-9});
       if (ob.polygon.size() < 3 || geometry::signedArea(ob.polygon) <= tol) continue;
       ob.touches_boundary = false;
       if (!inside) {

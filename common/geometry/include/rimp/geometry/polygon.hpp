@@ -88,6 +88,22 @@ std::optional<double> rayPolygonIntersection(const Vec2& origin, const Vec2& dir
 std::optional<double> rayDiskIntersection(const Vec2& origin, const Vec2& direction,
                                           const Disk& disk);
 
+/// Sutherland–Hodgman clip of a polygon by the half-plane {q : (q - a)·n >= 0}. For a subject
+/// that is convex, or star-shaped about a point inside the half-plane, the output is exactly the
+/// intersection (it stays star-shaped, so no degenerate bridges appear).
+Polygon clipHalfPlane(const Polygon& polygon, const Vec2& a, const Vec2& n);
+
+/// When removeCollinearVertices drops a vertex b between a and c.
+struct CollinearTolerance {
+  double repeat{0.0};          ///< |b - a| <= repeat: a repeated vertex [m]
+  double relative_turn{0.0};   ///< |cross(b - a, c - b)| <= relative_turn * max(|b - a|, |c - b|) ...
+  double absolute_turn{0.0};   ///< ... or <= absolute_turn [m^2]: the boundary goes on straight
+  bool keep_spikes{false};     ///< keep a collinear vertex where the boundary turns back
+};
+
+/// Drops repeated and collinear vertices, one at a time, until none is left (or fewer than 3).
+Polygon removeCollinearVertices(Polygon polygon, const CollinearTolerance& tolerance);
+
 /// Axis-aligned bounding box {min, max}.
 std::pair<Vec2, Vec2> boundingBox(const Polygon& polygon);
 

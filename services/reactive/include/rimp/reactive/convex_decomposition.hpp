@@ -14,7 +14,4 @@ namespace rimp::reactive {
 /// adjacent exactly when one has the consecutive indices (i, j) and the other (j, i).
 std::vector<std::vector<int>> hertelMehlhorn(const geometry::Polygon& polygon);
 
-/// Removes repeated vertices and vertices whose turn is (near) zero; keeps CCW order.
-geometry::Polygon removeCollinearVertices(const geometry::Polygon& polygon, double tolerance);
-
 }  // namespace rimp::reactive

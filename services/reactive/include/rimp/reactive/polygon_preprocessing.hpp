@@ -41,9 +41,6 @@ std::vector<MappedObstacle> preprocessFamiliarPolygons(const Polygon& workspace,
 Polygon dilatePolygon(const Polygon& polygon, double distance, DilationJoin join,
                       int points_per_circle, double miter_limit = 5.0);
 
-/// Intersection of a polygon with the half-plane {q : (q - a)·n >= 0}; exact for convex input.
-Polygon clipByHalfPlane(const Polygon& polygon, const Vec2& a, const Vec2& n);
-
 /// Intersection of a polygon with a convex polygon (counter-clockwise).
 Polygon clipByConvex(const Polygon& polygon, const Polygon& convex);
 
