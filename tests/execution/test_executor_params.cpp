@@ -37,3 +37,47 @@ TEST(ExecutorParams, ValuesOutOfRangeAreRejectedByName) {
 }
 
 }  // namespace
+
+namespace {
+
+const rimp::scenario::Diagnostic* find(const std::vector<rimp::scenario::Diagnostic>& ds, const std::string& key) {
+  for (const auto& d : ds)
+    if (d.key == key) return &d;
+  return nullptr;
+}
+
+TEST(ExecutorSection, ValuesInTheScenarioReachTheParameters) {
+  const auto k = rimp::test::world("executor: {approach_margin: 0.05, max_replans: 4, guide: none}\n");
+  const auto p = ExecutorParams::fromScenario(k);
+  EXPECT_DOUBLE_EQ(p.approach_margin, 0.05);
+  EXPECT_EQ(p.max_replans, 4);
+  EXPECT_EQ(p.guide, "none");
+  EXPECT_DOUBLE_EQ(p.stall_progress, rimp::scenario::ExecutorSettings{}.stall_progress);
+}
+
+TEST(ExecutorSection, EveryMistakeIsReportedWithFileLineAndColumn) {
+  const std::string yaml = rimp::test::worldYaml(
+      "executor:\n"
+      "  stall_progress: -0.1\n"
+      "  max_replans: 2.5\n"
+      "  guide: astar\n"
+      "  drop_ring_min: 5.0\n"
+      "  approach_margn: 0.1\n");
+  const auto ds = rimp::scenario::validateText(yaml, "w.yaml");
+  const auto* a = find(ds, "executor.stall_progress");
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(a->file, "w.yaml");
+  EXPECT_GT(a->line, 10);
+  EXPECT_GT(a->column, 0);
+  EXPECT_NE(a->reason.find("> 0 m"), std::string::npos) << a->format();
+  ASSERT_NE(find(ds, "executor.max_replans"), nullptr);
+  ASSERT_NE(find(ds, "executor.guide"), nullptr);
+  EXPECT_NE(find(ds, "executor.guide")->reason.find("grid, none"), std::string::npos) << find(ds, "executor.guide")->format();
+  ASSERT_NE(find(ds, "executor.drop_ring_min"), nullptr);
+  EXPECT_NE(find(ds, "executor.drop_ring_min")->reason.find("drop_ring_max"), std::string::npos);
+  bool suggested = false;
+  for (const auto& d : ds) suggested = suggested || d.reason.find("approach_margin") != std::string::npos;
+  EXPECT_TRUE(suggested) << "the misspelt key gets the nearest known one";
+}
+
+}  // namespace

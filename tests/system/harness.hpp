@@ -15,9 +15,11 @@ namespace rimp::test {
 
 class SystemHarness {
  public:
+  /// params: the executor's parameters; by default the scenario's executor section.
   explicit SystemHarness(const scenario::ScenarioWithTruth& s, std::uint64_t seed = 1,
-                         reactive::ExecutorParams params = {})
-      : scenario_(s), sim_(s, seed), executor_(s.knowledge, params) {}
+                         std::optional<reactive::ExecutorParams> params = std::nullopt)
+      : scenario_(s), sim_(s, seed),
+        executor_(s.knowledge, params ? *params : reactive::ExecutorParams::fromScenario(s.knowledge)) {}
 
   /// Runs `action` until it ends or `max_time` sim seconds pass. Returns its outcome.
   std::optional<reactive::ActionOutcome> run(const reactive::Action& action, double max_time) {

@@ -36,6 +36,9 @@
 //             time_budget > 0, max_iterations >= 1, first_solution, seed >= 0}
 //   controller: {k_v, k_omega, epsilon, varepsilon, mu1, mu2, p, goal_tolerance,
 //                waypoint_tolerance, stall_time (all > 0), max_fix_episodes >= 0}
+//   executor: {...}                       the action executor's tuning, one key per field of
+//                                         ExecutorSettings (executor_settings.hpp: unit, default
+//                                         and lower bound of each; deploy/scenarios/README.md)
 //   sim: {dt, time_limit, lockstep_timeout, grasp_tolerance (all > 0), grasp_facing in (0, pi],
 //         seed >= 0}
 //   truth:                             R  what only the simulator reads
@@ -656,7 +659,7 @@ class Loader {
   void parseTop(const YAML::Node& root) {
     MapView top(report_, root, "",
                 {"name", "description", "robot", "sensor", "workspace", "regions", "objects",
-                 "task", "thresholds", "planner", "controller", "sim", "truth"});
+                 "task", "thresholds", "planner", "controller", "executor", "sim", "truth"});
     if (!top.ok()) return;
 
     knowledge().name = std::filesystem::path(file_).stem().string();
@@ -673,6 +676,7 @@ class Loader {
     if (const auto* n = top.get("thresholds")) parseThresholds(*n);
     if (const auto* n = top.get("planner")) parsePlanner(*n);
     if (const auto* n = top.get("controller")) parseController(*n);
+    if (const auto* n = top.get("executor")) parseExecutor(*n);
     if (const auto* n = top.get("sim")) parseSim(*n);
     if (const auto* n = top.require("truth")) parseTruth(*n);
   }
@@ -889,6 +893,53 @@ class Loader {
     if (const auto* n = map.get("max_fix_episodes"))
       readInt(report_, *n, map.path("max_fix_episodes"), c.max_fix_episodes, 0);
     real(map, "stall_time", c.stall_time, Range::Positive);
+  }
+
+  // The action executor's tuning: one key per row of executorParameters(), each checked against
+  // its kind and lower bound there; then the checks between keys, reported at the section.
+  void parseExecutor(const YAML::Node& node) {
+    std::vector<std::string> keys;
+    for (const auto& q : executorParameters()) keys.emplace_back(q.name);
+    MapView map(report_, node, "executor", keys);
+    if (!map.ok()) return;
+    ExecutorSettings& e = knowledge().executor;
+    using K = ExecutorParameter::Kind;
+    for (const auto& q : executorParameters()) {
+      const auto* n = map.get(q.name);
+      if (n == nullptr) continue;
+      const std::string path = map.path(q.name);
+      switch (q.kind) {
+        case K::Real: {
+          double v = 0.0;
+          if (!readDouble(report_, *n, path, v)) break;
+          if (q.min_open ? !(v > q.min) : !(v >= q.min)) {
+            report_.add(*n, path, std::string("must be ") + (q.min_open ? "> " : ">= ") + number(q.min) +
+                                      (*q.unit ? std::string(" ") + q.unit : std::string()) + ", got " + number(v));
+            break;
+          }
+          e.*(q.real) = v;
+          break;
+        }
+        case K::Integer: readInt(report_, *n, path, e.*(q.integer), static_cast<int>(q.min)); break;
+        case K::Boolean: readBool(report_, *n, path, e.*(q.boolean)); break;
+        case K::Choice: {
+          std::string v;
+          if (!readString(report_, *n, path, v, false)) break;
+          if (std::find(q.choices.begin(), q.choices.end(), v) == q.choices.end()) {
+            report_.add(*n, path, "must be one of {" + listOf(q.choices) + "}, got '" + v + "'");
+            break;
+          }
+          e.*(q.text) = v;
+          break;
+        }
+      }
+    }
+    for (const auto& problem : crossCheck(e)) {
+      const auto colon = problem.find(':');
+      const std::string key = problem.substr(0, colon);
+      const auto* n = map.get(key.c_str());
+      report_.add(n != nullptr ? *n : node, map.path(key.c_str()), problem.substr(colon + 2));
+    }
   }
 
   void parseSim(const YAML::Node& node) {

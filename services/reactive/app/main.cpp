@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <sstream>
 #include <map>
 #include <optional>
 
@@ -269,20 +270,29 @@ class ReactiveProcess {
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
   const char* usage =
-      "usage: rimp-reactive SCENARIO.yaml [--no-replan] [--no-informative]\n"
+      "usage: rimp-reactive SCENARIO.yaml [--no-replan] [--no-informative] [--guide grid|none]\n"
       "  --no-replan       baseline: never ask for a new plan (conditions (i)-(iii) are only logged)\n"
-      "  --no-informative  baseline: no informative plan; grasp at the object's prior mean\n";
+      "  --no-informative  baseline: no informative plan; grasp at the object's prior mean\n"
+      "  --guide KIND      global guide of the law: grid (a grid path) or none (the paper's law\n"
+      "                    alone); default: the scenario's executor.guide, else grid\n";
   std::string scenario_file;
-  rimp::reactive::ExecutorParams params;
+  bool no_replan = false, no_informative = false;
+  std::optional<std::string> guide;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
       std::cout << usage;
       return 0;
     } else if (a == "--no-replan") {
-      params.replan = false;
+      no_replan = true;
     } else if (a == "--no-informative") {
-      params.informative = false;
+      no_informative = true;
+    } else if (a == "--guide") {
+      if (i + 1 >= argc || (std::string(argv[i + 1]) != "grid" && std::string(argv[i + 1]) != "none")) {
+        std::cerr << "rimp-reactive: --guide needs grid or none\n" << usage;
+        return 2;
+      }
+      guide = argv[++i];
     } else if (a.rfind("-", 0) == 0) {
       std::cerr << "rimp-reactive: unknown option '" << a << "'\n" << usage;
       return 2;
@@ -305,6 +315,11 @@ int main(int argc, char** argv) {
     std::cerr << e.what() << "\n";
     return 2;
   }
+  // The scenario's executor section, then the command line's baselines and guide on top.
+  rimp::reactive::ExecutorParams params = rimp::reactive::ExecutorParams::fromScenario(knowledge);
+  params.replan = !no_replan;
+  params.informative = !no_informative;
+  if (guide) params.guide = *guide;
   try {
     rd::Node node("rimp-reactive", rd::DdsSettings::fromEnvironment());
     signals.onSignal([&node](int) { node.requestStop(); });
@@ -312,6 +327,9 @@ int main(int argc, char** argv) {
       spdlog::info("rimp-reactive: baseline mode:{}{}", params.replan ? "" : " no replanning",
                    params.informative ? "" : " no informative planning");
     }
+    spdlog::info("rimp-reactive: executor parameters (scenario section executor:, defaults elsewhere):");
+    std::istringstream lines(params.describe());
+    for (std::string line; std::getline(lines, line);) spdlog::info("  {}", line);
     ReactiveProcess process(knowledge, node, params);
     node.enableStatus();
     node.setState(msg::NODE_READY, "controller for scenario " + knowledge.name);
