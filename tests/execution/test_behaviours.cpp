@@ -172,3 +172,47 @@ TEST(BackUp, StartsOnlyWhenPressedAgainstSomethingAndReverses) {
 }
 
 }  // namespace
+
+namespace {
+
+// Issue 10, problem 1: at x* with the object not localized, a new request from the same start
+// with the same priors and map would only bring back the same plan. It is never sent: the grasp
+// reports the evidence instead (today's executor sent 10 such requests).
+TEST(GraspBehaviour, ARequestIdenticalToThePreviousOneIsNeverSent) {
+  Parts p(rimp::test::world());
+  const auto at = graspPoint(p.ctx, 1, p.tracker.belief(1)->mean, Vec2(1.0, 1.0));
+  ASSERT_TRUE(at);
+  const Vec2 d = p.tracker.belief(1)->mean - *at;
+  const Pose2 pose{*at, std::atan2(d.y(), d.x())};
+  GraspBehaviour g(1);
+  StepOutput out;
+  g.tick(p.ctx, p.input(pose), out);
+  ASSERT_TRUE(out.plan_request);
+  // The planner's answer: measure where you stand, then x* right here.
+  rimp::plan::PlanResult plan;
+  plan.outcome = rimp::plan::PlanOutcome::found;
+  rimp::plan::PlannedWaypoint w0, xs;
+  w0.position = xs.position = *at;
+  w0.mu_offline = xs.mu_offline = p.tracker.belief(1)->mean;
+  w0.det_sigma_offline = xs.det_sigma_offline = 1e-4;
+  xs.is_grasp_point = true;
+  plan.waypoints = {w0, xs};
+  g.onPlan(p.ctx, out.plan_request->request_id, plan);
+  int requests = 1;
+  BehaviourState s = BehaviourState::Running;
+  for (int k = 0; k < 20 && s != BehaviourState::Failed; ++k) {
+    StepOutput o;
+    s = g.tick(p.ctx, p.input(pose, 0, 0.05 * (k + 1)), o);
+    while (s == BehaviourState::Again) s = g.tick(p.ctx, p.input(pose, 0, 0.05 * (k + 1)), o);
+    if (o.plan_request) {
+      ++requests;
+      g.onPlan(p.ctx, o.plan_request->request_id, plan);
+    }
+  }
+  EXPECT_EQ(requests, 1) << "an identical request was sent again";
+  ASSERT_EQ(s, BehaviourState::Failed);
+  EXPECT_EQ(g.result().reason, FailureReason::CannotLocalize);
+  EXPECT_NE(g.result().message.find("would repeat request"), std::string::npos) << g.result().message;
+}
+
+}  // namespace

@@ -71,16 +71,8 @@ bool ExecutionContext::drive(const StepInput& in, StepOutput& out, const Vec2& t
   return c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle || no_progress;
 }
 
-std::uint64_t ExecutionContext::requestPlan(const StepInput& in, StepOutput& out, int object, PlanReason reason) {
-  ++plans;
-  if (reason != PlanReason::Initial && reason != PlanReason::FixMode) {
-    ++status.replans;
-    status.replan_reasons.push_back(reason);
-  }
-  PlanRequestOut req;
-  req.request_id = next_request_id_++;
-  req.reason = reason;
-  auto& r = req.request;
+plan::PlanRequest ExecutionContext::buildRequest(const StepInput& in, int object) const {
+  plan::PlanRequest r;
   r.object_id = object;
   r.start = in.pose;
   for (const auto& b : beliefs()) {
@@ -96,7 +88,61 @@ std::uint64_t ExecutionContext::requestPlan(const StepInput& in, StepOutput& out
   r.sensor = knowledge.sensor;
   r.eps = knowledge.thresholds.eps;
   r.params = knowledge.planner;
-  r.params.seed = knowledge.planner.seed + req.request_id;  // distinct, reproducible per request
+  return r;
+}
+
+namespace {
+
+bool samePolygons(const std::vector<Polygon>& a, const std::vector<Polygon>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].size() != b[k].size()) return false;
+    for (std::size_t v = 0; v < a[k].size(); ++v)
+      if ((a[k][v] - b[k][v]).norm() > 1e-9) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::optional<std::string> ExecutionContext::wouldRepeat(const StepInput& in, int object) const {
+  if (!last_request_ || last_request_->object_id != object) return std::nullopt;
+  const plan::PlanRequest r = buildRequest(in, object);
+  const auto& l = *last_request_;
+  const double moved = (r.start.position - l.start.position).norm();
+  if (moved > 0.01) return std::nullopt;
+  double dmu = 0.0, dsigma = 0.0;
+  if (r.objects.size() != l.objects.size()) return std::nullopt;
+  for (std::size_t k = 0; k < r.objects.size(); ++k) {
+    dmu = std::max(dmu, (r.objects[k].mean - l.objects[k].mean).norm());
+    dsigma = std::max(dsigma, (r.objects[k].covariance - l.objects[k].covariance).norm());
+  }
+  if (dmu > 1e-6 || dsigma > 1e-9) return std::nullopt;
+  if (!samePolygons(r.map.polygons, l.map.polygons) || r.map.disks.size() != l.map.disks.size()) return std::nullopt;
+  for (std::size_t k = 0; k < r.map.disks.size(); ++k)
+    if ((r.map.disks[k].center - l.map.disks[k].center).norm() > 1e-9 ||
+        std::abs(r.map.disks[k].radius - l.map.disks[k].radius) > 1e-9)
+      return std::nullopt;
+  const auto* b = belief(object);
+  return "a new plan request would repeat request " + std::to_string(last_request_id_) + " (start moved " +
+         std::to_string(moved) + " m, priors and map unchanged; det Sigma_" + std::to_string(object) + " = " +
+         std::to_string(b ? b->covariance.determinant() : 0.0) + ", mean " +
+         geometry::toString(b ? b->mean : Vec2(0.0, 0.0)) + ")";
+}
+
+std::uint64_t ExecutionContext::requestPlan(const StepInput& in, StepOutput& out, int object, PlanReason reason) {
+  ++plans;
+  if (reason != PlanReason::Initial && reason != PlanReason::FixMode) {
+    ++status.replans;
+    status.replan_reasons.push_back(reason);
+  }
+  PlanRequestOut req;
+  req.request_id = next_request_id_++;
+  req.reason = reason;
+  req.request = buildRequest(in, object);
+  req.request.params.seed = knowledge.planner.seed + req.request_id;  // distinct, reproducible per request
+  last_request_ = req.request;
+  last_request_id_ = req.request_id;
   out.plan_request = req;
   return req.request_id;
 }

@@ -165,7 +165,12 @@ BehaviourState GraspBehaviour::follow(ExecutionContext& ctx, const StepInput& in
         return fail(FailureReason::CannotLocalize,
                     "object " + std::to_string(object_) + ": still replanning after " + std::to_string(ctx.plans) +
                         " plans");
-      return requestPlan(ctx, in, out, firing->reason);
+      if (const auto same = ctx.wouldRepeat(in, object_)) {
+        // The planner would answer with this very plan: follow it on towards x*, measuring.
+        spdlog::info("reactive: {}: following the current plan on", *same);
+      } else {
+        return requestPlan(ctx, in, out, firing->reason);
+      }
     }
     ++k_;
     return BehaviourState::Again;
@@ -192,6 +197,9 @@ BehaviourState GraspBehaviour::follow(ExecutionContext& ctx, const StepInput& in
                                                       ctx.knowledge.controller.stall_time)) {
       if (ctx.plans > P.max_replans || !P.replan)
         return fail(FailureReason::Unreachable, "waypoints of object " + std::to_string(object_) + " cannot be reached");
+      if (const auto same = ctx.wouldRepeat(in, object_))
+        return fail(FailureReason::Unreachable,
+                    "waypoints of object " + std::to_string(object_) + " cannot be reached, and " + *same);
       skipped_ = 0;
       return requestPlan(ctx, in, out, firing->reason);
     }
@@ -218,11 +226,14 @@ BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& 
       if (const auto firing = ctx.monitor.atGraspPoint(b)) {
         // At x* and still det Sigma_i > eps: grasping is unsafe (paper §II-B); plan anew from
         // the online belief.
-        if (ctx.plans > P.max_replans || !P.replan)
-          return fail(FailureReason::CannotLocalize,
-                      "det Sigma_" + std::to_string(object_) + " = " + std::to_string(firing->value) +
-                          " > eps = " + std::to_string(firing->threshold) + " after " + std::to_string(ctx.plans) +
-                          " plans");
+        const std::string evidence = "det Sigma_" + std::to_string(object_) + " = " + std::to_string(firing->value) +
+                                     " > eps = " + std::to_string(firing->threshold) + " after " +
+                                     std::to_string(ctx.plans) + " plans";
+        if (ctx.plans > P.max_replans || !P.replan) return fail(FailureReason::CannotLocalize, evidence);
+        // At x* already: a repeated request would bring the robot back here; report it with the
+        // evidence instead of asking again.
+        if (const auto same = ctx.wouldRepeat(in, object_))
+          return fail(FailureReason::CannotLocalize, evidence + " at x* " + geometry::toString(approach_) + "; " + *same);
         return requestPlan(ctx, in, out, firing->reason);
       }
     }

@@ -70,10 +70,17 @@ class ExecutionContext {
 
   /// A plan request for `object` from the current pose and beliefs; returns its id.
   std::uint64_t requestPlan(const StepInput& in, StepOutput& out, int object, PlanReason reason);
+  /// Why a request for `object` now would repeat the last one sent (same object, start within
+  /// 1 cm, same priors, same map: the planner would answer with the same plan), or nothing when
+  /// it would not. Such a request is never sent (issue 10, problem 1): the caller escalates.
+  std::optional<std::string> wouldRepeat(const StepInput& in, int object) const;
   /// A gripper command; returns its id.
   std::uint64_t gripper(StepOutput& out, bool grasp, int object);
 
  private:
+  plan::PlanRequest buildRequest(const StepInput& in, int object) const;
+  std::optional<plan::PlanRequest> last_request_;
+  std::uint64_t last_request_id_{0};
   std::uint64_t next_request_id_{1};
   std::uint64_t next_gripper_id_{1};
 };
