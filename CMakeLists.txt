@@ -37,6 +37,7 @@ find_package(fastrtps 2.9 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(Boost 1.74 REQUIRED COMPONENTS filesystem system serialization program_options)
+find_package(CLI11 2.1 CONFIG REQUIRED)  # every executable's command line (common/app)
 
 # OMPL 1.5's config exports variables, not targets: wrap them once.
 add_library(rimp_ompl INTERFACE)
@@ -57,11 +58,11 @@ function(rimp_add_subdirs parent)
   endforeach()
 endfunction()
 
-rimp_add_subdirs(common geometry scenario estimation logging mcap)
+rimp_add_subdirs(common app geometry scenario estimation logging mcap)
 rimp_add_subdirs(. idl)
 rimp_add_subdirs(common dds)
 rimp_add_subdirs(. sim)
-rimp_add_subdirs(services symbolic informative reactive reactive/execution cli symbolic/app informative/app reactive/app viz)
+rimp_add_subdirs(services symbolic informative reactive reactive/execution viz cli symbolic/app informative/app reactive/app)
 
 if(RIMP_BUILD_TESTS)
   enable_testing()

@@ -9,7 +9,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libfcl-dev libompl-dev
   libboost-filesystem-dev libboost-serialization-dev libboost-system-dev libboost-program-options-dev
-  libspdlog-dev libgtest-dev libyaml-cpp-dev libcairo2-dev nlohmann-json3-dev
+  libspdlog-dev libcli11-dev libgtest-dev libyaml-cpp-dev libcairo2-dev nlohmann-json3-dev
   spin
 )
 

@@ -16,4 +16,4 @@ target_link_libraries(rimp_sim
 
 # rimp-sim executable: the DDS edge around the library.
 add_executable(rimp-sim main.cpp)
-target_link_libraries(rimp-sim PRIVATE rimp::sim rimp::scenario rimp::dds rimp_warnings)
+target_link_libraries(rimp-sim PRIVATE rimp::sim rimp::scenario rimp::dds rimp::app_cli rimp_warnings)

@@ -6,6 +6,7 @@
 // matched on cmd_vel, time does not advance: the run starts when the controller is there.
 // Real time (--realtime): step every dt of wall time with the latest command; a command older
 // than kStaleCommand is replaced by zero velocity.
+#include "rimp/app/cli.hpp"
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
@@ -41,77 +42,23 @@ struct Options {
   std::optional<std::uint64_t> randomize;
 };
 
-void usage(std::ostream& out) {
-  out << "usage: rimp-sim SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--summary FILE]\n"
-         "                [--randomize-truth SEED]   objects drawn from their priors, unknown obstacles jittered\n";
-}
-
-// Returns 0 to go on, or the exit code.
+// Returns -1 to go on, or the exit code (0 after --help/--version, 2 with one line on bad input).
 int parse(int argc, char** argv, Options& o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) {
-        std::cerr << "rimp-sim: " << name << " needs a value\n";
-        return nullptr;
-      }
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      usage(std::cout);
-      return -1;
-    } else if (a == "--seed") {
-      const char* v = value("--seed");
-      char* end = nullptr;
-      if (v == nullptr) return 2;
-      const unsigned long long s = std::strtoull(v, &end, 10);
-      if (*v == '\0' || *end != '\0' || *v == '-') {
-        std::cerr << "rimp-sim: --seed expects a non-negative integer, got '" << v << "'\n";
-        return 2;
-      }
-      o.seed = s;
-    } else if (a == "--randomize-truth") {
-      const char* v = value("--randomize-truth");
-      char* end = nullptr;
-      if (v == nullptr) return 2;
-      const unsigned long long s = std::strtoull(v, &end, 10);
-      if (*v == '\0' || *end != '\0' || *v == '-') {
-        std::cerr << "rimp-sim: --randomize-truth expects a non-negative integer, got '" << v << "'\n";
-        return 2;
-      }
-      o.randomize = s;
-    } else if (a == "--realtime") {
-      o.realtime = true;
-    } else if (a == "--summary") {
-      const char* v = value("--summary");
-      if (v == nullptr) return 2;
-      o.summary_path = v;
-    } else if (a == "--time-limit") {
-      const char* v = value("--time-limit");
-      char* end = nullptr;
-      if (v == nullptr) return 2;
-      const double t = std::strtod(v, &end);
-      if (*end != '\0' || !(t > 0.0) || !std::isfinite(t)) {
-        std::cerr << "rimp-sim: --time-limit expects a positive number of seconds, got '" << v << "'\n";
-        return 2;
-      }
-      o.time_limit = t;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "rimp-sim: unknown option '" << a << "'\n";
-      usage(std::cerr);
-      return 2;
-    } else if (o.scenario.empty()) {
-      o.scenario = a;
-    } else {
-      std::cerr << "rimp-sim: one scenario only (got '" << o.scenario << "' and '" << a << "')\n";
-      return 2;
-    }
-  }
-  if (o.scenario.empty()) {
-    usage(std::cerr);
-    return 2;
-  }
-  return 0;
+  CLI::App app("rimp-sim: the simulator process (ground truth, robot, sensors, gripper)", "rimp-sim");
+  rimp::app::setup(app);
+  app.add_option("SCENARIO", o.scenario, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
+  app.add_option("--seed", o.seed, "seed of the sensor noise (default: the scenario's sim.seed)")
+      ->check(rimp::app::integer<std::uint64_t>())
+      ->option_text("N");
+  app.add_flag("--realtime", o.realtime, "step every dt of wall time instead of lockstep");
+  app.add_option("--time-limit", o.time_limit, "sim seconds before the run ends (default: the scenario's sim.time_limit)")
+      ->check(rimp::app::seconds())
+      ->option_text("S");
+  app.add_option("--summary", o.summary_path, "write the run's JSON summary here at the end")->option_text("FILE");
+  app.add_option("--randomize-truth", o.randomize, "objects drawn from their priors, unknown obstacles jittered")
+      ->check(rimp::app::integer<std::uint64_t>())
+      ->option_text("SEED");
+  return rimp::app::parse(app, argc, argv);
 }
 
 // The DDS edge of the simulator: converts library results to messages.
@@ -246,7 +193,7 @@ class SimProcess {
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
   Options options;
-  if (const int rc = parse(argc, argv, options); rc != 0) return rc < 0 ? 0 : rc;
+  if (const int rc = parse(argc, argv, options); rc >= 0) return rc;
 
   rimp::scenario::ScenarioWithTruth scenario;
   try {

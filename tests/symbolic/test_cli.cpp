@@ -1,4 +1,5 @@
-// `rimp ltl2ba` as a library function: output formats, task mode, exit codes and messages.
+// `rimp ltl2ba` as a library function: output formats, task mode, the state limit, exit codes and
+// messages. (The command line itself, CLI11 in services/cli, is tested in tests/process.)
 #include "rimp/symbolic/buchi.hpp"
 #include "rimp/symbolic/ltl2ba_cli.hpp"
 #include "rimp/symbolic/translator.hpp"
@@ -10,29 +11,38 @@
 using namespace rimp::symbolic;
 
 namespace {
-int run(const std::vector<std::string>& args, std::string& out, std::string& err) {
+int run(const Ltl2baRequest& request, std::string& out, std::string& err) {
   std::ostringstream o, e;
-  int rc = runLtl2ba(args, o, e);
+  int rc = runLtl2ba(request, o, e);
   out = o.str();
   err = e.str();
   return rc;
+}
+Ltl2baRequest of(const std::string& formula) {
+  Ltl2baRequest r;
+  r.formula = formula;
+  return r;
 }
 }  // namespace
 
 TEST(Ltl2baCli, WritesEachFormat) {
   std::string out, err;
-  EXPECT_EQ(run({"F(a && F b)"}, out, err), 0);
+  EXPECT_EQ(run(of("F(a && F b)"), out, err), 0);
   EXPECT_EQ(out.rfind("HOA: v1", 0), 0u);
-  EXPECT_EQ(run({"--spin", "F(a && F b)"}, out, err), 0);
+  auto spin = of("F(a && F b)");
+  spin.format = Ltl2baRequest::Format::Spin;
+  EXPECT_EQ(run(spin, out, err), 0);
   EXPECT_EQ(out.rfind("never {", 0), 0u);
   EXPECT_TRUE(intersectionIsEmpty(parseNeverClaim(out), translateLtl("!F(a && F b)")));
-  EXPECT_EQ(run({"--dot", "F", "(a", "&&", "F", "b)"}, out, err), 0);  // unquoted words are joined
+  auto dot = of("F (a && F b)");
+  dot.format = Ltl2baRequest::Format::Dot;
+  EXPECT_EQ(run(dot, out, err), 0);
   EXPECT_EQ(out.rfind("digraph", 0), 0u);
 }
 
 TEST(Ltl2baCli, BadFormulaExitsTwoWithThePositionedMessage) {
   std::string out, err;
-  EXPECT_EQ(run({"F(a &&"}, out, err), 2);
+  EXPECT_EQ(run(of("F(a &&"), out, err), 2);
   EXPECT_NE(err.find("formula:1:7: error"), std::string::npos) << err;
   EXPECT_NE(err.find("^"), std::string::npos) << err;
   EXPECT_TRUE(out.empty());
@@ -40,29 +50,52 @@ TEST(Ltl2baCli, BadFormulaExitsTwoWithThePositionedMessage) {
 
 TEST(Ltl2baCli, TaskModeAndPredicates) {
   std::string out, err;
-  EXPECT_EQ(run({"--task", "F X grasp_1"}, out, err), 2);
+  auto next = of("F X grasp_1");
+  next.task = true;
+  EXPECT_EQ(run(next, out, err), 2);
   EXPECT_NE(err.find("next operator X"), std::string::npos) << err;
-  EXPECT_EQ(run({"--task", "--objects", "1,2", "--regions", "r1", "F(grasp_3)"}, out, err), 2);
+  auto unknown = of("F(grasp_3)");
+  unknown.task = true;
+  unknown.have_objects = true;
+  unknown.objects = {1, 2};
+  unknown.regions = {"r1"};
+  EXPECT_EQ(run(unknown, out, err), 2);
   EXPECT_NE(err.find("unknown object 3"), std::string::npos) << err;
-  EXPECT_EQ(run({"--task", "--objects", "1", "--regions", "r1", "--stats", "F(grasp_1 && F release_1_r1)"}, out, err), 0);
+  auto ok = of("F(grasp_1 && F release_1_r1)");
+  ok.task = true;
+  ok.have_objects = true;
+  ok.objects = {1};
+  ok.regions = {"r1"};
+  ok.stats = true;
+  EXPECT_EQ(run(ok, out, err), 0);
   EXPECT_NE(err.find("states 3"), std::string::npos) << err;
-}
-
-TEST(Ltl2baCli, UsageErrors) {
-  std::string out, err;
-  EXPECT_EQ(run({}, out, err), 2);
-  EXPECT_NE(err.find("missing FORMULA"), std::string::npos);
-  EXPECT_EQ(run({"--hoa", "--dot", "a"}, out, err), 2);
-  EXPECT_EQ(run({"--bogus", "a"}, out, err), 2);
-  EXPECT_NE(err.find("unknown option '--bogus'"), std::string::npos);
-  EXPECT_EQ(run({"--objects", "x", "a"}, out, err), 2);
-  EXPECT_EQ(run({"--help"}, out, err), 0);
-  EXPECT_NE(out.find("usage: rimp ltl2ba"), std::string::npos);
 }
 
 TEST(Ltl2baCli, ExplainShowsTheNominalActions) {
   std::string out, err;
-  EXPECT_EQ(run({"--task", "--explain", "F(grasp_1 && F release_1_r1)"}, out, err), 0);
+  auto r = of("F(grasp_1 && F release_1_r1)");
+  r.task = true;
+  r.explain = true;
+  EXPECT_EQ(run(r, out, err), 0);
   EXPECT_NE(out.find("nominal actions: GraspObject(1) ReleaseObject(1, r1) (task accomplished)"), std::string::npos) << out;
   EXPECT_NE(out.find("distance of the initial state: 2"), std::string::npos) << out;
+}
+
+// F a0 && ... && F a15 has 2^16 generalized states: the default limit refuses it with a message
+// (exit 1) instead of running out of memory; a raised limit lets a smaller one through.
+TEST(Ltl2baCli, TheStateLimitIsReportedNotExhausted) {
+  std::string formula;
+  for (int i = 0; i < 16; ++i) formula += (i ? " && F a" : "F a") + std::to_string(i);
+  std::string out, err;
+  EXPECT_EQ(run(of(formula), out, err), 1);
+  EXPECT_NE(err.find("more than 10000 generalized automaton states"), std::string::npos) << err;
+  EXPECT_NE(err.find("--max-states"), std::string::npos) << err;
+  EXPECT_TRUE(out.empty());
+  auto small = of("F a0 && F a1 && F a2 && F a3");  // 16 generalized states
+  small.max_states = 8;
+  EXPECT_EQ(run(small, out, err), 1);
+  EXPECT_NE(err.find("more than 8 "), std::string::npos) << err;
+  small.max_states = 100;
+  EXPECT_EQ(run(small, out, err), 0) << err;
+  EXPECT_THROW(translateLtl(formula), StateLimitError);
 }

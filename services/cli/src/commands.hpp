@@ -1,12 +1,21 @@
-// The `rimp` command for people: one function per subcommand, each returning an exit code
-// (0 success, 1 runtime failure, 2 bad usage or input).
+// The `rimp` command for people: one subcommand per file, each adding itself to the CLI11 app.
+// Exit codes: 0 success, 1 runtime failure, 2 bad usage or input (with one line saying what).
+//
+// Two executables share these files (see CMakeLists.txt): `rimp` links no DDS library and runs
+// the subcommands that need none itself (ltl2ba, task, scenario, render, run, batch, ...); for any
+// other word it execs its sibling `rimp-dds`, which has every subcommand. So translating a
+// formula never pays for loading Fast DDS.
 #pragma once
+
+#include <CLI/CLI.hpp>
 
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "rimp/app/cli.hpp"
 
 namespace rimp::scenario {
 struct Knowledge;
@@ -16,8 +25,33 @@ namespace rimp::cli {
 
 using Args = std::vector<std::string>;
 
+/// Each subcommand adds itself to the `rimp` app; its callback runs the command and sets exit_code.
+// Without DDS (in both executables):
+void addScenario(CLI::App& rimp, int& exit_code);
+void addLtl2ba(CLI::App& rimp, int& exit_code);
+void addTask(CLI::App& rimp, int& exit_code);
+void addRender(CLI::App& rimp, int& exit_code);
+void addRun(CLI::App& rimp, int& exit_code);
+void addBatch(CLI::App& rimp, int& exit_code);
+// With DDS (rimp-dds only):
+void addTopics(CLI::App& rimp, int& exit_code);
+void addEcho(CLI::App& rimp, int& exit_code);
+void addPub(CLI::App& rimp, int& exit_code);
+void addWait(CLI::App& rimp, int& exit_code);
+void addMonitor(CLI::App& rimp, int& exit_code);
+void addRecord(CLI::App& rimp, int& exit_code);
+
+/// Why the scenario's task formula would be refused by rimp-symbolic, if it would (nothing in a
+/// build without the symbolic library).
+std::optional<std::string> taskProblem(const scenario::Knowledge& knowledge);
+
+/// The words typed after the subcommand's name, as they were (run and batch hand them to the
+/// deploy scripts unchanged). Set by main before parsing.
+const Args& wordsAfterCommand();
+
 /// Commands that spin register their stop here, so SIGINT/SIGTERM ends them cleanly. Keep the
 /// returned hook alive no longer than what `stop` refers to: its destructor unregisters.
+/// (rimp-dds only: it is defined next to the DDS signal guard.)
 class StopHook {
  public:
   StopHook() = default;
@@ -26,27 +60,5 @@ class StopHook {
   ~StopHook();
 };
 [[nodiscard]] std::unique_ptr<StopHook> onStopSignal(std::function<void()> stop);
-
-int topics(const Args& args);
-int echo(const Args& args);
-int pub(const Args& args);
-int scenario(const Args& args);
-int ltl2ba(const Args& args);
-int task(const Args& args);
-/// Why the scenario's task formula would be refused by rimp-symbolic, if it would (nothing in a
-/// build without the symbolic library).
-std::optional<std::string> taskProblem(const scenario::Knowledge& knowledge);
-int wait(const Args& args);
-int monitor(const Args& args);
-int batch(const Args& args);
-int run(const Args& args);
-int record(const Args& args);
-int render(const Args& args);
-
-/// Parses a number option value, printing "rimp <cmd>: <option> expects ..." on failure.
-bool parseDouble(const std::string& command, const std::string& option, const std::string& text,
-                 double& out);
-bool parseInt(const std::string& command, const std::string& option, const std::string& text,
-              long& out);
 
 }  // namespace rimp::cli

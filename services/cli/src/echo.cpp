@@ -8,30 +8,9 @@
 
 namespace rimp::cli {
 
-int echo(const Args& args) {
-  std::string topic;
-  long count = -1;
-  double timeout = -1.0;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--count" && i + 1 < args.size()) {
-      if (!parseInt("echo", "--count", args[++i], count) || count <= 0) {
-        std::cerr << "rimp echo: --count must be a positive integer\n";
-        return 2;
-      }
-    } else if (args[i] == "--timeout" && i + 1 < args.size()) {
-      if (!parseDouble("echo", "--timeout", args[++i], timeout) || timeout <= 0) return 2;
-    } else if (topic.empty() && args[i].rfind("--", 0) != 0) {
-      topic = args[i];
-    } else {
-      std::cerr << "rimp echo: unknown argument '" << args[i]
-                << "' (usage: rimp echo TOPIC [--count N] [--timeout S])\n";
-      return 2;
-    }
-  }
-  if (topic.empty()) {
-    std::cerr << "rimp echo: which topic? (usage: rimp echo TOPIC [--count N] [--timeout S])\n";
-    return 2;
-  }
+namespace {
+
+int echo(const std::string& topic, long count, double timeout) {
   // Accept "rt/rimp/robot/state", "rimp/robot/state" and "robot/state".
   auto matches = [&](const char* name) {
     const std::string full(name);
@@ -66,6 +45,28 @@ int echo(const Args& args) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+void addEcho(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand("echo", "messages of one topic as JSON lines");
+  struct EchoArgs {
+    std::string topic;
+    long count{-1};
+    double timeout{-1.0};
+  };
+  auto a = std::make_shared<EchoArgs>();
+  sub->add_option("TOPIC", a->topic, "rt/rimp/robot/state, rimp/robot/state or robot/state")
+      ->required()
+      ->option_text("TOPIC");
+  sub->add_option("--count", a->count, "stop after N messages (exit 1 if fewer before --timeout)")
+      ->check(app::integer<long>(1))
+      ->option_text("N");
+  sub->add_option("--timeout", a->timeout, "stop after S seconds (default: never)")
+      ->check(app::seconds())
+      ->option_text("S");
+  sub->callback([a, &exit_code] { exit_code = echo(a->topic, a->count, a->timeout); });
 }
 
 }  // namespace rimp::cli

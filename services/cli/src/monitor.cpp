@@ -8,28 +8,16 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "progress.hpp"
+#include "rimp/scenario/scenario.hpp"
 #include "rimp/dds/json.hpp"
 #include "rimp/dds/node.hpp"
 
 namespace rimp::cli {
 
-int wait(const Args& args) {
-  std::set<std::string> waiting;
-  double timeout = 30.0;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--timeout" && i + 1 < args.size()) {
-      if (!parseDouble("wait", "--timeout", args[++i], timeout) || timeout <= 0) return 2;
-    } else if (args[i].rfind("--", 0) == 0) {
-      std::cerr << "rimp wait: unknown option '" << args[i] << "' (usage: rimp wait NODE... [--timeout S])\n";
-      return 2;
-    } else {
-      waiting.insert(args[i]);
-    }
-  }
-  if (waiting.empty()) {
-    std::cerr << "usage: rimp wait NODE... [--timeout S]\n";
-    return 2;
-  }
+namespace {
+
+int wait(std::set<std::string> waiting, double timeout) {
   auto settings = dds::DdsSettings::fromEnvironment();
   dds::Node node("rimp-wait", settings);
   const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
@@ -53,16 +41,12 @@ int wait(const Args& args) {
   return 0;
 }
 
-int monitor(const Args& args) {
-  double time_limit = -1.0;  // sim seconds
-  bool quiet = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--time-limit" && i + 1 < args.size()) {
-      if (!parseDouble("monitor", "--time-limit", args[++i], time_limit) || time_limit <= 0) return 2;
-    } else if (args[i] == "--quiet") {
-      quiet = true;
-    } else {
-      std::cerr << "rimp monitor: unknown argument '" << args[i] << "' (usage: rimp monitor [--time-limit S] [--quiet])\n";
+int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
+  if (time_limit <= 0 && !scenario_file.empty()) {
+    try {
+      time_limit = scenario::loadKnowledge(scenario_file).sim.time_limit;
+    } catch (const scenario::ScenarioError& e) {
+      std::cerr << e.what() << "\n";
       return 2;
     }
   }
@@ -70,13 +54,10 @@ int monitor(const Args& args) {
   settings.monitor = true;
   dds::Node node("rimp-monitor", settings);
   const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
-  double sim_time = 0.0;
-  std::string action = "-";
-  long distance = -1;
+  ProgressState progress;
+  double& sim_time = progress.sim_time;
   int exit_code = -1;
   std::set<std::uint64_t> replans;
-  std::map<int, double> det;
-  int target = 0;
   std::string last_message;
   node.subscribe(dds::topics::kClock, std::function<void(const msg::SimClock&)>([&](const msg::SimClock& c) {
     sim_time = c.time();
@@ -88,8 +69,8 @@ int monitor(const Args& args) {
     }
   }));
   node.subscribe(dds::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>([&](const msg::TaskStatus& s) {
-    action = s.current_action().empty() ? "-" : s.current_action();
-    distance = s.distance();
+    progress.action = s.current_action().empty() ? "-" : s.current_action();
+    progress.distance = s.distance();
     if (s.phase() == msg::TASK_ACCOMPLISHED) {
       exit_code = 0;
       last_message = "task accomplished";
@@ -101,25 +82,28 @@ int monitor(const Args& args) {
     }
   }));
   node.subscribe(dds::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
-                                           [&](const msg::SymbolicAction& a) { target = a.object_id(); }));
+                                           [&](const msg::SymbolicAction& a) { progress.target = a.object_id(); }));
   node.subscribe(dds::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(
-                                           [&](const msg::ObjectBelief& b) { det[b.object_id()] = b.det_covariance(); }));
+                                           [&](const msg::ObjectBelief& b) {
+    progress.beliefs[b.object_id()] = ProgressState::Belief{b.det_covariance(), b.held()};
+  }));
   node.subscribe(dds::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>([&](const msg::PlanRequest& r) {
     // Replans are the paper's conditions (i)-(iii) and stalls; initial and Fix-mode plans are not.
     if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert(r.request_id());
+    progress.replans = replans.size();
   }));
   auto last_print = std::chrono::steady_clock::now();
+  ChangedLines lines;
   const bool tty = isatty(fileno(stdout));
   while (node.spinOnce(std::chrono::milliseconds(50))) {
     if (quiet || std::chrono::steady_clock::now() - last_print < std::chrono::milliseconds(250)) continue;
     last_print = std::chrono::steady_clock::now();
-    char line[256];
-    std::snprintf(line, sizeof line, "t = %7.2f s | %-28s | d_F %3ld | det Sigma_%d %-9.3g | replans %zu", sim_time,
-                  action.c_str(), distance, target, det.count(target) ? det[target] : 0.0, replans.size());
+    const std::string line = progressLine(progress);
+    if (!lines.changed(line)) continue;
     if (tty) {
-      std::printf("\r%s", line);
+      std::printf("\r%s", line.c_str());
     } else {
-      std::printf("%s\n", line);
+      std::printf("%s\n", line.c_str());
     }
     std::fflush(stdout);
   }
@@ -130,6 +114,40 @@ int monitor(const Args& args) {
   }
   std::cout << "t = " << sim_time << " s: " << last_message << "\n";
   return exit_code;
+}
+
+}  // namespace
+
+void addWait(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand("wait", "until each named process reports ready (exit 1 on time-out or error)");
+  struct WaitArgs {
+    std::vector<std::string> nodes;
+    double timeout{30.0};
+  };
+  auto a = std::make_shared<WaitArgs>();
+  sub->add_option("NODE", a->nodes, "process names, e.g. rimp-sim")->required()->option_text("NODE");
+  sub->add_option("--timeout", a->timeout, "seconds")->check(app::seconds())->option_text("S")->capture_default_str();
+  sub->callback([a, &exit_code] {
+    exit_code = wait(std::set<std::string>(a->nodes.begin(), a->nodes.end()), a->timeout);
+  });
+}
+
+void addMonitor(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand(
+      "monitor", "live progress line until the task ends; exit 0 accomplished, 1 infeasible, 3 time limit, 4 stopped");
+  struct MonitorArgs {
+    double time_limit{-1.0};
+    bool quiet{false};
+    std::string scenario;
+  };
+  auto a = std::make_shared<MonitorArgs>();
+  sub->add_option("--time-limit", a->time_limit, "sim seconds before exit 3 (default: --scenario's, else none)")
+      ->check(app::seconds())
+      ->option_text("S");
+  sub->add_option("--scenario", a->scenario, "take the time limit from this scenario's sim.time_limit")
+      ->option_text("FILE");
+  sub->add_flag("--quiet", a->quiet, "no progress line, only the outcome");
+  sub->callback([a, &exit_code] { exit_code = monitor(a->time_limit, a->quiet, a->scenario); });
 }
 
 }  // namespace rimp::cli

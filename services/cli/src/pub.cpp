@@ -12,24 +12,7 @@
 namespace rimp::cli {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: rimp pub cmd_vel V OMEGA [--duration S] | rimp pub gripper grasp|release ID [--timeout S]";
-
-int pubCmdVel(const Args& args) {
-  if (args.size() < 3) {
-    std::cerr << "rimp pub: cmd_vel needs V and OMEGA\n" << kUsage << "\n";
-    return 2;
-  }
-  double v = 0, omega = 0, duration = 1.0;
-  if (!parseDouble("pub", "V", args[1], v) || !parseDouble("pub", "OMEGA", args[2], omega)) return 2;
-  for (std::size_t i = 3; i < args.size(); ++i) {
-    if (args[i] == "--duration" && i + 1 < args.size()) {
-      if (!parseDouble("pub", "--duration", args[++i], duration) || duration <= 0) return 2;
-    } else {
-      std::cerr << "rimp pub: unknown argument '" << args[i] << "'\n" << kUsage << "\n";
-      return 2;
-    }
-  }
+int pubCmdVel(double v, double omega, double duration) {
   dds::Node node("rimp-pub", dds::DdsSettings::fromEnvironment());
   const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
   auto writer = node.createWriter(dds::topics::kCmdVel);
@@ -63,25 +46,7 @@ int pubCmdVel(const Args& args) {
   return 0;
 }
 
-int pubGripper(const Args& args) {
-  if (args.size() < 3 || (args[1] != "grasp" && args[1] != "release")) {
-    std::cerr << "rimp pub: gripper needs grasp|release and an object id\n" << kUsage << "\n";
-    return 2;
-  }
-  long id = 0;
-  if (!parseInt("pub", "ID", args[2], id) || id <= 0) {
-    std::cerr << "rimp pub: object ids start at 1\n";
-    return 2;
-  }
-  double timeout = 5.0;
-  for (std::size_t i = 3; i < args.size(); ++i) {
-    if (args[i] == "--timeout" && i + 1 < args.size()) {
-      if (!parseDouble("pub", "--timeout", args[++i], timeout) || timeout <= 0) return 2;
-    } else {
-      std::cerr << "rimp pub: unknown argument '" << args[i] << "'\n" << kUsage << "\n";
-      return 2;
-    }
-  }
+int pubGripper(bool grasp, std::int32_t id, double timeout) {
   dds::Node node("rimp-pub", dds::DdsSettings::fromEnvironment());
   const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
   auto writer = node.createWriter(dds::topics::kGripper);
@@ -101,8 +66,8 @@ int pubGripper(const Args& args) {
   }));
   msg::GripperCommand cmd;
   cmd.command_id(command_id);
-  cmd.action(args[1] == "grasp" ? msg::GRIPPER_GRASP : msg::GRIPPER_RELEASE);
-  cmd.object_id(static_cast<int32_t>(id));
+  cmd.action(grasp ? msg::GRIPPER_GRASP : msg::GRIPPER_RELEASE);
+  cmd.object_id(id);
   writer->publish(cmd);
   const auto start = std::chrono::steady_clock::now();
   while (node.spinOnce(std::chrono::milliseconds(50))) {
@@ -114,15 +79,35 @@ int pubGripper(const Args& args) {
 
 }  // namespace
 
-int pub(const Args& args) {
-  if (args.empty()) {
-    std::cerr << kUsage << "\n";
-    return 2;
-  }
-  if (args[0] == "cmd_vel") return pubCmdVel(args);
-  if (args[0] == "gripper") return pubGripper(args);
-  std::cerr << "rimp pub: can publish cmd_vel or gripper, not '" << args[0] << "'\n" << kUsage << "\n";
-  return 2;
+void addPub(CLI::App& rimp, int& exit_code) {
+  auto* pub = rimp.add_subcommand("pub", "drive the simulated robot by hand");
+  pub->require_subcommand(1);
+  struct PubArgs {
+    double v{0}, omega{0}, duration{1.0}, timeout{5.0};
+    std::string action;
+    std::int32_t id{0};
+  };
+  auto a = std::make_shared<PubArgs>();
+  // Velocities beyond any robot's are refused here; the simulator clamps to the scenario's limits.
+  auto* vel = pub->add_subcommand("cmd_vel", "answer every RobotState with (V, OMEGA) for S sim seconds");
+  vel->add_option("V", a->v, "forward speed [m/s]")->required()->check(app::number(-100, 100))->option_text("V");
+  vel->add_option("OMEGA", a->omega, "turn rate [rad/s]")->required()->check(app::number(-100, 100))->option_text("OMEGA");
+  vel->add_option("--duration", a->duration, "sim seconds")->check(app::seconds())->option_text("S")->capture_default_str();
+  vel->callback([a, &exit_code] { exit_code = pubCmdVel(a->v, a->omega, a->duration); });
+  auto* grip = pub->add_subcommand("gripper", "one gripper command; prints the simulator's answer (exit 1 if refused)");
+  grip->add_option("ACTION", a->action, "grasp or release")
+      ->required()
+      ->check(CLI::IsMember({"grasp", "release"}))
+      ->option_text("grasp|release");
+  grip->add_option("ID", a->id, "object id (from 1)")
+      ->required()
+      ->check(app::integer<std::int32_t>(1))
+      ->option_text("ID");
+  grip->add_option("--timeout", a->timeout, "seconds to wait for the GripperResult")
+      ->check(app::seconds())
+      ->option_text("S")
+      ->capture_default_str();
+  grip->callback([a, &exit_code] { exit_code = pubGripper(a->action == "grasp", a->id, a->timeout); });
 }
 
 }  // namespace rimp::cli

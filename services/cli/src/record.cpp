@@ -18,29 +18,7 @@ std::uint64_t nanoseconds(double seconds) {
   return static_cast<std::uint64_t>(std::llround(seconds * 1e9));
 }
 
-}  // namespace
-
-int record(const Args& args) {
-  std::string out;
-  double duration = -1.0;
-  const char* usage = "(usage: rimp record --out FILE.mcap [--duration S])";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out" && i + 1 < args.size()) {
-      out = args[++i];
-    } else if (args[i] == "--duration" && i + 1 < args.size()) {
-      if (!parseDouble("record", "--duration", args[++i], duration) || duration <= 0) {
-        std::cerr << "rimp record: --duration must be a positive number of seconds\n";
-        return 2;
-      }
-    } else {
-      std::cerr << "rimp record: unknown argument '" << args[i] << "' " << usage << "\n";
-      return 2;
-    }
-  }
-  if (out.empty()) {
-    std::cerr << "rimp record: where to? " << usage << "\n";
-    return 2;
-  }
+int record(const std::string& out, double duration) {
   std::unique_ptr<mcap::Writer> writer;
   try {
     mcap::WriterOptions options;
@@ -96,6 +74,22 @@ int record(const Args& args) {
   }
   std::cerr << "rimp record: " << writer->statistics().message_count << " messages in " << out << "\n";
   return 0;
+}
+
+}  // namespace
+
+void addRecord(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand("record", "every topic into an MCAP file (JSON messages) until SIGINT/SIGTERM");
+  struct RecordArgs {
+    std::string out;
+    double duration{-1.0};
+  };
+  auto a = std::make_shared<RecordArgs>();
+  sub->add_option("--out", a->out, "the MCAP file to write")->required()->option_text("FILE.mcap");
+  sub->add_option("--duration", a->duration, "stop after S seconds (default: at SIGINT/SIGTERM)")
+      ->check(app::seconds())
+      ->option_text("S");
+  sub->callback([a, &exit_code] { exit_code = record(a->out, a->duration); });
 }
 
 }  // namespace rimp::cli

@@ -11,50 +11,25 @@
 
 namespace rimp::cli {
 
-int render(const Args& args) {
-  const char* usage =
-      "(usage: rimp render RUN [--at t1,t2,... [--panels [--per-row N]]] [--out DIR] [--scenario FILE])";
+namespace {
+
+struct RenderArgs {
   std::string run_dir, out_dir, scenario_path;
+  std::vector<double> at;
+  bool panels{false};
+  int per_row{0};
+  CLI::Option* per_row_option{nullptr};
+};
+
+int render(RenderArgs& a) {
+  const char* usage = "(see rimp render --help)";
+  const std::string& run_dir = a.run_dir;
+  std::string out_dir = a.out_dir, scenario_path = a.scenario_path;
   viz::RenderOptions options;
-  bool per_row_given = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--at" && i + 1 < args.size()) {
-      std::stringstream list(args[++i]);
-      std::string item;
-      while (std::getline(list, item, ',')) {
-        double t = 0;
-        if (!parseDouble("render", "--at", item, t) || t < 0) {
-          std::cerr << "rimp render: --at expects non-negative sim times in seconds, comma separated\n";
-          return 2;
-        }
-        options.snapshot_times.push_back(t);
-      }
-    } else if (args[i] == "--panels") {
-      options.panels = true;
-    } else if (args[i] == "--per-row" && i + 1 < args.size()) {
-      long n = 0;
-      if (!parseInt("render", "--per-row", args[++i], n)) return 2;
-      if (n < 1 || n > viz::kMaxPanels) {
-        std::cerr << "rimp render: --per-row expects 1.." << viz::kMaxPanels << " panels per row\n";
-        return 2;
-      }
-      options.panels_per_row = static_cast<int>(n);
-      per_row_given = true;
-    } else if (args[i] == "--out" && i + 1 < args.size()) {
-      out_dir = args[++i];
-    } else if (args[i] == "--scenario" && i + 1 < args.size()) {
-      scenario_path = args[++i];
-    } else if (run_dir.empty() && args[i].rfind("--", 0) != 0) {
-      run_dir = args[i];
-    } else {
-      std::cerr << "rimp render: unknown argument '" << args[i] << "' " << usage << "\n";
-      return 2;
-    }
-  }
-  if (run_dir.empty()) {
-    std::cerr << "rimp render: which run folder? " << usage << "\n";
-    return 2;
-  }
+  options.snapshot_times = a.at;
+  options.panels = a.panels;
+  const bool per_row_given = a.per_row_option->count() > 0;
+  if (per_row_given) options.panels_per_row = a.per_row;
   if (options.panels && options.snapshot_times.empty()) {
     std::cerr << "rimp render: --panels needs the panels' times: --at t1,t2,... " << usage << "\n";
     return 2;
@@ -124,6 +99,28 @@ int render(const Args& args) {
   std::cout << "rimp render: " << record.messages << " messages, t = 0.." << record.t_end << " s:\n";
   for (const auto& f : files) std::cout << "  " << f << "\n";
   return 0;
+}
+
+}  // namespace
+
+void addRender(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand(
+      "render",
+      "pictures of a run (RUN/recording.mcap over RUN/scenario.yaml): map.png/.svg, det_sigma.png, "
+      "mu_deviation.png; map_t<T>.png per --at time, or with --panels one map_panels.png/.svg");
+  auto a = std::make_shared<RenderArgs>();
+  sub->add_option("RUN", a->run_dir, "run folder (deploy/run.sh's --out)")->required()->option_text("RUN");
+  sub->add_option("--at", a->at, "snapshot sim times in seconds, comma separated")
+      ->delimiter(',')
+      ->check(app::number(0.0, 1e9))
+      ->option_text("T1,T2,...");
+  sub->add_flag("--panels", a->panels, "the --at snapshots as one figure (the paper's Fig. 4 strips)");
+  a->per_row_option = sub->add_option("--per-row", a->per_row, "panels per row, with --panels")
+                          ->check(app::integer<int>(1, viz::kMaxPanels))
+                          ->option_text("N");
+  sub->add_option("--out", a->out_dir, "output folder (default: RUN)")->option_text("DIR");
+  sub->add_option("--scenario", a->scenario_path, "scenario file (default: RUN/scenario.yaml)")->option_text("FILE");
+  sub->callback([a, &exit_code] { exit_code = render(*a); });
 }
 
 }  // namespace rimp::cli

@@ -6,9 +6,13 @@
 
 namespace rimp::cli {
 
-int render(const Args&) {
-  std::cerr << "rimp render: this build has no viz library (services/viz; configured with RIMP_EXCLUDE=viz?)\n";
-  return 1;
+void addRender(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand("render", "(not in this build: no viz library)");
+  sub->allow_extras();
+  sub->callback([&exit_code] {
+    std::cerr << "rimp render: this build has no viz library (services/viz; configured with RIMP_EXCLUDE=viz?)\n";
+    exit_code = 1;
+  });
 }
 
 }  // namespace rimp::cli

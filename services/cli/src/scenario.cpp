@@ -6,21 +6,19 @@
 
 namespace rimp::cli {
 
-int scenario(const Args& args) {
-  if (args.size() < 2 || args[0] != "check") {
-    std::cerr << "usage: rimp scenario check FILE...\n";
-    return 2;
-  }
+namespace {
+
+int check(const Args& files) {
   int status = 0;
-  for (std::size_t i = 1; i < args.size(); ++i) {
+  for (std::size_t i = 0; i < files.size(); ++i) {
     try {
-      const auto s = rimp::scenario::loadScenarioWithTruth(args[i]);
+      const auto s = rimp::scenario::loadScenarioWithTruth(files[i]);
       if (const auto problem = taskProblem(s.knowledge)) {
-        std::cerr << args[i] << ": task: " << *problem << "\n";
+        std::cerr << files[i] << ": task: " << *problem << "\n";
         status = 2;
         continue;
       }
-      std::cout << args[i] << ": ok (" << s.knowledge.objects.size() << " objects, "
+      std::cout << files[i] << ": ok (" << s.knowledge.objects.size() << " objects, "
                 << s.knowledge.regions.size() << " regions, task " << s.knowledge.task << ")\n";
     } catch (const rimp::scenario::ScenarioError& e) {
       std::cerr << e.what() << "\n";
@@ -28,6 +26,18 @@ int scenario(const Args& args) {
     }
   }
   return status;
+}
+
+}  // namespace
+
+void addScenario(CLI::App& rimp, int& exit_code) {
+  auto* scenario = rimp.add_subcommand("scenario", "scenario files");
+  scenario->require_subcommand(1);
+  auto* sub = scenario->add_subcommand(
+      "check", "validate scenario files, task formula included (exit 2 at an invalid one, with file:line:col)");
+  auto files = std::make_shared<Args>();
+  sub->add_option("FILE", *files, "scenario files (YAML)")->required()->option_text("FILE");
+  sub->callback([files, &exit_code] { exit_code = check(*files); });
 }
 
 }  // namespace rimp::cli

@@ -23,14 +23,12 @@ std::optional<std::string> taskProblem(const scenario::Knowledge& k) {
   return std::nullopt;
 }
 
-int task(const Args& args) {
-  if (args.size() != 2 || args[0] != "explain") {
-    std::cerr << "usage: rimp task explain SCENARIO.yaml\n";
-    return 2;
-  }
+namespace {
+
+int explain(const std::string& file) {
   scenario::Knowledge k;
   try {
-    k = scenario::loadKnowledge(args[1]);
+    k = scenario::loadKnowledge(file);
   } catch (const scenario::ScenarioError& e) {
     std::cerr << e.what() << "\n";
     return 2;
@@ -52,10 +50,22 @@ int task(const Args& args) {
     });
     std::cout << "task: " << k.task << "\n" << explanation.toString();
   } catch (const std::exception& e) {
-    std::cerr << args[1] << ": task: " << e.what() << "\n";
+    std::cerr << file << ": task: " << e.what() << "\n";
     return 2;
   }
   return 0;
+}
+
+}  // namespace
+
+void addTask(CLI::App& rimp, int& exit_code) {
+  auto* task = rimp.add_subcommand("task", "what the symbolic controller makes of a scenario's task");
+  task->require_subcommand(1);
+  auto* sub = task->add_subcommand(
+      "explain", "automaton sizes before/after pruning, distance of the initial state, nominal action sequence");
+  auto file = std::make_shared<std::string>();
+  sub->add_option("SCENARIO", *file, "scenario file (YAML)")->required()->option_text("SCENARIO");
+  sub->callback([file, &exit_code] { exit_code = explain(*file); });
 }
 
 }  // namespace rimp::cli

@@ -72,18 +72,7 @@ class DiscoveryRecorder : public fdds::DomainParticipantListener {
   std::map<std::string, Endpoint> endpoints_;
 };
 
-}  // namespace
-
-int topics(const Args& args) {
-  double timeout = 2.0;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--timeout" && i + 1 < args.size()) {
-      if (!parseDouble("topics", "--timeout", args[++i], timeout) || timeout <= 0) return 2;
-    } else {
-      std::cerr << "rimp topics: unknown argument '" << args[i] << "' (usage: rimp topics [--timeout S])\n";
-      return 2;
-    }
-  }
+int topics(double timeout) {
   auto settings = dds::DdsSettings::fromEnvironment();
   settings.monitor = true;
   DiscoveryRecorder recorder;
@@ -119,6 +108,18 @@ int topics(const Args& args) {
                 row.readers, qos.c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+void addTopics(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand("topics", "what is on the domain: topic, type, writers, readers, QoS");
+  auto timeout = std::make_shared<double>(2.0);
+  sub->add_option("--timeout", *timeout, "seconds of listening to discovery")
+      ->check(app::seconds())
+      ->option_text("S")
+      ->capture_default_str();
+  sub->callback([timeout, &exit_code] { exit_code = topics(*timeout); });
 }
 
 }  // namespace rimp::cli

@@ -3,6 +3,7 @@
 // Planning runs on a worker thread so the DDS loop stays responsive: a request that arrives
 // while planning interrupts the old one (which is answered PLAN_INTERRUPTED), and SIGTERM
 // interrupts too. No planning happens on Fast DDS threads.
+#include "rimp/app/cli.hpp"
 #include "convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/informative/informative_planner.hpp"
@@ -118,24 +119,13 @@ class PlannerWorker {
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
   std::string scenario_path, export_dir;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << "usage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
-      return 0;
-    } else if (a == "--export-tree" && i + 1 < argc) {
-      export_dir = argv[++i];
-    } else if (a.rfind("-", 0) != 0 && scenario_path.empty()) {
-      scenario_path = a;
-    } else {
-      std::cerr << "rimp-informative: unexpected argument '" << a
-                << "'\nusage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
-      return 2;
-    }
-  }
-  if (scenario_path.empty()) {
-    std::cerr << "usage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
-    return 2;
+  {
+    CLI::App app("rimp-informative: the informative planner (answers PlanRequests with waypoints)", "rimp-informative");
+    rimp::app::setup(app);
+    app.add_option("SCENARIO", scenario_path, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
+    app.add_option("--export-tree", export_dir, "write each request's information tree into this folder")
+        ->option_text("DIR");
+    if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
   }
   rimp::scenario::Knowledge knowledge;
   try {

@@ -4,6 +4,7 @@
 // Lockstep: the step for sim step k runs once RobotState, LaserScan, ObjectMeasurements and
 // ObstacleDetections of step k are all in; its VelocityCommand is stamped k. Real time: a step
 // per RobotState with the latest sensors, and zero velocity whenever the state goes stale.
+#include "rimp/app/cli.hpp"
 #include "convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
@@ -268,35 +269,18 @@ class ReactiveProcess {
 
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
-  const char* usage =
-      "usage: rimp-reactive SCENARIO.yaml [--no-replan] [--no-informative]\n"
-      "  --no-replan       baseline: never ask for a new plan (conditions (i)-(iii) are only logged)\n"
-      "  --no-informative  baseline: no informative plan; grasp at the object's prior mean\n";
   std::string scenario_file;
   rimp::reactive::ExecutorParams params;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << usage;
-      return 0;
-    } else if (a == "--no-replan") {
-      params.replan = false;
-    } else if (a == "--no-informative") {
-      params.informative = false;
-    } else if (a.rfind("-", 0) == 0) {
-      std::cerr << "rimp-reactive: unknown option '" << a << "'\n" << usage;
-      return 2;
-    } else if (scenario_file.empty()) {
-      scenario_file = a;
-    } else {
-      std::cerr << "rimp-reactive: more than one scenario given ('" << scenario_file << "', '" << a << "')\n"
-                << usage;
-      return 2;
-    }
-  }
-  if (scenario_file.empty()) {
-    std::cerr << usage;
-    return 2;
+  {
+    CLI::App app("rimp-reactive: the reactive controller and action executor", "rimp-reactive");
+    rimp::app::setup(app);
+    app.add_option("SCENARIO", scenario_file, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
+    bool no_replan = false, no_informative = false;
+    app.add_flag("--no-replan", no_replan, "baseline: never ask for a new plan (conditions (i)-(iii) are only logged)");
+    app.add_flag("--no-informative", no_informative, "baseline: no informative plan; grasp at the object's prior mean");
+    if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
+    if (no_replan) params.replan = false;
+    if (no_informative) params.informative = false;
   }
   rimp::scenario::Knowledge knowledge;
   try {

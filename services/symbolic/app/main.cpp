@@ -7,6 +7,7 @@
 // file and resumes from it instead of starting over. A TaskStatus still held by a live writer
 // on the domain is used too. Results are matched by action id, so duplicates and stale results
 // are ignored.
+#include "rimp/app/cli.hpp"
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/json.hpp"
 #include "rimp/dds/node.hpp"
@@ -236,23 +237,18 @@ class SymbolicProcess {
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
   std::string scenario_path, state_file;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << "usage: rimp-symbolic SCENARIO.yaml [--state FILE]\n";
-      return 0;
-    } else if (a == "--state" && i + 1 < argc) {
-      state_file = argv[++i];
-    } else if (a.rfind("-", 0) != 0 && scenario_path.empty()) {
-      scenario_path = a;
-    } else {
-      std::cerr << "rimp-symbolic: unexpected argument '" << a << "'\nusage: rimp-symbolic SCENARIO.yaml [--state FILE]\n";
-      return 2;
-    }
-  }
-  if (scenario_path.empty()) {
-    std::cerr << "usage: rimp-symbolic SCENARIO.yaml [--state FILE]\n";
-    return 2;
+  int max_states = sym::kDefaultMaxStates;
+  {
+    CLI::App app("rimp-symbolic: the symbolic controller (the task's automaton, actions, task status)", "rimp-symbolic");
+    rimp::app::setup(app);
+    app.add_option("SCENARIO", scenario_path, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
+    app.add_option("--state", state_file, "keep the task state here and resume from it after a restart")
+        ->option_text("FILE");
+    app.add_option("--max-states", max_states, "state limit of the task's translation (exit 2 with a message)")
+        ->check(rimp::app::integer<int>(1, 10'000'000))
+        ->option_text("N")
+        ->capture_default_str();
+    if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
   }
   rimp::scenario::Knowledge knowledge;
   try {
@@ -266,7 +262,9 @@ int main(int argc, char** argv) {
     sym::PredicateSet predicates;
     for (const auto& o : knowledge.objects) predicates.objects.push_back(o.id);
     for (const auto& r : knowledge.regions) predicates.regions.push_back(r.name);
-    controller.emplace(sym::SymbolicController::fromTask(knowledge.task, predicates));
+    sym::ControllerOptions options;
+    options.max_states = max_states;
+    controller.emplace(sym::SymbolicController::fromTask(knowledge.task, predicates, options));
   } catch (const std::exception& e) {
     std::cerr << scenario_path << ": task: " << e.what() << "\n";
     return 2;

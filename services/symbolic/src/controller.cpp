@@ -31,7 +31,9 @@ SymbolicController SymbolicController::fromTask(const std::string& formula, cons
   p.mode = LtlMode::Task;
   p.predicates = predicates;
   p.source = "task";
-  return SymbolicController(translateLtl(formula, p), options);
+  TranslateOptions translate;
+  translate.max_states = options.max_states;
+  return SymbolicController(translateLtl(formula, p, translate), options);
 }
 
 // Letters of the robot's word: ∅ (nothing completed) and one letter per action, never two

@@ -310,8 +310,8 @@ class Translator {
       if (it != index.end()) return it->second;
       int id = static_cast<int>(gstates.size());
       if (id >= opt_.max_states)
-        throw std::runtime_error("translation exceeds " + std::to_string(opt_.max_states) +
-                                 " generalized automaton states");
+        throw StateLimitError("the formula needs more than " + std::to_string(opt_.max_states) +
+                              " generalized automaton states (the state limit; raise it with --max-states)");
       index.emplace(b, id);
       gstates.push_back(b);
       g.out.emplace_back();
@@ -630,7 +630,7 @@ bool simplifyGbaOnce(Gba& g) {
 // Level counter over the ordered acceptance sets, per strongly connected component: only the sets
 // missing from some internal transition of an accepting component count, and the counter restarts
 // at 0 when a run enters another component.
-BuchiAutomaton degeneralize(const Gba& g, const std::vector<std::string>& atoms) {
+BuchiAutomaton degeneralize(const Gba& g, const std::vector<std::string>& atoms, int max_states) {
   BuchiAutomaton ba;
   ba.atoms = atoms;
   if (g.out.empty()) {
@@ -668,6 +668,9 @@ BuchiAutomaton degeneralize(const Gba& g, const std::vector<std::string>& atoms)
     auto it = index.find(key);
     if (it != index.end()) return it->second;
     int id = static_cast<int>(states.size());
+    if (id >= max_states)
+      throw StateLimitError("the formula needs more than " + std::to_string(max_states) +
+                            " Büchi automaton states (the state limit; raise it with --max-states)");
     index.emplace(key, id);
     states.push_back(key);
     auto c = static_cast<std::size_t>(scc.comp[static_cast<std::size_t>(q)]);
@@ -955,7 +958,7 @@ BuchiAutomaton translate(LtlContext& user_ctx, Formula user_f, const TranslateOp
     for (int i = 0; i < 6 && simplifyGbaOnce(gba); ++i) {
     }
   if (stats) stats->gba_states_simplified = static_cast<int>(gba.out.size());
-  BuchiAutomaton ba = degeneralize(gba, atoms);
+  BuchiAutomaton ba = degeneralize(gba, atoms, options.max_states);
   if (options.simplify) ba = simplifyBa(ba);
   ba.atoms = atoms;
   ba.formula = toString(ctx, f, LtlSyntax::Spot);

@@ -6,6 +6,7 @@
 
 #include "rimp/symbolic/buchi.hpp"
 #include "rimp/symbolic/ltl.hpp"
+#include "rimp/symbolic/translator.hpp"
 
 #include <functional>
 #include <optional>
@@ -32,6 +33,7 @@ struct ControllerOptions {
   bool gripper{true};                   ///< product with the gripper automaton {empty, holding i}
   bool clear_blocks_on_progress{true};  ///< a success clears the temporary blocks
   int explain_steps{64};                ///< bound of the nominal sequence in explain()
+  int max_states{kDefaultMaxStates};    ///< fromTask: the translation's state limit (StateLimitError)
 };
 
 enum class DecisionKind {

@@ -7,14 +7,26 @@
 #include "rimp/symbolic/ltl.hpp"
 
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 
 namespace rimp::symbolic {
 
+/// Default state limit of a translation. A task over a dozen independent goals (F a1 & ... & F a12,
+/// 4096 generalized states) stays under it; F a0 & ... & F a15 (65536 states, each with 65536
+/// transitions) is refused in milliseconds instead of exhausting memory after tens of seconds.
+inline constexpr int kDefaultMaxStates = 10000;
+
+/// The translation would exceed TranslateOptions::max_states (generalized or Büchi states).
+class StateLimitError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct TranslateOptions {
   bool rewrite{true};       ///< formula rewriting (step 2); off for checking the rules themselves
   bool simplify{true};      ///< automaton simplifications (steps 4-5)
-  int max_states{200000};   ///< generalized-automaton state limit; exceeded -> std::runtime_error
+  int max_states{kDefaultMaxStates};  ///< state limit (generalized and Büchi automaton); exceeded -> StateLimitError
 };
 
 struct TranslationStats {
@@ -31,7 +43,7 @@ struct TranslationStats {
 };
 
 /// Translates a formula of `ctx` (any syntax the parser accepts). Atoms of the automaton are the
-/// atoms of the formula, in the order of the context. Throws std::runtime_error past max_states and
+/// atoms of the formula, in the order of the context. Throws StateLimitError past max_states and
 /// std::invalid_argument past 64 atoms or 256 temporal subformulas.
 BuchiAutomaton translate(LtlContext& ctx, Formula f, const TranslateOptions& options = {},
                          TranslationStats* stats = nullptr);
