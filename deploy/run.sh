@@ -2,54 +2,84 @@
 # Runs one scenario with the four processes: rimp-sim, rimp-informative, rimp-reactive,
 # rimp-symbolic, started in that order (each waits for the previous to report ready), stopped in
 # reverse order when the task is accomplished, reported impossible, or the time limit passes.
-# Exit code: 0 accomplished, 1 infeasible, 3 time limit, 2 bad usage or input, 4 stopped.
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
 #                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
 #                                    [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
+#   --time-limit S   sim seconds (default: the scenario's sim.time_limit)
+#   RIMP_DOMAIN_ID   a DDS domain 0..232 (default: a free one); RIMP_BUILD_DIR the build (default build/)
+#
+# Exit code (outcome.json says the same):
+#   0 accomplished   1 infeasible   2 bad usage or input (one line says what)   3 time limit
+#   4 stopped (SIGINT/SIGTERM)      5 a process failed: it did not become ready, died during the
+#   run, or exited non-zero when stopped (a run with a failed process is never "accomplished")
+#   6 no free DDS domain found
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
+readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6
 
-usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+help() { sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { help >&2; exit $EXIT_USAGE; }
+refuse() { echo "run: $*" >&2; exit $EXIT_USAGE; }  # bad input: one line, exit 2
 [[ $# -ge 1 ]] || usage
+[[ "$1" == -h || "$1" == --help ]] && { help; exit 0; }
 scenario=$1; shift
-[[ -f "$scenario" ]] || { echo "run: no scenario file '$scenario'" >&2; exit 2; }
-seed=""; randomize=""; realtime=""; time_limit=600; out=""; profile=loopback; server=""; baseline=()
+[[ -f "$scenario" ]] || refuse "no scenario file '$scenario'"
+seed=""; randomize=""; realtime=""; time_limit=""; out=""; profile=loopback; server=""; baseline=()
+valid_server() {  # IPv4:PORT with octets 0..255 and a port 1..65535
+  [[ "$1" =~ ^([0-9]{1,3})[.]([0-9]{1,3})[.]([0-9]{1,3})[.]([0-9]{1,3}):([0-9]{1,5})$ ]] || return 1
+  local i; for i in 1 2 3 4; do (( 10#${BASH_REMATCH[$i]} <= 255 )) || return 1; done
+  (( 10#${BASH_REMATCH[5]} >= 1 && 10#${BASH_REMATCH[5]} <= 65535 ))
+}
+# An unsigned 64-bit integer in decimal (rimp-sim's seeds).
+is_u64() { [[ "$1" =~ ^[0-9]+$ ]] && { (( ${#1} < 20 )) || [[ ${#1} -eq 20 && "$1" < "18446744073709551616" ]]; }; }
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --seed) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "run: --seed needs a non-negative integer" >&2; exit 2; }; seed=$2; shift 2 ;;
+    --seed) [[ $# -ge 2 ]] && is_u64 "$2" || refuse "--seed needs an integer 0..18446744073709551615, got '${2:-}'"; seed=$2; shift 2 ;;
     --realtime) realtime=--realtime; shift ;;
-    --randomize-truth) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "run: --randomize-truth needs a non-negative integer" >&2; exit 2; }; randomize=$2; shift 2 ;;
-    --time-limit) [[ $# -ge 2 && "$2" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "run: --time-limit needs seconds" >&2; exit 2; }; time_limit=$2; shift 2 ;;
-    --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
+    --randomize-truth) [[ $# -ge 2 ]] && is_u64 "$2" || refuse "--randomize-truth needs an integer 0..18446744073709551615, got '${2:-}'"; randomize=$2; shift 2 ;;
+    --time-limit)
+      [[ $# -ge 2 && "$2" =~ ^[0-9]+([.][0-9]+)?$ && ! "$2" =~ ^0*([.]0*)?$ ]] || refuse "--time-limit needs a positive number of sim seconds, got '${2:-}'"
+      time_limit=$2; shift 2 ;;
+    --out) [[ $# -ge 2 ]] || refuse "--out needs a folder"; out=$2; shift 2 ;;
     --no-replan|--no-informative) baseline+=("$1"); shift ;;
     --lan) profile=lan; shift ;;
-    --discovery-server) [[ $# -ge 2 ]] || usage; profile=discovery_server; server=$2; shift 2 ;;
-    -h|--help) usage ;;
-    *) echo "run: unknown argument '$1'" >&2; usage ;;
+    --discovery-server)
+      [[ $# -ge 2 ]] || refuse "--discovery-server needs IP:PORT"
+      valid_server "$2" || refuse "--discovery-server expects IPv4:PORT (e.g. 127.0.0.1:11811), got '$2'"
+      profile=discovery_server; server=$2; shift 2 ;;
+    -h|--help) help; exit 0 ;;
+    *) refuse "unknown argument '$1' (see deploy/run.sh --help)" ;;
   esac
 done
+if [[ -n "${RIMP_DOMAIN_ID:-}" ]]; then
+  [[ "$RIMP_DOMAIN_ID" =~ ^[0-9]{1,3}$ ]] && (( 10#$RIMP_DOMAIN_ID <= 232 )) ||
+    refuse "RIMP_DOMAIN_ID='$RIMP_DOMAIN_ID' is not a DDS domain id (an integer 0..232)"
+fi
 for exe in "$build/sim/rimp-sim" "$build/services/informative/app/rimp-informative" \
            "$build/services/reactive/app/rimp-reactive" "$build/services/symbolic/app/rimp-symbolic" "$rimp"; do
-  [[ -x "$exe" ]] || { echo "run: $exe is missing: build first (deploy/build.sh)" >&2; exit 2; }
+  [[ -x "$exe" ]] || refuse "$exe is missing: build first (deploy/build.sh)"
 done
-"$rimp" scenario check "$scenario" >/dev/null || exit 2
+"$rimp" scenario check "$scenario" >/dev/null || exit $EXIT_USAGE
 
 export RIMP_DDS_PROFILE=$profile RIMP_DDS_DIR="$top/deploy/dds"
 [[ -n "$server" ]] && export RIMP_DISCOVERY_SERVER=$server
 if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_CLOCK_MODE=lockstep; fi
 
-# A free domain: one where nothing answers discovery.
+# A free domain: one where nothing answers discovery. A refusal of the settings themselves (exit 2
+# from rimp topics: profile, server) is reported once, not retried on other domains.
 if [[ -z "${RIMP_DOMAIN_ID:-}" ]]; then
   for try in $(seq 0 20); do
     candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
-    if RIMP_DOMAIN_ID=$candidate "$rimp" topics --timeout 0.6 | grep -q "^no topics"; then
+    answer=$(RIMP_DOMAIN_ID=$candidate "$rimp" topics --timeout 0.6 2>&1); rc=$?
+    [[ $rc -eq 2 ]] && refuse "${answer#rimp topics: }"
+    if [[ $rc -eq 0 && "$answer" == "no topics"* ]]; then
       export RIMP_DOMAIN_ID=$candidate; break
     fi
   done
-  [[ -n "${RIMP_DOMAIN_ID:-}" ]] || { echo "run: no free DDS domain found" >&2; exit 1; }
+  [[ -n "${RIMP_DOMAIN_ID:-}" ]] || { echo "run: no free DDS domain found (21 tried)" >&2; exit $EXIT_NO_DOMAIN; }
 fi
 
 name=$(basename "$scenario" .yaml)
@@ -57,15 +87,14 @@ out=${out:-$top/runs/$(date +%Y%m%d-%H%M%S)-$name}
 # An old run's folder is never reused: its recording would be overwritten, and its task state
 # (symbolic_state.json) would make rimp-symbolic resume that run instead of starting this one.
 if [[ -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
-  echo "run: output folder '$out' is not empty (an earlier run is there); give another --out or remove it" >&2
-  exit 2
+  refuse "output folder '$out' is not empty (an earlier run is there); give another --out or remove it"
 fi
 mkdir -p "$out"
 cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the run folder
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 
 pids=(); names=()
-exit_codes=""; cpu_seconds=""
+exit_codes=""; cpu_seconds=""; failed=""
 ticks=$(getconf CLK_TCK)
 cpu_of() {  # user + system CPU seconds of a live process, from /proc
   local stat
@@ -78,9 +107,14 @@ stop_all() {
   for (( i=${#pids[@]}-1; i>=0; i-- )); do
     cpu_seconds+="${cpu_seconds:+, }\"${names[$i]}\": $(cpu_of "${pids[$i]}")"
     kill -INT "${pids[$i]}" 2>/dev/null || true
+    # Bounded: a process that ignores SIGINT for 10 s is killed, and counts as failed.
+    local waited=0
+    while kill -0 "${pids[$i]}" 2>/dev/null && (( waited < 100 )); do sleep 0.1; waited=$(( waited + 1 )); done
+    kill -0 "${pids[$i]}" 2>/dev/null && { echo "run: ${names[$i]} ignored SIGINT for 10 s; killed" >&2; kill -KILL "${pids[$i]}" 2>/dev/null; }
     local rc=0
     wait "${pids[$i]}" 2>/dev/null || rc=$?
     exit_codes+="${exit_codes:+, }\"${names[$i]}\": $rc"
+    [[ $rc -ne 0 ]] && failed+="${failed:+, }${names[$i]} (exit $rc)"
   done
   pids=()
   command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
@@ -90,7 +124,7 @@ interrupted() {
   [[ -n "${monitor:-}" ]] && kill -INT "$monitor" 2>/dev/null && wait "$monitor" 2>/dev/null
   stop_all
   [[ -n "${watchdog:-}" ]] && kill "$watchdog" 2>/dev/null
-  exit 4
+  exit $EXIT_STOPPED
 }
 trap interrupted INT TERM
 # Every process stops when this script dies (RIMP_STOP_WITH_PARENT, see README); and with it set
@@ -109,11 +143,11 @@ start() {  # start NAME EXE ARGS...: start it, wait until it reports ready
   "$@" >"$out/$name.log" 2>&1 &
   pids+=($!); names+=("$name")
   if ! "$rimp" wait "$name" --timeout 30 2>>"$out/$name.log"; then
-    echo "run: $name did not become ready (see $out/$name.log)" >&2; tail -5 "$out/$name.log" >&2; stop_all; exit 1
+    echo "run: $name did not become ready (see $out/$name.log)" >&2; tail -5 "$out/$name.log" >&2; stop_all; exit $EXIT_PROCESS_FAILED
   fi
 }
 echo "run: $name on DDS domain $RIMP_DOMAIN_ID ($profile, $RIMP_CLOCK_MODE); output in $out"
-start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" --time-limit "$time_limit" ${seed:+--seed "$seed"} ${randomize:+--randomize-truth "$randomize"} $realtime
+start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" ${time_limit:+--time-limit "$time_limit"} ${seed:+--seed "$seed"} ${randomize:+--randomize-truth "$randomize"} $realtime
 start rimp-record "$rimp" record --out "$out/recording.mcap"
 pids=("${pids[1]}" "${pids[0]}"); names=("${names[1]}" "${names[0]}")  # the recorder stops last, after rimp-sim
 start rimp-informative "$build/services/informative/app/rimp-informative" "$scenario"
@@ -121,17 +155,42 @@ start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario" "${
 start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario" --state "$out/symbolic_state.json"
 
 started_ms=$(( $(date +%s%N) / 1000000 ))  # wall time of the run itself, after start-up
-# In the background, then `wait`: bash runs a trap (SIGTERM, the watchdog) only once the
-# foreground command ends, and `wait` returns at once for a trapped signal.
-"$rimp" monitor --time-limit "$time_limit" > >(tee "$out/outcome.txt") &
+# The monitor runs in the background: bash runs a trap (SIGTERM, the watchdog) only once the
+# foreground command ends, so the foreground is only ever a short sleep or a `wait`.
+# The monitor takes the time limit from the scenario unless --time-limit overrides it.
+"$rimp" monitor --scenario "$scenario" ${time_limit:+--time-limit "$time_limit"} > >(tee "$out/outcome.txt") &
 monitor=$!
-code=0; wait "$monitor" || code=$?
+# Until the monitor ends or any process dies: a crashed simulator would otherwise leave the
+# monitor waiting for a clock that never comes. Polled (a dead child is reaped by bash at once,
+# so kill -0 fails; `wait -n` would miss one that died before it was called), and the short
+# sleep lets the INT/TERM trap run promptly.
+code=0; died=""
+while kill -0 "$monitor" 2>/dev/null && [[ -z "$died" ]]; do
+  for (( i=0; i<${#pids[@]}; i++ )); do
+    kill -0 "${pids[$i]}" 2>/dev/null && continue
+    rc=0; wait "${pids[$i]}" 2>/dev/null || rc=$?
+    died="${names[$i]} (exit $rc)"
+    exit_codes+="${exit_codes:+, }\"${names[$i]}\": $rc"
+    echo "run: ${names[$i]} died during the run with exit $rc (see $out/${names[$i]}.log)" >&2
+    unset 'pids[i]' 'names[i]'; pids=("${pids[@]}"); names=("${names[@]}")
+    kill -INT "$monitor" 2>/dev/null
+    break
+  done
+  [[ -z "$died" ]] && sleep 0.2
+done
+wait "$monitor" || code=$?
 ended_ms=$(( $(date +%s%N) / 1000000 ))
 stop_all
 trap - INT TERM
 [[ -n "${watchdog:-}" ]] && kill "$watchdog" 2>/dev/null
+[[ -n "$died" ]] && failed="$died${failed:+, $failed}"
+# Any failed process decides the outcome: its run is never "accomplished".
+if [[ -n "$failed" ]]; then
+  echo "run: failed processes: $failed" >&2
+  code=$EXIT_PROCESS_FAILED
+fi
 case $code in
-  0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; *) outcome=stopped ;;
+  0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; 5) outcome=process_failed ;; *) outcome=stopped ;;
 esac
 wall=$(( ended_ms - started_ms ))
 mode=full; [[ ${#baseline[@]} -gt 0 ]] && mode=$(IFS=' '; echo "${baseline[*]}")

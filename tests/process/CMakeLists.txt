@@ -3,9 +3,10 @@ add_executable(test_process test_sim_process.cpp test_cli_process.cpp test_servi
 target_link_libraries(test_process PRIVATE rimp::dds GTest::gtest_main nlohmann_json::nlohmann_json rimp_warnings)
 target_compile_definitions(test_process PRIVATE
   RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RIMP_BINARY_DIR="${CMAKE_BINARY_DIR}"
   RIMP_SIM_EXE="$<TARGET_FILE:rimp-sim>"
   RIMP_CLI_EXE="$<TARGET_FILE:rimp>")
-add_dependencies(test_process rimp-sim rimp)
+add_dependencies(test_process rimp-sim rimp rimp-dds)
 # The service processes join the shutdown test and get tests of their own when built.
 set(rimp_extra_processes "")
 foreach(exe symbolic informative reactive)

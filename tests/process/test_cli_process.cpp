@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cctype>
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 using namespace std::chrono_literals;
@@ -141,3 +144,330 @@ TEST(CliSymbolic, ScenarioCheckRefusesATaskRimpSymbolicWouldRefuse) {
 }
 
 }  // namespace
+
+// ---- The command lines (CLI11): help, version, one-line refusals, range checks -------------------
+
+namespace {
+
+struct Outcome {
+  int rc;
+  std::string out, err;
+};
+
+// Runs EXE ARGS with stdout and stderr kept apart.
+Outcome runExe(const std::string& exe, const std::vector<std::string>& args, const std::string& tag,
+               std::vector<std::string> env = envFor(46)) {
+  const std::string base = ::testing::TempDir() + "/rimp_cli_" + tag;
+  std::vector<std::string> words{"-c", "exec \"$@\" 2>'" + base + ".err'", "bash", exe};
+  words.insert(words.end(), args.begin(), args.end());
+  rimp::test::Child child("/bin/bash", words, env, base + ".out");
+  const auto rc = child.waitExit(60s);
+  return {rc.value_or(-1), slurp(base + ".out"), slurp(base + ".err")};
+}
+
+int lines(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+struct HelpCase {
+  std::vector<std::string> command;  // words before --help
+  std::vector<std::string> options;  // each must be listed
+};
+
+const std::vector<HelpCase>& rimpCommands() {
+  static const std::vector<HelpCase> cases{
+      {{"topics"}, {"--timeout"}},
+      {{"echo"}, {"TOPIC", "--count", "--timeout"}},
+      {{"pub"}, {"cmd_vel", "gripper"}},
+      {{"pub", "cmd_vel"}, {"V", "OMEGA", "--duration"}},
+      {{"pub", "gripper"}, {"grasp|release", "ID", "--timeout"}},
+      {{"scenario"}, {"check"}},
+      {{"scenario", "check"}, {"FILE"}},
+      {{"wait"}, {"NODE", "--timeout"}},
+      {{"monitor"}, {"--time-limit", "--quiet", "--scenario"}},
+      {{"record"}, {"--out", "--duration"}},
+      {{"render"}, {"RUN", "--at", "--panels", "--per-row", "--out", "--scenario"}},
+      {{"run"},
+       {"SCENARIO", "--seed", "--realtime", "--time-limit", "--out", "--lan", "--discovery-server", "--randomize-truth",
+        "--no-replan", "--no-informative"}},
+      {{"batch"}, {"SCENARIO", "--runs", "--seed", "--out", "--no-replan", "--no-informative", "--compare"}},
+      {{"task"}, {"explain"}},
+      {{"task", "explain"}, {"SCENARIO"}},
+      {{"ltl2ba"},
+       {"FORMULA", "--hoa", "--spin", "--dot", "--task", "--objects", "--regions", "--stats", "--explain", "--max-states"}},
+  };
+  return cases;
+}
+
+}  // namespace
+
+TEST(CliHelp, EverySubcommandListsItsOptionsAndExitsZero) {
+  for (const auto& c : rimpCommands()) {
+    auto args = c.command;
+    args.push_back("--help");
+    const auto r = runExe(kCli, args, "help");
+    std::string name;
+    for (const auto& w : c.command) name += w + " ";
+    EXPECT_EQ(r.rc, 0) << name << r.err;
+    for (const auto& o : c.options) EXPECT_NE(r.out.find(o), std::string::npos) << "rimp " << name << "--help lacks " << o << ":\n" << r.out;
+    EXPECT_NE(r.out.find("--version"), std::string::npos) << name;
+  }
+}
+
+TEST(CliHelp, TheTopLevelHelpListsEveryCommandAndOption) {
+  const auto r = runExe(kCli, {"--help"}, "help_top");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const auto& c : rimpCommands()) {
+    for (const auto& w : c.command) EXPECT_NE(r.out.find("  " + c.command[0]), std::string::npos) << w;
+    for (const auto& o : c.options) EXPECT_NE(r.out.find(o), std::string::npos) << "rimp --help lacks " << o << ":\n" << r.out;
+  }
+}
+
+TEST(CliHelp, EveryExecutableListsItsOptionsAndExitsZero) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> exes{
+      {kSim, {"SCENARIO", "--seed", "--realtime", "--time-limit", "--summary", "--randomize-truth"}}};
+#ifdef RIMP_INFORMATIVE_EXE
+  exes.push_back({RIMP_INFORMATIVE_EXE, {"SCENARIO", "--export-tree"}});
+#endif
+#ifdef RIMP_REACTIVE_EXE
+  exes.push_back({RIMP_REACTIVE_EXE, {"SCENARIO", "--no-replan", "--no-informative"}});
+#endif
+#ifdef RIMP_SYMBOLIC_EXE
+  exes.push_back({RIMP_SYMBOLIC_EXE, {"SCENARIO", "--state", "--max-states"}});
+#endif
+  for (const auto& [exe, options] : exes) {
+    const auto r = runExe(exe, {"--help"}, "help_exe");
+    EXPECT_EQ(r.rc, 0) << exe << r.err;
+    for (const auto& o : options) EXPECT_NE(r.out.find(o), std::string::npos) << exe << " --help lacks " << o << ":\n" << r.out;
+  }
+}
+
+TEST(CliVersion, OneVersionStringForEveryExecutableAndSubcommand) {
+  const auto top = runExe(kCli, {"--version"}, "version");
+  ASSERT_EQ(top.rc, 0) << top.err;
+  ASSERT_EQ(top.out.rfind("rimp ", 0), 0u) << top.out;
+  std::vector<std::string> exes{kSim};
+#ifdef RIMP_INFORMATIVE_EXE
+  exes.push_back(RIMP_INFORMATIVE_EXE);
+#endif
+#ifdef RIMP_REACTIVE_EXE
+  exes.push_back(RIMP_REACTIVE_EXE);
+#endif
+#ifdef RIMP_SYMBOLIC_EXE
+  exes.push_back(RIMP_SYMBOLIC_EXE);
+#endif
+  for (const auto& exe : exes) {
+    const auto r = runExe(exe, {"--version"}, "version_exe");
+    EXPECT_EQ(r.rc, 0) << exe;
+    EXPECT_EQ(r.out, top.out) << exe;
+  }
+  for (const auto& c : rimpCommands()) {
+    auto args = c.command;
+    args.push_back("--version");
+    const auto r = runExe(kCli, args, "version_sub");
+    EXPECT_EQ(r.rc, 0) << args[0];
+    EXPECT_EQ(r.out, top.out) << args[0];
+  }
+}
+
+TEST(CliUsage, AnUnknownOrMalformedOptionGetsOneLineAndExitTwo) {
+  const std::string scene = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {kCli, {"frobnicate"}},
+      {kCli, {}},
+      {kCli, {"topics", "--bogus"}},
+      {kCli, {"echo"}},
+      {kCli, {"pub", "cmd_vel", "fast", "0"}},
+      {kCli, {"pub", "gripper", "squeeze", "1"}},
+      {kCli, {"ltl2ba", "--bogus", "a"}},
+      {kCli, {"ltl2ba", "--hoa", "--dot", "a"}},
+      {kCli, {"ltl2ba", "--objects", "x", "a"}},
+      {kCli, {"render", "--per-row", "two", "somewhere"}},
+      {kCli, {"scenario", "check"}},
+      {kCli, {"run", scene, "--seed", "abc"}},
+      {kCli, {"run", scene, "--bogus"}},  // passed through: run.sh refuses it in one line
+      {kSim, {scene, "--bogus"}},
+      {kSim, {}},
+      {kSim, {scene, "--time-limit", "nan"}},
+#ifdef RIMP_SYMBOLIC_EXE
+      {RIMP_SYMBOLIC_EXE, {scene, "--max-states", "0"}},
+#endif
+#ifdef RIMP_REACTIVE_EXE
+      {RIMP_REACTIVE_EXE, {scene, "--bogus"}},
+#endif
+#ifdef RIMP_INFORMATIVE_EXE
+      {RIMP_INFORMATIVE_EXE, {scene, scene}},
+#endif
+  };
+  for (const auto& [exe, args] : cases) {
+    std::string words;
+    for (const auto& a : args) words += a + " ";
+    auto env = envFor(46);
+    env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+    const auto r = runExe(exe, args, "usage", env);
+    EXPECT_EQ(r.rc, 2) << exe << " " << words << r.err;
+    EXPECT_EQ(lines(r.err), 1) << exe << " " << words << ":\n" << r.err;
+  }
+}
+
+TEST(CliUsage, IntegersAreRangeCheckedNotTruncated) {
+  const std::string scene = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
+  const auto grasp = runExe(kCli, {"pub", "gripper", "grasp", "4294967297"}, "range1");
+  EXPECT_EQ(grasp.rc, 2);
+  EXPECT_NE(grasp.err.find("out of range"), std::string::npos) << grasp.err;
+  const auto seed = runExe(kSim, {scene, "--seed", "99999999999999999999999"}, "range2");
+  EXPECT_EQ(seed.rc, 2);
+  EXPECT_NE(seed.err.find("out of range"), std::string::npos) << seed.err;
+  const auto negative = runExe(kSim, {scene, "--randomize-truth", "-1"}, "range3");
+  EXPECT_EQ(negative.rc, 2);
+  EXPECT_NE(negative.err.find("--randomize-truth"), std::string::npos) << negative.err;
+  const auto count = runExe(kCli, {"echo", "robot/state", "--count", "99999999999999999999"}, "range4");
+  EXPECT_EQ(count.rc, 2);
+  EXPECT_NE(count.err.find("out of range"), std::string::npos) << count.err;
+  const auto octal = runExe(kCli, {"ltl2ba", "--objects", "1,0x2", "F grasp_1"}, "range5");
+  EXPECT_EQ(octal.rc, 2) << octal.out;
+}
+
+TEST(CliUsage, EveryExitTwoSaysWhatWasWrong) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"topics", "--timeout", "-1"}, "--timeout"},
+      {{"pub", "cmd_vel", "1", "1", "--duration", "-1"}, "--duration"},
+      {{"pub", "gripper", "grasp", "1", "--timeout", "0"}, "--timeout"},
+      {{"wait", "rimp-sim", "--timeout", "-3"}, "--timeout"},
+      {{"echo", "robot/state", "--timeout", "inf"}, "--timeout"},
+      {{"monitor", "--time-limit", "1e400"}, "--time-limit"},
+  };
+  for (const auto& [args, option] : cases) {
+    const auto r = runExe(kCli, args, "say");
+    EXPECT_EQ(r.rc, 2) << args[0] << " " << option;
+    EXPECT_NE(r.err.find(option), std::string::npos) << args[0] << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+  }
+}
+
+TEST(CliLtl2ba, TheStateLimitIsAClearErrorAndCanBeRaised) {
+  std::string formula;
+  for (int i = 0; i < 16; ++i) formula += (i ? " && F a" : "F a") + std::to_string(i);
+  const auto r = runExe(kCli, {"ltl2ba", formula}, "limit");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("more than 10000 generalized automaton states"), std::string::npos) << r.err;
+  const auto small = runExe(kCli, {"ltl2ba", "--max-states", "8", "F a0 && F a1 && F a2 && F a3"}, "limit2");
+  EXPECT_EQ(small.rc, 1);
+  EXPECT_NE(small.err.find("more than 8 "), std::string::npos) << small.err;
+  const auto raised = runExe(kCli, {"ltl2ba", "--max-states", "100", "F a0 && F a1 && F a2 && F a3"}, "limit3");
+  EXPECT_EQ(raised.rc, 0) << raised.err;
+  EXPECT_NE(raised.out.find("HOA: v1"), std::string::npos);
+}
+
+// Translation must not pay for Fast DDS (issue 14): the dynamic loader's own record of what it
+// loads (LD_DEBUG=files) shows no libfastrtps for ltl2ba, task and scenario, and shows it for a
+// DDS subcommand, so the check can see it when it is there.
+TEST(CliLtl2ba, TranslationLoadsNoDdsLibrary) {
+  auto env = envFor(46);
+  env.push_back("LD_DEBUG=files");
+  const auto ltl = runExe(kCli, {"ltl2ba", "--task", "F(grasp_1 && F release_1_r1)"}, "ld1", env);
+  ASSERT_EQ(ltl.rc, 0);
+  EXPECT_NE(ltl.err.find("calling init"), std::string::npos) << "LD_DEBUG gave nothing: " << ltl.err.substr(0, 500);
+  EXPECT_EQ(ltl.err.find("libfastrtps"), std::string::npos);
+  EXPECT_EQ(ltl.err.find("libfastcdr"), std::string::npos);
+  const auto check = runExe(kCli, {"scenario", "check", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml"}, "ld2", env);
+  ASSERT_EQ(check.rc, 0);
+  EXPECT_EQ(check.err.find("libfastrtps"), std::string::npos);
+  const auto dds = runExe(kCli, {"topics", "--help"}, "ld3", env);
+  ASSERT_EQ(dds.rc, 0);
+  EXPECT_NE(dds.err.find("libfastrtps"), std::string::npos);
+}
+
+// ---- deploy/run.sh: bad input is refused at once, with one line and exit 2 -----------------------
+
+namespace {
+
+Outcome runScript(const std::vector<std::string>& args, const std::string& tag, std::vector<std::string> env = envFor(47)) {
+  env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+  std::vector<std::string> words{RIMP_SOURCE_DIR "/deploy/run.sh"};
+  words.insert(words.end(), args.begin(), args.end());
+  return runExe("/bin/bash", words, tag, env);
+}
+
+}  // namespace
+
+TEST(RunScriptInput, RefusesBadInputAtOnceWithOneLine) {
+  const std::string scene = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
+  const std::string out = ::testing::TempDir() + "/rimp-run-refused";
+  std::filesystem::remove_all(out);
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{scene, "--time-limit", "0", "--out", out}, "--time-limit"},
+      {{scene, "--time-limit", "0.000", "--out", out}, "--time-limit"},
+      {{scene, "--seed", "99999999999999999999999", "--out", out}, "--seed"},
+      {{scene, "--discovery-server", "notanaddress", "--out", out}, "IPv4:PORT"},
+      {{scene, "--discovery-server", "10.0.0.300:11811", "--out", out}, "IPv4:PORT"},
+      {{scene, "--bogus"}, "unknown argument '--bogus'"},
+      {{"/no/such.yaml"}, "no scenario file"},
+  };
+  for (const auto& [args, what] : cases) {
+    const auto r = runScript(args, "runsh");
+    EXPECT_EQ(r.rc, 2) << what << ": " << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << "something was started for " << what;
+  }
+  for (const char* domain : {"233", "-1", "abc", "1e2"}) {
+    auto env = envFor(47);
+    env.push_back(std::string("RIMP_DOMAIN_ID=") + domain);
+    const auto r = runScript({scene, "--out", out}, "runsh_domain", env);
+    EXPECT_EQ(r.rc, 2) << domain << ": " << r.err;
+    EXPECT_NE(r.err.find("RIMP_DOMAIN_ID='" + std::string(domain) + "'"), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+}
+
+// The exit codes are named once (readonly EXIT_*), every exit uses a name, and the header lists
+// every one of them with its number.
+TEST(RunScriptInput, ItsExitCodesAreExactlyThoseItsHeaderLists) {
+  const auto help = runScript({"--help"}, "runsh_help");
+  ASSERT_EQ(help.rc, 0) << help.err;
+  const std::string script = slurp(RIMP_SOURCE_DIR "/deploy/run.sh");
+  const auto named = script.find("readonly EXIT_");
+  ASSERT_NE(named, std::string::npos);
+  std::istringstream defs(script.substr(named + 9, script.find('\n', named) - named - 9));
+  std::string def;
+  std::set<std::string> names;
+  while (defs >> def) {
+    const auto eq = def.find('=');
+    ASSERT_NE(eq, std::string::npos) << def;
+    names.insert(def.substr(0, eq));
+    EXPECT_NE(help.out.find(def.substr(eq + 1) + " "), std::string::npos) << "header lacks code " << def;
+  }
+  EXPECT_GE(names.size(), 6u);
+  std::istringstream in(script);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    for (auto at = line.find("exit "); at != std::string::npos; at = line.find("exit ", at + 1)) {
+      if (line.find('#') != std::string::npos && line.find('#') < at) continue;  // a comment
+      // A command `exit`, not the word in a message: at the start, or after ; { | & then else do.
+      std::size_t before = line.find_last_not_of(' ', at == 0 ? 0 : at - 1);
+      if (at > 0 && before != std::string::npos) {
+        const std::string head = line.substr(0, before + 1);
+        auto endsWith = [&](const std::string& w) {
+          return head.size() >= w.size() && head.compare(head.size() - w.size(), w.size(), w) == 0;
+        };
+        if (std::string(";{|&").find(line[before]) == std::string::npos && !endsWith("then") && !endsWith("else") &&
+            !endsWith("do"))
+          continue;
+      }
+      std::string word = line.substr(at + 5);
+      if (!word.empty() && word[0] == '"') word = word.substr(1);
+      word = word.substr(0, word.find_first_of(" ;}|)\""));
+      const bool ok = word == "0" || word == "$code" || word.rfind("$EXIT_", 0) == 0;
+      EXPECT_TRUE(ok) << "run.sh:" << n << " exits with a bare '" << word << "': " << line;
+      if (word.rfind("$EXIT_", 0) == 0) {
+        EXPECT_TRUE(names.count(word.substr(1))) << "run.sh:" << n << " " << word;
+      }
+    }
+  }
+}

@@ -51,12 +51,19 @@ int execScript(const std::string& name) {
 void addRun(CLI::App& rimp, int& exit_code) {
   auto* sub = rimp.add_subcommand("run", "the four processes on one scenario (deploy/run.sh); exit code as run.sh's");
   sub->allow_extras();
-  auto scenario = std::make_shared<std::string>();
-  auto seed = std::make_shared<std::uint64_t>();
-  auto randomize = std::make_shared<std::uint64_t>();
-  auto time_limit = std::make_shared<double>();
-  auto out = std::make_shared<std::string>();
-  auto server = std::make_shared<std::string>();
+  // Checked here, used by run.sh: the values only need to live as long as the app.
+  struct RunArgs {
+    std::string scenario, out, server;
+    std::uint64_t seed{0}, randomize{0};
+    double time_limit{0};
+  };
+  auto a = std::make_shared<RunArgs>();
+  auto* scenario = &a->scenario;
+  auto* seed = &a->seed;
+  auto* randomize = &a->randomize;
+  auto* time_limit = &a->time_limit;
+  auto* out = &a->out;
+  auto* server = &a->server;
   sub->add_option("SCENARIO", *scenario, "scenario file (YAML)")->required()->option_text("SCENARIO");
   sub->add_option("--seed", *seed, "seed of the simulator's noise")->check(app::integer<std::uint64_t>())->option_text("N");
   sub->add_flag("--realtime", "step in real time instead of lockstep");
@@ -72,17 +79,23 @@ void addRun(CLI::App& rimp, int& exit_code) {
   sub->add_flag("--no-replan", "baseline: the first plan only (see rimp-reactive --help)");
   sub->add_flag("--no-informative", "baseline: go to the prior means (see rimp-reactive --help)");
   sub->footer("Other options are handed to deploy/run.sh, which lists them with --help there.");
-  sub->callback([&exit_code] { exit_code = execScript("run.sh"); });
+  sub->callback([a, &exit_code] { exit_code = execScript("run.sh"); });
 }
 
 void addBatch(CLI::App& rimp, int& exit_code) {
   auto* sub = rimp.add_subcommand(
       "batch", "N runs with randomized truth (deploy/batch.sh): success rate, times, replans; writes batch.json");
   sub->allow_extras();
-  auto scenario = std::make_shared<std::string>();
-  auto runs = std::make_shared<long>();
-  auto seed = std::make_shared<std::uint64_t>();
-  auto out = std::make_shared<std::string>();
+  struct BatchArgs {
+    std::string scenario, out;
+    long runs{0};
+    std::uint64_t seed{0};
+  };
+  auto a = std::make_shared<BatchArgs>();
+  auto* scenario = &a->scenario;
+  auto* runs = &a->runs;
+  auto* seed = &a->seed;
+  auto* out = &a->out;
   sub->add_option("SCENARIO", *scenario, "scenario file (YAML)")->option_text("SCENARIO");
   sub->add_option("--runs", *runs, "number of runs (default 10)")->check(app::integer<long>(1, 1'000'000))->option_text("N");
   // batch.sh adds the run index in bash's signed 64-bit arithmetic: half of that range is left.
@@ -94,7 +107,7 @@ void addBatch(CLI::App& rimp, int& exit_code) {
   sub->add_flag("--no-informative", "baseline: go to the prior means");
   sub->add_flag("--compare", "the full system and both baselines on the same seeds, side by side");
   sub->footer("Other options are handed to deploy/batch.sh.");
-  sub->callback([&exit_code] { exit_code = execScript("batch.sh"); });
+  sub->callback([a, &exit_code] { exit_code = execScript("batch.sh"); });
 }
 
 }  // namespace rimp::cli
