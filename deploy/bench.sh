@@ -9,7 +9,7 @@ build=${RIMP_BENCH_BUILD_DIR:-$top/build-bench}
 cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=Release -DRIMP_BUILD_BENCHMARKS=ON >/dev/null
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
-  mapfile -t targets < <(cmake --build "$build" --target help | sed -n 's/^\.\.\. \(bench_[a-z_]*\).*/\1/p' | sort -u)
+  mapfile -t targets < <(cmake --build "$build" --target help | sed -n 's/^\.\.\. \(bench_[A-Za-z0-9_]*\)\( .*\)\{0,1\}$/\1/p' | sort -u)
 fi
 [[ ${#targets[@]} -gt 0 ]] || { echo "bench: no benchmark targets in this build" >&2; exit 1; }
 cmake --build "$build" -j "${RIMP_JOBS:-2}" --target "${targets[@]}"

@@ -1,8 +1,9 @@
 # rimp: the command for people, as two executables from one set of subcommands (src/commands.hpp):
-# - `rimp` links no DDS library: it runs the subcommands below that need none (ltl2ba, task,
-#   scenario, render, run, batch) and execs its sibling for every other word, so a translation
-#   costs no Fast DDS loading (issue 14: under 5 ms per `rimp ltl2ba` call);
-# - `rimp-dds` has every subcommand; users call `rimp`, which hands over to it.
+# - `rimp` links no DDS library (nor Cairo): it runs the light subcommands itself (ltl2ba, task,
+#   scenario, run, batch) and execs its sibling for every other word, so a translation costs no
+#   Fast DDS or X11 loading (issue 14: under 5 ms per `rimp ltl2ba` call; bench_cli measures it);
+# - `rimp-dds` has every subcommand (the DDS ones and render); users call `rimp`, which hands
+#   over to it.
 set(rimp_cli_front_sources src/scenario.cpp src/batch.cpp)
 set(rimp_cli_front_libraries rimp::scenario rimp::app_cli)
 if(TARGET rimp_symbolic)
@@ -11,16 +12,16 @@ if(TARGET rimp_symbolic)
 else()
   list(APPEND rimp_cli_front_sources src/ltl2ba_stub.cpp src/task_stub.cpp)
 endif()
-if(TARGET rimp_viz)
-  list(APPEND rimp_cli_front_sources src/render.cpp)
-  list(APPEND rimp_cli_front_libraries rimp::viz)
-else()
-  list(APPEND rimp_cli_front_sources src/render_stub.cpp)
-endif()
 
-# The subcommands that talk DDS (rimp-dds only).
+# The subcommands that talk DDS or draw (rimp-dds only).
 set(rimp_cli_dds_sources src/topics.cpp src/echo.cpp src/pub.cpp src/monitor.cpp src/progress.cpp)
 set(rimp_cli_dds_libraries rimp::dds)
+if(TARGET rimp_viz)
+  list(APPEND rimp_cli_dds_sources src/render.cpp)
+  list(APPEND rimp_cli_dds_libraries rimp::viz)
+else()
+  list(APPEND rimp_cli_dds_sources src/render_stub.cpp)
+endif()
 if(TARGET rimp_mcap)
   list(APPEND rimp_cli_dds_sources src/record.cpp)
   list(APPEND rimp_cli_dds_libraries rimp::mcap)
@@ -33,9 +34,25 @@ add_library(rimp_cli_front OBJECT ${rimp_cli_front_sources})
 target_link_libraries(rimp_cli_front PUBLIC ${rimp_cli_front_libraries} PRIVATE rimp_warnings)
 target_compile_definitions(rimp_cli_front PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-add_executable(rimp src/main.cpp)
+# The front is linked statically where it can be (not with sanitizers, and only with a static
+# yaml-cpp): with no work for the dynamic loader, a call costs little more than the exec itself
+# (measured on the 2-core machine under load: 3.2 ms of CPU static, 7.2 ms dynamic, 1.9 ms for
+# /bin/true). Its objects and archives are named directly so that no shared library comes in
+# through the targets' link interfaces.
+find_library(RIMP_YAML_CPP_STATIC NAMES libyaml-cpp.a)
+mark_as_advanced(RIMP_YAML_CPP_STATIC)
+if(NOT RIMP_SANITIZE AND RIMP_YAML_CPP_STATIC AND TARGET rimp_symbolic)
+  add_executable(rimp src/main.cpp $<TARGET_OBJECTS:rimp_cli_front>)
+  target_link_libraries(rimp PRIVATE rimp::app_cli rimp_warnings
+                        $<TARGET_FILE:rimp_scenario> $<TARGET_FILE:rimp_symbolic> $<TARGET_FILE:rimp_geometry>
+                        ${RIMP_YAML_CPP_STATIC})
+  add_dependencies(rimp rimp_cli_front rimp_scenario rimp_symbolic rimp_geometry)
+  target_link_options(rimp PRIVATE -static)
+else()
+  add_executable(rimp src/main.cpp)
+  target_link_libraries(rimp PRIVATE rimp_cli_front rimp_warnings)
+endif()
 target_compile_definitions(rimp PRIVATE RIMP_CLI_FRONT=1)
-target_link_libraries(rimp PRIVATE rimp_cli_front rimp_warnings)
 
 add_executable(rimp-dds src/main.cpp ${rimp_cli_dds_sources})
 target_link_libraries(rimp-dds PRIVATE rimp_cli_front ${rimp_cli_dds_libraries} rimp_warnings)

@@ -5,7 +5,8 @@ target_compile_definitions(test_process PRIVATE
   RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   RIMP_BINARY_DIR="${CMAKE_BINARY_DIR}"
   RIMP_SIM_EXE="$<TARGET_FILE:rimp-sim>"
-  RIMP_CLI_EXE="$<TARGET_FILE:rimp>")
+  RIMP_CLI_EXE="$<TARGET_FILE:rimp>"
+  RIMP_CLI_DDS_EXE="$<TARGET_FILE:rimp-dds>")
 add_dependencies(test_process rimp-sim rimp rimp-dds)
 # The service processes join the shutdown test and get tests of their own when built.
 set(rimp_extra_processes "")

@@ -4,11 +4,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 using namespace std::chrono_literals;
 
@@ -361,23 +368,59 @@ TEST(CliLtl2ba, TheStateLimitIsAClearErrorAndCanBeRaised) {
   EXPECT_NE(raised.out.find("HOA: v1"), std::string::npos);
 }
 
-// Translation must not pay for Fast DDS (issue 14): the dynamic loader's own record of what it
-// loads (LD_DEBUG=files) shows no libfastrtps for ltl2ba, task and scenario, and shows it for a
-// DDS subcommand, so the check can see it when it is there.
+// Translation must not pay for Fast DDS (issue 14). The process's own memory map is read while
+// it writes the automaton: its stdout is a pipe of one page that the test does not drain until
+// then, so the translation is done and every library it uses is mapped. rimp-dds, which links
+// Fast DDS, shows libfastrtps the same way, so the check sees it when it is there.
+namespace {
+
+std::string mapsWhileWriting(const std::string& exe, const std::string& formula) {
+  int fds[2];
+  if (::pipe(fds) != 0) return "pipe failed";
+  ::fcntl(fds[1], F_SETPIPE_SZ, 4096);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  std::vector<std::string> words{exe, "ltl2ba", formula};
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int spawned = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (spawned != 0) return "spawn failed";
+  // Blocked in write once the pipe is full: wait for the first bytes, then for the pipe to fill.
+  pollfd p{fds[0], POLLIN, 0};
+  ::poll(&p, 1, 30000);
+  std::string maps;
+  for (int i = 0; i < 100; ++i) {
+    std::this_thread::sleep_for(20ms);
+    const std::string stat = slurp("/proc/" + std::to_string(pid) + "/wchan");
+    maps = slurp("/proc/" + std::to_string(pid) + "/maps");
+    if (stat.find("pipe") != std::string::npos) break;
+  }
+  char buf[4096];
+  while (::read(fds[0], buf, sizeof buf) > 0) {
+  }
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return maps;
+}
+
+}  // namespace
+
 TEST(CliLtl2ba, TranslationLoadsNoDdsLibrary) {
-  auto env = envFor(46);
-  env.push_back("LD_DEBUG=files");
-  const auto ltl = runExe(kCli, {"ltl2ba", "--task", "F(grasp_1 && F release_1_r1)"}, "ld1", env);
-  ASSERT_EQ(ltl.rc, 0);
-  EXPECT_NE(ltl.err.find("calling init"), std::string::npos) << "LD_DEBUG gave nothing: " << ltl.err.substr(0, 500);
-  EXPECT_EQ(ltl.err.find("libfastrtps"), std::string::npos);
-  EXPECT_EQ(ltl.err.find("libfastcdr"), std::string::npos);
-  const auto check = runExe(kCli, {"scenario", "check", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml"}, "ld2", env);
-  ASSERT_EQ(check.rc, 0);
-  EXPECT_EQ(check.err.find("libfastrtps"), std::string::npos);
-  const auto dds = runExe(kCli, {"topics", "--help"}, "ld3", env);
-  ASSERT_EQ(dds.rc, 0);
-  EXPECT_NE(dds.err.find("libfastrtps"), std::string::npos);
+  const std::string formula = "F a0 && F a1 && F a2 && F a3 && F a4 && F a5";  // an automaton of tens of kB
+  const std::string front = mapsWhileWriting(kCli, formula);
+  ASSERT_NE(front.find("r-xp"), std::string::npos) << "no memory map read: " << front;
+  EXPECT_EQ(front.find("libfastrtps"), std::string::npos) << front;
+  EXPECT_EQ(front.find("libfastcdr"), std::string::npos) << front;
+  const std::string dds = mapsWhileWriting(RIMP_CLI_DDS_EXE, formula);
+  ASSERT_NE(dds.find("r-xp"), std::string::npos) << "no memory map read: " << dds;
+  EXPECT_NE(dds.find("libfastrtps"), std::string::npos) << dds;
 }
 
 // ---- deploy/run.sh: bad input is refused at once, with one line and exit 2 -----------------------

@@ -9,8 +9,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include <csignal>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 using namespace std::chrono_literals;
 
@@ -195,6 +197,58 @@ TEST(RunScript, ATimeLimitEndsTheRunWithExitThreeAndEveryProcessStopped) {
   const auto summary = nlohmann::json::parse(slurp(out + "/summary.json"));
   EXPECT_NEAR(summary.at("sim_time").get<double>(), 20.0, 1e-6);
   EXPECT_EQ(rimp::test::fastddsShm(), shm_before);
+}
+
+}  // namespace
+
+namespace {
+
+// The pid of the child of `parent` whose command name is `name`, or -1.
+pid_t childNamed(pid_t parent, const std::string& name) {
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string stat = slurp(entry.path().string() + "/stat");
+    const auto open = stat.find('('), close = stat.rfind(')');
+    if (open == std::string::npos || close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent && stat.substr(open + 1, close - open - 1) == name.substr(0, 15)) {
+      return static_cast<pid_t>(std::stol(entry.path().filename().string()));
+    }
+  }
+  return -1;
+}
+
+// Issue 12: a run whose simulator crashed was reported "accomplished" with exit 0. Now the run
+// ends as soon as a process dies, with exit 5 and outcome process_failed.
+TEST(RunScript, ARunWhoseSimulatorDiesIsAProcessFailure) {
+  const std::string out = ::testing::TempDir() + "/rimp-run-sim-dies";
+  std::filesystem::remove_all(out);
+  auto env = rimp::test::envFor(69);
+  env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+  // Real time, so the task is still going when the simulator is killed.
+  rimp::test::Child run("/bin/bash",
+                        {"-c", "exec /bin/bash \"$0\" \"$@\" 2>'" + out + ".stderr'", RIMP_SOURCE_DIR "/deploy/run.sh",
+                         RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml", "--realtime", "--out", out},
+                        env, out + ".stdout");
+  pid_t sim = -1;
+  for (int i = 0; i < 600 && (sim < 0 || childNamed(run.pid(), "rimp-symbolic") < 0); ++i) {
+    sim = childNamed(run.pid(), "rimp-sim");
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_GT(sim, 0) << slurp(out + ".stdout");
+  ASSERT_GT(childNamed(run.pid(), "rimp-symbolic"), 0) << slurp(out + ".stdout");
+  std::this_thread::sleep_for(1s);
+  ::kill(sim, SIGKILL);
+  const auto rc = run.waitExit(kRunBudget);
+  ASSERT_TRUE(rc.has_value()) << "run.sh did not end after its simulator died";
+  EXPECT_EQ(*rc, 5) << slurp(out + ".stdout") << slurp(out + ".stderr");
+  const auto outcome = nlohmann::json::parse(slurp(out + "/outcome.json"));
+  EXPECT_EQ(outcome.at("outcome").get<std::string>(), "process_failed");
+  EXPECT_EQ(outcome.at("processes").at("rimp-sim").get<int>(), 128 + SIGKILL);
+  EXPECT_NE(slurp(out + ".stderr").find("rimp-sim died during the run"), std::string::npos) << slurp(out + ".stderr");
+  EXPECT_EQ(slurp(out + ".stdout").find("accomplished"), std::string::npos) << slurp(out + ".stdout");
 }
 
 }  // namespace

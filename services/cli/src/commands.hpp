@@ -2,9 +2,9 @@
 // Exit codes: 0 success, 1 runtime failure, 2 bad usage or input (with one line saying what).
 //
 // Two executables share these files (see CMakeLists.txt): `rimp` links no DDS library and runs
-// the subcommands that need none itself (ltl2ba, task, scenario, render, run, batch, ...); for any
-// other word it execs its sibling `rimp-dds`, which has every subcommand. So translating a
-// formula never pays for loading Fast DDS.
+// the light subcommands itself (ltl2ba, task, scenario, run, batch, ...); for any other word it
+// execs its sibling `rimp-dds`, which has every subcommand. So translating a formula never pays
+// for loading Fast DDS (or Cairo).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -26,14 +26,14 @@ namespace rimp::cli {
 using Args = std::vector<std::string>;
 
 /// Each subcommand adds itself to the `rimp` app; its callback runs the command and sets exit_code.
-// Without DDS (in both executables):
+// Light, in both executables (no DDS, no Cairo):
 void addScenario(CLI::App& rimp, int& exit_code);
 void addLtl2ba(CLI::App& rimp, int& exit_code);
 void addTask(CLI::App& rimp, int& exit_code);
-void addRender(CLI::App& rimp, int& exit_code);
 void addRun(CLI::App& rimp, int& exit_code);
 void addBatch(CLI::App& rimp, int& exit_code);
-// With DDS (rimp-dds only):
+// rimp-dds only:
+void addRender(CLI::App& rimp, int& exit_code);
 void addTopics(CLI::App& rimp, int& exit_code);
 void addEcho(CLI::App& rimp, int& exit_code);
 void addPub(CLI::App& rimp, int& exit_code);

@@ -1,7 +1,7 @@
 // rimp: the command for people. Every subcommand adds itself to one CLI11 app (commands.hpp).
 //
-// Built twice: as `rimp` (RIMP_CLI_FRONT, no DDS library linked), which runs the subcommands that
-// need no DDS and execs its sibling `rimp-dds` for anything else (the DDS subcommands, the
+// Built twice: as `rimp` (RIMP_CLI_FRONT, no DDS library linked), which runs the light subcommands
+// itself and execs its sibling `rimp-dds` for anything else (the DDS subcommands, render, the
 // top-level help, unknown words); and as `rimp-dds`, which has every subcommand.
 #include <unistd.h>
 
@@ -43,12 +43,12 @@ const Args& wordsAfterCommand() { return g_words; }
 
 namespace {
 
-/// The subcommands both executables have (no DDS); `rimp` execs `rimp-dds` for every other word.
+/// The subcommands both executables have (light: no DDS, no Cairo); `rimp` execs `rimp-dds` for
+/// every other word.
 void addFrontCommands(CLI::App& app, int& exit_code) {
   rimp::cli::addScenario(app, exit_code);
   rimp::cli::addLtl2ba(app, exit_code);
   rimp::cli::addTask(app, exit_code);
-  rimp::cli::addRender(app, exit_code);
   rimp::cli::addRun(app, exit_code);
   rimp::cli::addBatch(app, exit_code);
 }
@@ -61,6 +61,7 @@ void addDdsCommands(CLI::App& app, int& exit_code) {
   rimp::cli::addWait(app, exit_code);
   rimp::cli::addMonitor(app, exit_code);
   rimp::cli::addRecord(app, exit_code);
+  rimp::cli::addRender(app, exit_code);  // no DDS, but Cairo and X11 would cost the front ~10 ms
 }
 #endif
 
