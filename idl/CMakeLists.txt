@@ -21,8 +21,19 @@ add_custom_command(
   COMMENT "Generating rimp message types with fastddsgen"
   VERBATIM)
 
-add_library(rimp_msgs ${rimp_idl_sources})
+# The same IDL as text (omgidl schemas of recordings and of the Foxglove bridge), regenerated
+# whenever a file changes, so it can never drift from the types.
+add_custom_command(
+  OUTPUT ${rimp_idl_out}/idl_text.cpp
+  COMMAND ${CMAKE_COMMAND} -DIDL_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${rimp_idl_out}/idl_text.cpp
+          "-DNAMES=${rimp_idl_names}" -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  DEPENDS ${rimp_idl_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  COMMENT "Embedding the rimp IDL text"
+  VERBATIM)
+
+add_library(rimp_msgs ${rimp_idl_sources} ${rimp_idl_out}/idl_text.cpp)
 add_library(rimp::msgs ALIAS rimp_msgs)
 # Generated headers include each other as "Common.h", so both levels are on the path.
 target_include_directories(rimp_msgs SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen ${rimp_idl_out})
+target_include_directories(rimp_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rimp_msgs PUBLIC fastrtps fastcdr)

@@ -1,5 +1,5 @@
 #!/usr/bin/env node
-// node tools/mcap-check/check.mjs [--json] FILE.mcap
+// node tools/mcap-check/check.mjs [--json] [--compare TOPIC=FILE.jsonl ...] FILE.mcap
 //
 // Reads an MCAP file with Foxglove's @mcap/core, an implementation independent of rimp's own
 // (common/mcap), twice:
@@ -9,7 +9,13 @@
 //     trailing magic;
 // plus the data-section CRC of the DataEnd record (neither reader checks that one), JSON parsing
 // of "jsonschema" schemas and "json" messages, and the summary's Statistics against what was
-// read. Prints counts per channel, the encodings and the time range; `--json` prints the same as
+// read. Channels with message encoding "cdr" need a schema with encoding "omgidl" (the IDL text,
+// parsed with @foxglove/omgidl-parser; the schema name is the root type); every one of their
+// messages is decoded with @foxglove/omgidl-serialization's MessageReader.
+// --compare TOPIC=FILE.jsonl (repeatable): FILE holds JSON lines of messages on TOPIC (what
+// `rimp echo TOPIC` prints); each line must match a message of the recording with the same
+// header (seq and stamp), decoded and turned into the same JSON form (enums by name), field by
+// field. Prints counts per channel, the encodings and the time range; `--json` prints the same as
 // one JSON object instead.
 //
 // Exit codes: 0 the file passed every check, 1 it did not (the message says what and where),
@@ -18,11 +24,13 @@ import { readFileSync } from "node:fs";
 
 import { crc32 } from "@foxglove/crc";
 import { McapIndexedReader, McapStreamReader, VERSION as coreVersion } from "@mcap/core";
+import { parseIDL } from "@foxglove/omgidl-parser";
+import { MessageReader } from "@foxglove/omgidl-serialization";
 
 class CheckError extends Error {}
 
 function usage(why) {
-  process.stderr.write(`mcap-check: ${why} (usage: node tools/mcap-check/check.mjs [--json] FILE.mcap)\n`);
+  process.stderr.write(`mcap-check: ${why} (usage: node tools/mcap-check/check.mjs [--json] [--compare TOPIC=FILE.jsonl ...] FILE.mcap)\n`);
   process.exit(2);
 }
 
@@ -56,6 +64,85 @@ function checkJson(what, bytes) {
   } catch (e) {
     throw new CheckError(`${what}: not valid JSON (${e.message})`);
   }
+}
+
+// One decoder per omgidl schema: the parsed definitions and a MessageReader of the root type.
+function omgidlDecoder(schema) {
+  let text;
+  try {
+    text = utf8.decode(schema.data);
+  } catch {
+    throw new CheckError(`schema ${schema.id} (${schema.name}): not valid UTF-8`);
+  }
+  let definitions;
+  try {
+    definitions = parseIDL(text);
+  } catch (e) {
+    throw new CheckError(`schema ${schema.id} (${schema.name}): the omgidl text does not parse: ${e.message}`);
+  }
+  const byName = new Map(definitions.map((d) => [d.name, d]));
+  if (byName.get(schema.name)?.aggregatedKind !== "struct") {
+    throw new CheckError(`schema ${schema.id}: its name ${schema.name} is not a struct its IDL defines`);
+  }
+  let reader;
+  try {
+    reader = new MessageReader(schema.name, definitions);
+  } catch (e) {
+    throw new CheckError(`schema ${schema.id} (${schema.name}): no reader for it: ${e.message}`);
+  }
+  return { root: schema.name, byName, reader };
+}
+
+// A decoded message in the JSON form of rimp::dds::toJson: enums by name, arrays as arrays,
+// 64-bit integers as numbers.
+function toPlainJson(decoder, value, typeName = decoder.root) {
+  const def = decoder.byName.get(typeName);
+  if (!def) throw new CheckError(`type ${typeName} is not in the schema`);
+  const out = {};
+  for (const f of def.definitions) {
+    if (f.isConstant) continue;
+    const one = (x) => {
+      if (f.enumType) {
+        const e = decoder.byName.get(f.enumType);
+        return e?.definitions.find((c) => c.value === x)?.name ?? x;
+      }
+      if (f.isComplex) return toPlainJson(decoder, x, f.type);
+      return typeof x === "bigint" ? Number(x) : x;
+    };
+    const v = value[f.name];
+    out[f.name] = f.isArray ? Array.from(v, one) : one(v);
+  }
+  return out;
+}
+
+// The first place where `actual` (decoded) departs from `expected` (rimp echo's JSON), or null.
+function firstDifference(expected, actual, path = "") {
+  if (typeof expected === "number" || expected === null) {
+    // toJson writes a non-finite double as null.
+    if (expected === null && typeof actual === "number" && !Number.isFinite(actual)) return null;
+    return expected === actual ? null : `${path || "."}: ${JSON.stringify(expected)} in the JSON, ${actual} decoded`;
+  }
+  if (Array.isArray(expected)) {
+    if (!Array.isArray(actual) || actual.length !== expected.length) {
+      return `${path}: ${expected.length} elements in the JSON, ${Array.isArray(actual) ? actual.length : "no array"} decoded`;
+    }
+    for (let i = 0; i < expected.length; ++i) {
+      const d = firstDifference(expected[i], actual[i], `${path}[${i}]`);
+      if (d) return d;
+    }
+    return null;
+  }
+  if (typeof expected === "object") {
+    if (typeof actual !== "object" || actual === null) return `${path}: an object in the JSON, ${actual} decoded`;
+    for (const k of new Set([...Object.keys(expected), ...Object.keys(actual)])) {
+      if (!(k in expected)) return `${path}.${k}: decoded but not in the JSON`;
+      if (!(k in actual)) return `${path}.${k}: in the JSON but not decoded`;
+      const d = firstDifference(expected[k], actual[k], `${path}.${k}`);
+      if (d) return d;
+    }
+    return null;
+  }
+  return expected === actual ? null : `${path}: ${JSON.stringify(expected)} in the JSON, ${JSON.stringify(actual)} decoded`;
 }
 
 function newTally() {
@@ -105,7 +192,9 @@ async function readIndexed(buffer) {
   return { reader, perChannel, all };
 }
 
-function readStreamed(buffer) {
+function readStreamed(buffer, compare) {
+  const decoders = new Map();  // schema id -> omgidl decoder
+  let decoded = 0;
   const reader = new McapStreamReader({ validateCrcs: true, includeChunks: true });
   const schemas = new Map();
   const channels = new Map();
@@ -129,12 +218,16 @@ function readStreamed(buffer) {
             if (!dataEnd) {
               schemas.set(r.id, r);
               if (r.encoding === "jsonschema") checkJson(`schema ${r.id} (${r.name})`, r.data);
+              if (r.encoding === "omgidl") decoders.set(r.id, omgidlDecoder(r));
             }
             break;
           case "Channel":
             if (!dataEnd) {
               if (r.schemaId !== 0 && !schemas.has(r.schemaId)) {
                 throw new CheckError(`channel ${r.id} (${r.topic}) refers to schema ${r.schemaId}, not declared before it`);
+              }
+              if (r.messageEncoding === "cdr" && !decoders.has(r.schemaId)) {
+                throw new CheckError(`channel ${r.id} (${r.topic}): CDR messages need an omgidl schema, it has ${schemas.get(r.schemaId)?.encoding ?? "none"}`);
               }
               channels.set(r.id, r);
             }
@@ -143,6 +236,26 @@ function readStreamed(buffer) {
             const channel = channels.get(r.channelId);
             if (channel.messageEncoding === "json") {
               checkJson(`message on ${channel.topic} at log time ${r.logTime}`, r.data);
+            } else if (channel.messageEncoding === "cdr") {
+              const decoder = decoders.get(channel.schemaId);
+              let message;
+              try {
+                message = decoder.reader.readMessage(r.data);
+              } catch (e) {
+                throw new CheckError(`message on ${channel.topic} (sequence ${r.sequence}, log time ${r.logTime}): not a CDR ${decoder.root}: ${e.message}`);
+              }
+              decoded += 1;
+              const wanted = compare.get(channel.topic);
+              if (wanted) {
+                const plain = toPlainJson(decoder, message);
+                const key = `${plain.header.seq}@${plain.header.stamp}`;
+                const expected = wanted.lines.get(key);
+                if (expected && !expected.matched) {
+                  const d = firstDifference(expected.json, plain);
+                  if (d) throw new CheckError(`${channel.topic} sequence ${plain.header.seq}: ${d}`);
+                  expected.matched = true;
+                }
+              }
             }
             if (!perChannel.has(r.channelId)) perChannel.set(r.channelId, newTally());
             tally(perChannel.get(r.channelId), r.logTime);
@@ -172,7 +285,7 @@ function readStreamed(buffer) {
     );
   }
   if (!dataEnd) throw new CheckError("streamed read: no DataEnd record before the footer");
-  return { header, schemas, channels, perChannel, all, chunks };
+  return { header, schemas, channels, perChannel, all, chunks, decoded };
 }
 
 function sameChannel(a, b) {
@@ -236,9 +349,42 @@ async function main() {
   const args = process.argv.slice(2);
   let json = false;
   let file;
-  for (const a of args) {
+  const compare = new Map();  // topic -> { path, lines: Map("seq@stamp" -> { json, matched }) }
+  for (let i = 0; i < args.length; ++i) {
+    const a = args[i];
     if (a === "--json") json = true;
-    else if (a.startsWith("--") || file !== undefined) usage(`unknown argument '${a}'`);
+    else if (a === "--compare") {
+      const spec = args[++i] ?? usage("--compare needs TOPIC=FILE.jsonl");
+      const eq = spec.indexOf("=");
+      if (eq <= 0) usage(`--compare expects TOPIC=FILE.jsonl, not '${spec}'`);
+      let topic = spec.slice(0, eq);
+      if (!topic.startsWith("rt/")) topic = topic.startsWith("rimp/") ? `rt/${topic}` : `rt/rimp/${topic}`;
+      const path = spec.slice(eq + 1);
+      let text;
+      try {
+        text = readFileSync(path, "utf8");
+      } catch (e) {
+        process.stderr.write(`mcap-check: ${path}: cannot read: ${e.message}\n`);
+        process.exit(2);
+      }
+      const lines = new Map();
+      text.split("\n").forEach((line, n) => {
+        if (line.trim() === "") return;
+        let j;
+        try {
+          j = JSON.parse(line);
+        } catch (e) {
+          process.stderr.write(`mcap-check: ${path}:${n + 1}: not a JSON line (${e.message})\n`);
+          process.exit(2);
+        }
+        if (j?.header?.seq === undefined) {
+          process.stderr.write(`mcap-check: ${path}:${n + 1}: no header.seq\n`);
+          process.exit(2);
+        }
+        lines.set(`${j.header.seq}@${j.header.stamp}`, { json: j, matched: false, line: n + 1 });
+      });
+      compare.set(topic, { path, lines });
+    } else if (a.startsWith("--") || file !== undefined) usage(`unknown argument '${a}'`);
     else file = a;
   }
   if (file === undefined) usage("which file?");
@@ -261,7 +407,17 @@ async function main() {
       return undefined;
     }
   };
-  streamed = await attempt(async () => readStreamed(buffer));
+  streamed = await attempt(async () => {
+    const s = readStreamed(buffer, compare);
+    for (const [topic, c] of compare) {
+      const missing = [...c.lines.values()].filter((l) => !l.matched);
+      if (c.lines.size === 0) throw new CheckError(`--compare ${topic}: ${c.path} holds no message`);
+      if (missing.length > 0) {
+        throw new CheckError(`--compare ${topic}: ${missing.length} of ${c.lines.size} messages of ${c.path} (first: line ${missing[0].line}) have no CDR message with the same header in the recording`);
+      }
+    }
+    return s;
+  });
   indexed = await attempt(() => readIndexed(buffer));
   if (streamed && indexed) indexedMessages = await attempt(async () => crossCheck(indexed, streamed));
   if (failures.length > 0) {
@@ -294,6 +450,8 @@ async function main() {
     channels: channels.length,
     chunks: streamed.chunks,
     messages: streamed.all.count,
+    decoded_cdr_messages: streamed.decoded,
+    compared: Object.fromEntries([...compare].map(([t, c]) => [t, c.lines.size])),
     indexed_messages: indexedMessages ? indexed.all.count : null,
     statistics: r.statistics !== undefined,
     data_section_crc: r.dataSectionCrc !== undefined,
@@ -320,6 +478,8 @@ async function main() {
   if (streamed.all.count > 0) {
     out.push(`  log time ${summary.start_ns} .. ${summary.end_ns} ns (${seconds(streamed.all.start)} .. ${seconds(streamed.all.end)} s)`);
   }
+  if (streamed.decoded > 0) out.push(`  ${count(streamed.decoded, "CDR message")} decoded with @foxglove/omgidl-serialization`);
+  for (const [t, c] of compare) out.push(`  ${count(c.lines.size, "message")} on ${t} match ${c.path}`);
   out.push(`  schema encodings: ${summary.schema_encodings.join(", ") || "(none)"}; message encodings: ${summary.message_encodings.join(", ") || "(none)"}`);
   out.push(`  CRCs checked: chunks${summary.data_section_crc ? ", data section" : ""}${summary.summary_crc ? ", summary" : ""}; Statistics ${summary.statistics ? "match" : "absent"}`);
   const width = Math.max(5, ...channels.map((c) => c.topic.length));

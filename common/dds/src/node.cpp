@@ -1,5 +1,7 @@
 #include "rimp/dds/node.hpp"
 
+#include <typeinfo>
+
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -145,7 +147,7 @@ Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListen
 }
 
 Node::~Node() {
-  if (status_writer_) {
+  if (status_writer_ || raw_status_writer_) {
     setState(msg::NODE_STOPPING, "shutting down");
   }
   // Reverse tear-down: conditions, then every contained entity, then the participant.
@@ -164,7 +166,16 @@ Node::~Node() {
 fdds::TypeSupport Node::registerType(fdds::TypeSupport type) {
   const std::string type_name = type.get_type_name();
   auto it = types_.find(type_name);
-  if (it != types_.end()) return it->second;
+  if (it != types_.end()) {
+    // The typed and the raw form (rimp/dds/raw.hpp) share a name but not a sample layout.
+    const auto& have = *it->second.get();
+    const auto& want = *type.get();
+    if (typeid(have) != typeid(want)) {
+      throw DdsError(type_name + " is already registered in its other form (typed and raw samples " +
+                     "of one type cannot share a participant)");
+    }
+    return it->second;
+  }
   // Announcing TypeObjects of types holding sequences of structs crashes peers that lack the
   // type (Fast-DDS issue 3296): never announce them.
   type->auto_fill_type_object(false);
@@ -326,8 +337,14 @@ void Node::spin() {
 }
 
 void Node::enableStatus(std::chrono::milliseconds period) {
-  if (status_writer_) return;
-  status_writer_ = createWriter(topics::kNodeStatus);
+  if (status_writer_ || raw_status_writer_) return;
+  const auto registered = types_.find(MessageTraits<msg::NodeStatus>::PubSubType().getName());
+  if (registered != types_.end() &&
+      typeid(*registered->second.get()) == typeid(RawPubSubType<msg::NodeStatus>)) {
+    raw_status_writer_ = makeWriter(topics::kNodeStatus.name, topics::kNodeStatus.kind, registered->second);
+  } else {
+    status_writer_ = createWriter(topics::kNodeStatus);
+  }
   // The heartbeat is published from this process's own loop, so a hung loop stops asserting
   // manual-by-topic liveliness while the participant (and its automatic liveliness) lives on.
   addTimer(period, [this]() { publishStatus(); });
@@ -337,7 +354,7 @@ void Node::enableStatus(std::chrono::milliseconds period) {
 void Node::setState(msg::NodeState state, const std::string& message) {
   state_ = state;
   state_message_ = message;
-  if (status_writer_) publishStatus();
+  if (status_writer_ || raw_status_writer_) publishStatus();
   spdlog::info("{}: {}{}{}", name_,
                state == msg::NODE_READY      ? "ready"
                : state == msg::NODE_ACTIVE   ? "active"
@@ -354,6 +371,13 @@ void Node::publishStatus() {
   status.heartbeat(++heartbeat_);
   status.pid(static_cast<int32_t>(::getpid()));
   status.message(state_message_);
+  if (raw_status_writer_ != nullptr) {
+    status.header().seq(++raw_status_seq_);
+    status.header().stamp(simTime());
+    RawSample raw = encodeRaw(status);
+    raw_status_writer_->write(&raw);
+    return;
+  }
   status_writer_->publish(status);
 }
 

@@ -340,27 +340,35 @@ std::uint16_t Writer::addChannel(std::uint16_t schema_id, const std::string& top
 
 void Writer::write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time,
                    std::uint64_t publish_time, const std::string& data) {
+  write(channel_id, sequence, log_time, publish_time, data.data(), data.size());
+}
+
+void Writer::write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time,
+                   std::uint64_t publish_time, const void* data, std::size_t size) {
   if (channel_id >= channels_.size()) {
     throw McapError(path_ + ": message on channel " + std::to_string(channel_id) + ", which was not added");
   }
-  std::string content;
-  content.reserve(22 + data.size());
-  putLe<std::uint16_t>(content, channel_id);
-  putLe<std::uint32_t>(content, sequence);
-  putLe<std::uint64_t>(content, log_time);
-  putLe<std::uint64_t>(content, publish_time);
-  content += data;  // the message data runs to the end of the record, without a length prefix
   if (file_ == nullptr) throw McapError(path_ + ": the writer is closed");
-  if (options_.chunk_size == 0) {
-    record(Op::Message, content);
-  } else {
+  // Straight into the open chunk (no intermediate copy): a recorder writes every sample.
+  std::string direct;
+  std::string& out = options_.chunk_size == 0 ? direct : chunk_;
+  const std::size_t record_start = out.size();
+  if (options_.chunk_size != 0) {
     if (chunk_.empty() || log_time < chunk_start_) chunk_start_ = log_time;
     if (chunk_.empty() || log_time > chunk_end_) chunk_end_ = log_time;
-    chunk_index_[channel_id].emplace_back(log_time, chunk_.size());
-    putU8(chunk_, static_cast<std::uint8_t>(Op::Message));
-    putLe<std::uint64_t>(chunk_, content.size());
-    chunk_ += content;
-    if (chunk_.size() >= options_.chunk_size) flushChunk();
+    chunk_index_[channel_id].emplace_back(log_time, record_start);
+    putU8(out, static_cast<std::uint8_t>(Op::Message));
+    putLe<std::uint64_t>(out, 22 + size);
+  }
+  putLe<std::uint16_t>(out, channel_id);
+  putLe<std::uint32_t>(out, sequence);
+  putLe<std::uint64_t>(out, log_time);
+  putLe<std::uint64_t>(out, publish_time);
+  out.append(static_cast<const char*>(data), size);  // runs to the end of the record, no length prefix
+  if (options_.chunk_size == 0) {
+    record(Op::Message, direct);
+  } else if (chunk_.size() >= options_.chunk_size) {
+    flushChunk();
   }
   if (stats_.message_count == 0 || log_time < stats_.message_start_time) stats_.message_start_time = log_time;
   if (stats_.message_count == 0 || log_time > stats_.message_end_time) stats_.message_end_time = log_time;

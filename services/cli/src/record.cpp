@@ -1,14 +1,20 @@
-// rimp record --out FILE.mcap [--duration S]: every topic of the contract into one MCAP file,
-// each message as the JSON of rimp::dds::toJson (message encoding "json"), log_time = the
-// header's sim-time stamp, publish_time = wall time when it was received, both in ns.
+// rimp record --out FILE.mcap [--duration S] [--json]: every topic of the contract into one
+// MCAP file. By default each message is the serialized CDR exactly as it arrived (message
+// encoding "cdr"; never decoded), and each channel's schema is the IDL of its type (encoding
+// "omgidl", name rimp::msg::<Type>, the IDL files embedded at build time with their #include's
+// resolved), which Foxglove and @foxglove/omgidl-serialization decode. --json keeps the older
+// form: each message as the JSON of rimp::dds::toJson, schema encoding "jsonschema".
+// log_time = the header's sim-time stamp, publish_time = wall time when it was received, in ns.
 #include <chrono>
 #include <cmath>
 #include <iostream>
 
 #include "commands.hpp"
+#include "record.hpp"
 #include "rimp/dds/json.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/mcap/mcap.hpp"
+#include "rimp/msg/idl_text.hpp"
 
 namespace rimp::cli {
 namespace {
@@ -18,34 +24,26 @@ std::uint64_t nanoseconds(double seconds) {
   return static_cast<std::uint64_t>(std::llround(seconds * 1e9));
 }
 
+std::uint64_t wallNanoseconds() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+
 }  // namespace
 
-int record(const Args& args) {
-  std::string out;
-  double duration = -1.0;
-  const char* usage = "(usage: rimp record --out FILE.mcap [--duration S])";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out" && i + 1 < args.size()) {
-      out = args[++i];
-    } else if (args[i] == "--duration" && i + 1 < args.size()) {
-      if (!parseDouble("record", "--duration", args[++i], duration) || duration <= 0) {
-        std::cerr << "rimp record: --duration must be a positive number of seconds\n";
-        return 2;
-      }
-    } else {
-      std::cerr << "rimp record: unknown argument '" << args[i] << "' " << usage << "\n";
-      return 2;
-    }
-  }
-  if (out.empty()) {
-    std::cerr << "rimp record: where to? " << usage << "\n";
+int runRecord(const RecordOptions& options) {
+  if (options.out.empty()) {
+    std::cerr << "rimp record: where to? (usage: rimp record --out FILE.mcap [--duration S] [--json])\n";
     return 2;
   }
   std::unique_ptr<mcap::Writer> writer;
   try {
-    mcap::WriterOptions options;
-    options.library = "rimp record";
-    writer = std::make_unique<mcap::Writer>(out, options);
+    mcap::WriterOptions mcap_options;
+    mcap_options.library = "rimp record";
+    // Foxglove's well-known profile for DDS-encoded recordings is "ros2"; ours are not ROS 2
+    // messages, so the profile stays empty.
+    writer = std::make_unique<mcap::Writer>(options.out, mcap_options);
   } catch (const mcap::McapError& e) {
     std::cerr << "rimp record: " << e.what() << "\n";
     return 2;
@@ -56,46 +54,101 @@ int record(const Args& args) {
   const auto stop_hook = onStopSignal([&node] { node.requestStop(); });
   std::string failure;
   std::size_t topics = 0;
+  std::uint64_t malformed = 0;
   dds::forEachTopic([&](const auto& t) {
     using T = typename std::decay_t<decltype(t)>::Message;
     const std::string type = std::string("rimp::msg::") + dds::MessageTraits<T>::kName;
-    // A minimal JSON Schema per type: the fields are those of the IDL (see rimp/dds/json.hpp).
-    const auto schema = writer->addSchema(type, "jsonschema",
-                                          R"({"title":")" + type + R"(","type":"object"})");
-    const auto channel = writer->addChannel(schema, t.name, "json",
-                                            {{"dds_qos_kind", dds::toString(t.kind)}, {"dds_type", type}});
+    const std::string dds_type = typename dds::MessageTraits<T>::PubSubType{}.getName();
+    const std::map<std::string, std::string> metadata{{"dds_qos_kind", dds::toString(t.kind)},
+                                                      {"dds_type", dds_type}};
     ++topics;
-    node.subscribe(t, std::function<void(const T&)>([&, channel](const T& m) {
+    if (options.json) {
+      // A minimal JSON Schema per type: the fields are those of the IDL (see rimp/dds/json.hpp).
+      const auto schema = writer->addSchema(type, "jsonschema", R"({"title":")" + type + R"(","type":"object"})");
+      const auto channel = writer->addChannel(schema, t.name, "json", metadata);
+      node.subscribe(t, std::function<void(const T&)>([&, channel](const T& m) {
+        if (!failure.empty()) return;
+        try {
+          writer->write(channel, static_cast<std::uint32_t>(m.header().seq()), nanoseconds(m.header().stamp()),
+                        wallNanoseconds(), dds::toJson(m).dump());
+        } catch (const mcap::McapError& e) {
+          failure = e.what();
+          node.requestStop();
+        }
+      }));
+      return;
+    }
+    const char* idl = msg::idlText(dds::MessageTraits<T>::kName);
+    if (idl == nullptr) {
+      // The build embeds every IDL file; a type missing from it is a build defect.
+      failure = "no IDL text for " + type;
+      return;
+    }
+    const auto schema = writer->addSchema(type, "omgidl", idl);
+    const auto channel = writer->addChannel(schema, t.name, "cdr", metadata);
+    node.subscribeRaw(t, [&, channel](const dds::RawSample& m, const dds::fdds::SampleInfo&) {
       if (!failure.empty()) return;
-      const auto wall = std::chrono::duration_cast<std::chrono::nanoseconds>(
-          std::chrono::system_clock::now().time_since_epoch());
+      // Only the header is read (log time and sequence); the bytes go to the file unchanged.
+      dds::RawHeader header;
+      if (!dds::peekHeader(m, header)) ++malformed;
       try {
-        writer->write(channel, static_cast<std::uint32_t>(m.header().seq()), nanoseconds(m.header().stamp()),
-                      static_cast<std::uint64_t>(wall.count()), dds::toJson(m).dump());
+        writer->write(channel, static_cast<std::uint32_t>(header.seq), nanoseconds(header.stamp), wallNanoseconds(),
+                      m.bytes.data(), m.bytes.size());
       } catch (const mcap::McapError& e) {
         failure = e.what();
         node.requestStop();
       }
-    }));
+    });
   });
+  if (!failure.empty()) {
+    std::cerr << "rimp record: " << failure << "\n";
+    return 1;
+  }
   node.enableStatus();
-  node.setState(msg::NODE_READY, "recording to " + out);
-  std::cerr << "rimp record: " << topics << " topics to " << out << "\n";
+  node.setState(msg::NODE_READY, "recording to " + options.out);
+  std::cerr << "rimp record: " << topics << " topics to " << options.out << " ("
+            << (options.json ? "JSON" : "CDR as received, omgidl schemas") << ")\n";
   const auto start = std::chrono::steady_clock::now();
   while (node.spinOnce(std::chrono::milliseconds(50))) {
-    if (duration > 0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(duration)) break;
+    if (options.duration > 0 &&
+        std::chrono::steady_clock::now() - start > std::chrono::duration<double>(options.duration))
+      break;
   }
   try {
     writer->close();
   } catch (const mcap::McapError& e) {
     if (failure.empty()) failure = e.what();
   }
+  if (malformed > 0) {
+    std::cerr << "rimp record: " << malformed << " samples too short to hold a header (recorded as they came, log time 0)\n";
+  }
   if (!failure.empty()) {
     std::cerr << "rimp record: " << failure << "\n";
     return 1;
   }
-  std::cerr << "rimp record: " << writer->statistics().message_count << " messages in " << out << "\n";
+  std::cerr << "rimp record: " << writer->statistics().message_count << " messages in " << options.out << "\n";
   return 0;
+}
+
+int record(const Args& args) {
+  RecordOptions options;
+  const char* usage = "(usage: rimp record --out FILE.mcap [--duration S] [--json])";
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out" && i + 1 < args.size()) {
+      options.out = args[++i];
+    } else if (args[i] == "--duration" && i + 1 < args.size()) {
+      if (!parseDouble("record", "--duration", args[++i], options.duration) || options.duration <= 0) {
+        std::cerr << "rimp record: --duration must be a positive number of seconds\n";
+        return 2;
+      }
+    } else if (args[i] == "--json") {
+      options.json = true;
+    } else {
+      std::cerr << "rimp record: unknown argument '" << args[i] << "' " << usage << "\n";
+      return 2;
+    }
+  }
+  return runRecord(options);
 }
 
 }  // namespace rimp::cli

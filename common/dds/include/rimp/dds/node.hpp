@@ -6,6 +6,7 @@
 // WaitSet (status conditions of readers and writers, plus a guard condition for stop).
 #pragma once
 
+#include "rimp/dds/raw.hpp"
 #include "rimp/dds/topics.hpp"
 
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
@@ -102,6 +103,14 @@ class Node {
   template <class T>
   fdds::DataReader* subscribe(const Topic<T>& topic, std::function<void(const T&)> callback);
 
+  /// Like subscribe(), but the callback gets each sample's serialized CDR as it arrived, never
+  /// decoded (RawPubSubType<T>, registered under T's name). A participant holds one type per
+  /// name, so a node uses either the typed or the raw form of a message, never both (DdsError);
+  /// a node with raw NodeStatus publishes its own status in raw form too.
+  template <class T>
+  fdds::DataReader* subscribeRaw(const Topic<T>& topic,
+                                 std::function<void(const RawSample&, const fdds::SampleInfo&)> callback);
+
   /// A periodic callback on the spin() thread (wall-clock period).
   void addTimer(std::chrono::nanoseconds period, std::function<void()> callback);
 
@@ -155,6 +164,8 @@ class Node {
   std::atomic<bool> stop_{false};
   std::atomic<double> sim_time_{0.0};
   std::shared_ptr<Writer<msg::NodeStatus>> status_writer_;
+  fdds::DataWriter* raw_status_writer_{nullptr};  // when NodeStatus is registered raw
+  std::uint64_t raw_status_seq_{0};
   msg::NodeState state_{msg::NODE_STARTING};
   std::string state_message_;
   std::uint64_t heartbeat_{0};
@@ -211,6 +222,24 @@ fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(cons
         fdds::SampleInfo info;
         while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
           if (info.valid_data) callback(sample);
+        }
+      },
+      topic.name);
+  return reader;
+}
+
+template <class T>
+fdds::DataReader* Node::subscribeRaw(const Topic<T>& topic,
+                                     std::function<void(const RawSample&, const fdds::SampleInfo&)> callback) {
+  fdds::TypeSupport type(new RawPubSubType<T>());
+  fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
+  attach(
+      reader,
+      [reader, callback = std::move(callback)]() {
+        RawSample sample;
+        fdds::SampleInfo info;
+        while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+          if (info.valid_data) callback(sample, info);
         }
       },
       topic.name);

@@ -114,6 +114,9 @@ class Writer {
   /// Throws McapError for an unknown channel or after close().
   void write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time,
              std::uint64_t publish_time, const std::string& data);
+  /// The same from a byte range (a raw CDR sample, without a copy into a string first).
+  void write(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time,
+             std::uint64_t publish_time, const void* data, std::size_t size);
   /// Writes DataEnd, the summary, the summary offsets, the footer and the trailing magic.
   void close();
   bool closed() const { return file_ == nullptr; }
