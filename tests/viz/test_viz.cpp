@@ -1,6 +1,9 @@
 // rimp::viz: a synthetic recording (written with rimp::mcap as `rimp record` would) rendered
 // over single_object.yaml gives pictures of the right size that show what was recorded.
+#include "rimp/dds/json.hpp"
+#include "rimp/dds/raw.hpp"
 #include "rimp/mcap/mcap.hpp"
+#include "rimp/msg/idl_text.hpp"
 #include "rimp/viz/viz.hpp"
 
 #include <cairo.h>
@@ -409,3 +412,175 @@ TEST(Viz, RenderCommandExitsWith2OnAMissingRecording) {
   fs::remove_all(dir);
 }
 #endif
+
+// ---------------------------------------------------------------------------------------------
+// Both forms of `rimp record`: the same typed messages written as CDR (as on the wire, omgidl
+// schemas) and as JSON read into the same RunRecord.
+namespace {
+
+struct TypedRecording {
+  rimp::mcap::Writer w;
+  bool cdr;
+  std::map<std::string, std::uint16_t> channels;
+  TypedRecording(const std::string& path, bool as_cdr) : w(path, Recording::options()), cdr(as_cdr) {}
+  template <class T>
+  void put(const rimp::dds::Topic<T>& topic, T m) {
+    auto it = channels.find(topic.name);
+    if (it == channels.end()) {
+      const std::string type = std::string("rimp::msg::") + rimp::dds::MessageTraits<T>::kName;
+      const auto schema = cdr ? w.addSchema(type, "omgidl", rimp::msg::idlText(rimp::dds::MessageTraits<T>::kName))
+                              : w.addSchema(type, "jsonschema", "{}");
+      it = channels.emplace(topic.name, w.addChannel(schema, topic.name, cdr ? "cdr" : "json")).first;
+    }
+    const auto log_time = static_cast<std::uint64_t>(std::llround(m.header().stamp() * 1e9));
+    if (cdr) {
+      const auto raw = rimp::dds::encodeRaw(m);
+      w.write(it->second, static_cast<std::uint32_t>(m.header().seq()), log_time, 0, raw.bytes.data(), raw.bytes.size());
+    } else {
+      w.write(it->second, static_cast<std::uint32_t>(m.header().seq()), log_time, 0, rimp::dds::toJson(m).dump());
+    }
+  }
+};
+
+rimp::msg::Header typedHeader(double t, std::uint64_t seq) {
+  rimp::msg::Header h;
+  h.stamp(t);
+  h.seq(seq);
+  return h;
+}
+
+void writeTyped(const std::string& path, bool cdr) {
+  namespace t = rimp::dds::topics;
+  TypedRecording r(path, cdr);
+  rimp::msg::SymbolicAction a;
+  a.header(typedHeader(0.0, 1));
+  a.action_id(1);
+  a.kind(rimp::msg::ACTION_RELEASE_OBJECT);
+  a.object_id(1);
+  a.region("r1");
+  r.put(t::kAction, a);
+  rimp::msg::PlanRequest q;
+  q.header(typedHeader(0.1, 1));
+  q.request_id(1);
+  q.object_id(1);
+  q.start().x(1.0);
+  q.reason(rimp::msg::PLAN_UNCERTAINTY);
+  r.put(t::kPlanRequest, q);
+  rimp::msg::WaypointBundle b;
+  b.header(typedHeader(0.2, 1));
+  b.request_id(1);
+  b.object_id(1);
+  b.outcome(rimp::msg::PLAN_FOUND);
+  for (int k = 0; k < 3; ++k) {
+    rimp::msg::Waypoint w;
+    w.position().x(1.0 + k);
+    w.position().y(2.0 - 0.5 * k);
+    w.det_sigma_offline(0.1 / (k + 1));
+    b.waypoints().push_back(w);
+  }
+  b.grasp_point().x(2.3);
+  r.put(t::kWaypoints, b);
+  for (int k = 0; k <= 100; ++k) {
+    rimp::msg::RobotState s;
+    s.header(typedHeader(0.05 * k, k + 1));
+    s.step(k);
+    s.pose().x(1.0 + 0.01 * k);
+    s.pose().y(1.0);
+    s.pose().psi(0.1);
+    s.held_object(k > 50 ? 1 : 0);
+    r.put(t::kRobotState, s);
+    if (k % 10 == 0) {
+      rimp::msg::ObjectBelief o;
+      o.header(typedHeader(0.05 * k, k / 10 + 1));
+      o.object_id(1);
+      o.mean().x(2.8 - 0.01 * k);
+      o.covariance({0.2 / (k + 1), 0.01, 0.01, 0.1 / (k + 1)});
+      o.det_covariance(0.02 / ((k + 1.0) * (k + 1.0)));
+      o.held(k > 50);
+      r.put(t::kBelief, o);
+    }
+  }
+  rimp::msg::LaserScan scan;
+  scan.header(typedHeader(2.5, 1));
+  scan.pose().x(2.0);
+  scan.pose().y(2.0);
+  scan.angle_increment(0.1f);
+  scan.range_max(3.0f);
+  scan.ranges({1.5f, 3.0f, 2.25f});
+  r.put(t::kScan, scan);
+  rimp::msg::TaskStatus st;
+  st.header(typedHeader(5.0, 1));
+  st.phase(rimp::msg::TASK_ACCOMPLISHED);
+  r.put(t::kTaskStatus, st);
+  r.w.close();
+}
+
+}  // namespace
+
+TEST(Viz, CdrAndJsonRecordingsOfTheSameMessagesReadTheSame) {
+  const auto dir = tempDir("forms");
+  const auto cdr_path = (dir / "cdr.mcap").string();
+  const auto json_path = (dir / "json.mcap").string();
+  writeTyped(cdr_path, true);
+  writeTyped(json_path, false);
+  const auto c = rimp::viz::readRecording(cdr_path);
+  const auto j = rimp::viz::readRecording(json_path);
+  EXPECT_EQ(c.messages, j.messages);
+  ASSERT_EQ(c.path.size(), 101U);
+  ASSERT_EQ(j.path.size(), c.path.size());
+  for (std::size_t i = 0; i < c.path.size(); ++i) {
+    EXPECT_EQ(c.path[i].t, j.path[i].t);
+    EXPECT_EQ(c.path[i].position, j.path[i].position);
+    EXPECT_EQ(c.path[i].psi, j.path[i].psi);
+    EXPECT_EQ(c.path[i].held_object, j.path[i].held_object);
+    EXPECT_EQ(c.path[i].activity, rimp::viz::Activity::Release);
+  }
+  ASSERT_EQ(c.beliefs.size(), 11U);
+  ASSERT_EQ(j.beliefs.size(), c.beliefs.size());
+  for (std::size_t i = 0; i < c.beliefs.size(); ++i) {
+    EXPECT_EQ(c.beliefs[i].mean, j.beliefs[i].mean);
+    EXPECT_EQ(c.beliefs[i].covariance, j.beliefs[i].covariance);
+    EXPECT_EQ(c.beliefs[i].det, j.beliefs[i].det);
+    EXPECT_EQ(c.beliefs[i].held, j.beliefs[i].held);
+  }
+  ASSERT_EQ(c.plans.size(), 1U);
+  EXPECT_EQ(c.plans[0].waypoints, j.plans[0].waypoints);
+  EXPECT_EQ(c.plans[0].grasp_point, j.plans[0].grasp_point);
+  ASSERT_EQ(c.requests.size(), 1U);
+  EXPECT_EQ(c.requests[0].reason, "PLAN_UNCERTAINTY");
+  EXPECT_EQ(j.requests[0].reason, "PLAN_UNCERTAINTY");
+  ASSERT_EQ(c.actions.size(), 1U);
+  EXPECT_EQ(c.actions[0].label, "ReleaseObject(1, r1)");
+  EXPECT_EQ(c.actions[0].label, j.actions[0].label);
+  ASSERT_EQ(c.scan_hits.size(), 2U);  // the ray at range_max is no return
+  ASSERT_EQ(j.scan_hits.size(), 2U);
+  EXPECT_EQ(c.scan_hits[1].point, j.scan_hits[1].point);
+  EXPECT_EQ(c.final_phase, "TASK_ACCOMPLISHED");
+  EXPECT_EQ(c.final_phase, j.final_phase);
+  EXPECT_DOUBLE_EQ(c.t_end, 5.0);
+  EXPECT_EQ(c.t_end, j.t_end);
+  fs::remove_all(dir);
+}
+
+TEST(Viz, ACdrMessageThatIsNotItsTypeIsAnErrorNamingTheTopic) {
+  const auto dir = tempDir("badcdr");
+  const auto path = (dir / "recording.mcap").string();
+  {
+    rimp::mcap::Writer w(path);
+    const auto schema = w.addSchema("rimp::msg::WaypointBundle", "omgidl", rimp::msg::idlText("WaypointBundle"));
+    const auto ch = w.addChannel(schema, "rt/rimp/plan/waypoints", "cdr");
+    // A header, then a sequence length far beyond the bytes that follow.
+    const std::string bad("\x00\x01\x00\x00" "\x00\x00\x00\x00\x00\x00\xf0\x3f" "\x01\x00\x00\x00\x00\x00\x00\x00"
+                          "\x01\x00\x00\x00\x00\x00\x00\x00" "\x01\x00\x00\x00" "\x00\x00\x00\x00" "\x00\x00\x00\x00"
+                          "\xff\xff\xff\x7f", 40);
+    w.write(ch, 1, 1'000'000'000, 0, bad);
+    w.close();
+  }
+  try {
+    rimp::viz::readRecording(path);
+    FAIL() << "a malformed CDR message was accepted";
+  } catch (const rimp::viz::VizError& e) {
+    EXPECT_NE(std::string(e.what()).find("rt/rimp/plan/waypoints"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}

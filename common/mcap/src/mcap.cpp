@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 namespace rimp::mcap {
@@ -120,6 +121,10 @@ struct Parser {
   const std::string& what;
   File& file;
   bool in_summary{false};
+  /// Streaming: where `bytes` starts in the file, and who gets each message (instead of
+  /// file.messages).
+  std::size_t base{0};
+  const std::function<void(const Channel&, const Message&)>* on_message{nullptr};
 
   /// Parses records in [begin, end); returns the offset of the Footer record (or end).
   /// `chunk` is true inside a chunk's records, where only Schema/Channel/Message may appear.
@@ -144,7 +149,7 @@ struct Parser {
       Cursor c(bytes, body, next, what, opName(op));
       switch (static_cast<Op>(op)) {
         case Op::Header:
-          if (pos != 8 || chunk) c.fail("a Header may only follow the leading magic");
+          if (pos + base != 8 || chunk) c.fail("a Header may only follow the leading magic");
           file.profile = c.str("profile");
           file.library = c.str("library");
           break;
@@ -181,7 +186,11 @@ struct Parser {
           if (file.channels.count(m.channel_id) == 0)
             throw McapError(what + ": byte " + std::to_string(pos) + ": Message on channel " +
                             std::to_string(m.channel_id) + ", which no Channel record declared before it");
-          file.messages.push_back(std::move(m));
+          if (on_message != nullptr) {
+            (*on_message)(file.channels.at(m.channel_id), m);
+          } else {
+            file.messages.push_back(std::move(m));
+          }
           break;
         }
         case Op::Chunk: {
@@ -544,6 +553,97 @@ File readBytes(const std::string& bytes, const std::string& what, bool tolerate_
     throw McapError(what + ": summary CRC mismatch: the summary section is corrupt");
   }
   return file;
+}
+
+StreamInfo readStream(const std::string& path, const std::function<void(const Channel&, const Message&)>& on_message,
+                      bool tolerate_truncation) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw McapError(path + ": cannot open: " + std::strerror(errno));
+  auto readAt = [&](std::uint64_t at, std::size_t size, std::string& out) {
+    out.resize(size);
+    if (std::fseek(f.get(), static_cast<long>(at), SEEK_SET) != 0 ||
+        (size > 0 && std::fread(out.data(), 1, size, f.get()) != size)) {
+      throw McapError(path + ": byte " + std::to_string(at) + ": cannot read " + std::to_string(size) + " bytes");
+    }
+  };
+  std::fseek(f.get(), 0, SEEK_END);
+  const auto end = static_cast<std::uint64_t>(std::ftell(f.get()));
+  std::string head;
+  if (end < 8) throw McapError(path + ": not an MCAP file (shorter than the magic)");
+  readAt(0, 8, head);
+  if (std::memcmp(head.data(), kMagic, 8) != 0) {
+    throw McapError(path + ": not an MCAP file (the first 8 bytes are not the MCAP magic 0x89 'MCAP0' '\\r\\n')");
+  }
+  StreamInfo info;
+  bool has_trailer = false;
+  if (end >= 8 + 9 + 20 + 8) {
+    std::string tail;
+    readAt(end - 8 - 29, 29 + 8, tail);
+    has_trailer = std::memcmp(tail.data() + 29, kMagic, 8) == 0 &&
+                  static_cast<std::uint8_t>(tail[0]) == static_cast<std::uint8_t>(Op::Footer);
+  }
+  if (!has_trailer) {
+    const std::string why = "the file ends without a Footer and the trailing magic (it is truncated, or its writer never closed it)";
+    if (!tolerate_truncation) throw McapError(path + ": " + why);
+    info.truncated = true;
+    info.truncation = why;
+  }
+  File file;  // schemas and channels so far; messages go to on_message
+  std::uint32_t crc = crc32(head.data(), head.size());
+  std::uint64_t pos = 8;
+  std::string record;
+  try {
+    while (true) {
+      if (pos == end) {
+        if (!info.truncated) throw McapError(path + ": byte " + std::to_string(pos) + ": the file ends before DataEnd");
+        break;
+      }
+      if (end - pos < 9) throw McapError(path + ": byte " + std::to_string(pos) + ": truncated record header");
+      readAt(pos, 9, record);
+      const auto op = static_cast<std::uint8_t>(record[0]);
+      std::uint64_t length = 0;
+      for (int i = 0; i < 8; ++i) length |= static_cast<std::uint64_t>(static_cast<unsigned char>(record[1 + i])) << (8 * i);
+      if (length > end - pos - 9) {
+        throw McapError(path + ": byte " + std::to_string(pos) + ": " + opName(op) + " record declares " +
+                        std::to_string(length) + " bytes but only " + std::to_string(end - pos - 9) +
+                        " remain: the file is truncated or corrupt");
+      }
+      if (pos == 8 && op != static_cast<std::uint8_t>(Op::Header)) {
+        throw McapError(path + ": byte 8: expected a Header record (opcode 0x01) after the magic");
+      }
+      if (op == static_cast<std::uint8_t>(Op::DataEnd)) {
+        // Everything a reader of the run needs is before it; the summary repeats it.
+        std::string body;
+        readAt(pos + 9, static_cast<std::size_t>(length), body);
+        if (body.size() >= 4) {
+          std::uint32_t want = 0;
+          for (int i = 0; i < 4; ++i) want |= static_cast<std::uint32_t>(static_cast<unsigned char>(body[i])) << (8 * i);
+          if (want != 0 && want != crc) {
+            throw McapError(path + ": byte " + std::to_string(pos) + ": data section CRC mismatch: the data section is corrupt");
+          }
+        }
+        break;
+      }
+      if (op == static_cast<std::uint8_t>(Op::Footer)) throw McapError(path + ": byte " + std::to_string(pos) + ": Footer before DataEnd");
+      // One top-level record at a time (a chunk at most): memory stays flat in the file's size.
+      readAt(pos, static_cast<std::size_t>(9 + length), record);
+      crc = crc32(record.data(), record.size(), crc);
+      const std::string what = path + " (record at byte " + std::to_string(pos) + ")";
+      Parser parser{record, what, file};
+      parser.base = static_cast<std::size_t>(pos);
+      parser.on_message = &on_message;
+      parser.records(0, record.size(), false);
+      pos += 9 + length;
+    }
+  } catch (const McapError& e) {
+    if (!info.truncated) throw;
+    info.truncation += std::string("; ") + e.what();
+  }
+  info.profile = file.profile;
+  info.library = file.library;
+  info.schemas = std::move(file.schemas);
+  info.channels = std::move(file.channels);
+  return info;
 }
 
 File readFile(const std::string& path, bool tolerate_truncation) {

@@ -1,5 +1,8 @@
-// RunRecord from a recording: the JSON of each topic (rimp::dds::toJson field names) to the
-// plain time series the renderer draws.
+// RunRecord from a recording: each message, CDR (decoded with the generated types, then put
+// in the JSON form of rimp::dds::toJson) or JSON, to the plain time series the renderer draws.
+// The file is streamed: only what is drawn is kept, never the messages themselves.
+#include "rimp/dds/json.hpp"
+#include "rimp/dds/raw.hpp"
 #include "rimp/mcap/mcap.hpp"
 #include "rimp/viz/viz.hpp"
 
@@ -7,6 +10,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <set>
 
 namespace rimp::viz {
@@ -27,29 +32,55 @@ Eigen::Matrix2d matrix(const json& a) {
   return m;
 }
 
+/// CDR of a topic of the contract -> its JSON form; nullopt when the bytes are not that type.
+using CdrToJson = std::function<std::optional<json>(const std::string&)>;
+
+const std::map<std::string, CdrToJson>& cdrDecoders() {
+  static const std::map<std::string, CdrToJson> decoders = [] {
+    std::map<std::string, CdrToJson> m;
+    dds::forEachTopic([&m](const auto& t) {
+      using T = typename std::decay_t<decltype(t)>::Message;
+      m[t.name] = [](const std::string& data) -> std::optional<json> {
+        T message;
+        if (!dds::decodeRaw(reinterpret_cast<const unsigned char*>(data.data()), data.size(), message)) return std::nullopt;
+        return dds::toJson(message);
+      };
+    });
+    return m;
+  }();
+  return decoders;
+}
+
 }  // namespace
 
 RunRecord readRecording(const std::string& path) {
   if (!std::filesystem::exists(path)) {
     throw VizError(path + ": no such recording (record one with `rimp record --out FILE.mcap`, or run deploy/run.sh)");
   }
-  mcap::File file;
-  try {
-    file = mcap::readFile(path, /*tolerate_truncation=*/true);
-  } catch (const mcap::McapError& e) {
-    throw VizError(e.what());
-  }
   RunRecord run;
-  run.truncated = file.truncated;
-  run.messages = file.messages.size();
   std::set<std::pair<long, long>> hit_cells;
   Activity activity = Activity::Idle;
   std::uint64_t current_action = 0;
-  for (const auto& m : file.messages) {
-    const auto& topic = file.channels.at(m.channel_id).topic;
+  auto onMessage = [&](const mcap::Channel& channel, const mcap::Message& m) {
+    const auto& topic = channel.topic;
+    ++run.messages;
     json j;
     try {
-      j = json::parse(m.data);
+      if (channel.message_encoding == "cdr") {
+        const auto decoder = cdrDecoders().find(topic);
+        if (decoder == cdrDecoders().end()) return;  // not a topic of the contract: not drawn
+        auto decoded = decoder->second(m.data);
+        if (!decoded) {
+          throw VizError(path + ": a message on " + topic + " (sequence " + std::to_string(m.sequence) +
+                         ") is not the CDR that topic carries");
+        }
+        j = std::move(*decoded);
+      } else if (channel.message_encoding == "json") {
+        j = json::parse(m.data);
+      } else {
+        throw VizError(path + ": channel " + topic + " has message encoding '" + channel.message_encoding +
+                       "'; rimp render reads cdr and json");
+      }
       const double t = j.contains("header") ? stamp(j) : 0.0;
       if (std::isfinite(t)) run.t_end = std::max(run.t_end, t);
       if (topic == "rt/rimp/robot/state") {
@@ -147,8 +178,15 @@ RunRecord readRecording(const std::string& path) {
       }
     } catch (const json::exception& e) {
       throw VizError(path + ": a message on " + topic + " (sequence " + std::to_string(m.sequence) +
-                     ") is not the JSON that topic carries: " + e.what());
+                     ") is not the " + (channel.message_encoding == "cdr" ? "message" : "JSON") +
+                     " that topic carries: " + e.what());
     }
+  };
+  try {
+    const auto info = mcap::readStream(path, onMessage, /*tolerate_truncation=*/true);
+    run.truncated = info.truncated;
+  } catch (const mcap::McapError& e) {
+    throw VizError(e.what());
   }
   // A plan cannot be older than its request.
   for (auto& p : run.plans)

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -168,6 +169,25 @@ struct File {
 File readFile(const std::string& path, bool tolerate_truncation = false);
 /// Same, from bytes in memory; `what` names them in messages.
 File readBytes(const std::string& bytes, const std::string& what, bool tolerate_truncation = false);
+
+/// What readStream saw besides the messages.
+struct StreamInfo {
+  std::string profile;
+  std::string library;
+  std::map<std::uint16_t, Schema> schemas;
+  std::map<std::uint16_t, Channel> channels;
+  bool truncated{false};
+  std::string truncation;
+};
+
+/// Reads a file front to back, one top-level record (at most a chunk) in memory at a time,
+/// calling on_message for every message in file order; memory does not grow with the file.
+/// Checks what readFile checks in the data section (record framing, chunk CRCs, the data
+/// section CRC, messages on declared channels); the summary, which only repeats the data
+/// section, is not read. With tolerate_truncation, a file that ends early yields what was
+/// complete (truncated set) instead of an error.
+StreamInfo readStream(const std::string& path, const std::function<void(const Channel&, const Message&)>& on_message,
+                      bool tolerate_truncation = false);
 
 /// CRC-32 (ISO-HDLC / zlib polynomial 0xEDB88320) as the specification requires; pass the
 /// previous value to continue a running CRC.
