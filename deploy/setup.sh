@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs everything rimp needs to build and test: Debian packages, and the npm packages of
-# tools/mcap-check.
+# tools/mcap-check and tools/bridge-check.
 # Idempotent: quiet and quick when every package is present. Run as root or with sudo.
 set -euo pipefail
 
@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev libfcl-dev libompl-dev
   libboost-filesystem-dev libboost-serialization-dev libboost-system-dev libboost-program-options-dev
   libspdlog-dev libgtest-dev libyaml-cpp-dev libcairo2-dev nlohmann-json3-dev
+  libwebsocketpp-dev libboost-dev
   spin
 )
 
@@ -41,13 +42,17 @@ if [[ ${#missing[@]} -gt 0 ]]; then
   echo "rimp setup: done"
 fi
 
-# The MCAP cross-check's npm packages (Foxglove's @mcap/core, pinned by its package-lock.json),
-# into tools/mcap-check/node_modules (git-ignored). Installed again only when the lock file
-# changed since the last install, so a second run is quiet and needs no network.
-tool="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/mcap-check"
-stamp="$tool/node_modules/.rimp-installed-package-lock.json"
-if ! cmp -s "$tool/package-lock.json" "$stamp"; then
-  echo "rimp setup: installing tools/mcap-check (npm ci)"
-  npm ci --prefix "$tool" --ignore-scripts --no-audit --no-fund --loglevel=error >/dev/null
-  cp "$tool/package-lock.json" "$stamp"
-fi
+# The npm packages of the Foxglove cross-checks, pinned by their package-lock.json, into
+# tools/<tool>/node_modules (git-ignored): tools/mcap-check (@mcap/core, omgidl-serialization)
+# and tools/bridge-check (@foxglove/ws-protocol, ws, @foxglove/schemas, whose SceneUpdate schema
+# the build embeds in `rimp bridge`). Installed again only when a lock file changed since the
+# last install, so a second run is quiet and needs no network.
+for name in mcap-check bridge-check; do
+  tool="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/$name"
+  stamp="$tool/node_modules/.rimp-installed-package-lock.json"
+  if ! cmp -s "$tool/package-lock.json" "$stamp"; then
+    echo "rimp setup: installing tools/$name (npm ci)"
+    npm ci --prefix "$tool" --ignore-scripts --no-audit --no-fund --loglevel=error >/dev/null
+    cp "$tool/package-lock.json" "$stamp"
+  fi
+done

@@ -32,7 +32,12 @@ void usage(std::ostream& out) {
          "  scenario check FILE...                 validate scenario files (exit 2 on the first invalid one)\n"
          "  wait NODE... [--timeout S]             until each named process reports ready (exit 1 on time-out)\n"
          "  monitor [--time-limit S] [--quiet]     live progress line; exit 0 accomplished, 1 infeasible, 3 time limit\n"
-         "  record --out FILE.mcap [--duration S]  every topic into an MCAP file (JSON messages) until SIGINT/SIGTERM\n"
+         "  record --out FILE.mcap [--duration S] [--json]\n"
+         "                                         every topic into an MCAP file until SIGINT/SIGTERM: the CDR as it\n"
+         "                                         arrived with omgidl schemas (--json: JSON messages)\n"
+         "  bridge [--port 8765] [--address 127.0.0.1] [--scenario FILE]\n"
+         "                                         live view for Foxglove (ws://127.0.0.1:8765): every topic as CDR\n"
+         "                                         plus a rimp/scene channel (foxglove.SceneUpdate) until SIGINT/SIGTERM\n"
          "  render RUN [--at T1,T2,... [--panels [--per-row N]]] [--out DIR] [--scenario FILE]\n"
          "                                         pictures of a run: map.png/.svg, det_sigma.png, mu_deviation.png;\n"
          "                                         map_t<T>.png per --at time, or with --panels one map_panels.png/.svg\n"
@@ -65,7 +70,8 @@ int main(int argc, char** argv) {
   const std::map<std::string, int (*)(const rimp::cli::Args&)> commands{
       {"topics", rimp::cli::topics}, {"echo", rimp::cli::echo}, {"pub", rimp::cli::pub},
       {"scenario", rimp::cli::scenario}, {"ltl2ba", rimp::cli::ltl2ba}, {"task", rimp::cli::task},
-      {"wait", rimp::cli::wait}, {"monitor", rimp::cli::monitor}, {"batch", rimp::cli::batch}, {"run", rimp::cli::run}, {"record", rimp::cli::record}, {"render", rimp::cli::render}};
+      {"wait", rimp::cli::wait}, {"monitor", rimp::cli::monitor}, {"batch", rimp::cli::batch}, {"run", rimp::cli::run}, {"record", rimp::cli::record}, {"render", rimp::cli::render},
+      {"bridge", rimp::cli::bridge}};
   auto it = commands.find(command);
   if (it == commands.end()) {
     std::cerr << "rimp: unknown command '" << command << "'\n\n";
