@@ -37,3 +37,20 @@ if(TARGET rimp-symbolic AND TARGET rimp-informative AND TARGET rimp-reactive)
   endif()
   gtest_discover_tests(test_scenarios DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scenario TIMEOUT ${rimp_scenario_timeout})
 endif()
+
+# `rimp bridge` read by Foxglove's WebSocket client (tools/bridge-check; node and its packages
+# come from deploy/setup.sh).
+find_program(RIMP_NODE node)
+if(NOT RIMP_NODE)
+  set(RIMP_NODE "")
+endif()
+add_executable(test_bridge test_bridge_process.cpp)
+target_link_libraries(test_bridge PRIVATE rimp::dds GTest::gtest_main nlohmann_json::nlohmann_json rimp_warnings)
+target_compile_definitions(test_bridge PRIVATE
+  RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  RIMP_SIM_EXE="$<TARGET_FILE:rimp-sim>"
+  RIMP_CLI_EXE="$<TARGET_FILE:rimp>"
+  RIMP_NODE="${RIMP_NODE}"
+  RIMP_BRIDGE_CHECK="${CMAKE_SOURCE_DIR}/tools/bridge-check/check.mjs")
+add_dependencies(test_bridge rimp-sim rimp)
+gtest_discover_tests(test_bridge DISCOVERY_TIMEOUT 60 PROPERTIES LABELS process TIMEOUT 120)
