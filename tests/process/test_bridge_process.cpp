@@ -76,11 +76,11 @@ TEST(BridgeProcess, FoxgloveClientDecodesRobotStateAndTheScene) {
     EXPECT_EQ(j.at("server"), "rimp bridge");
     EXPECT_EQ(j.at("channels").get<int>(), 17);  // 16 topics of the contract and the scene
     const auto& state = j.at("topics").at("rt/rimp/robot/state");
-    EXPECT_EQ(state.at("decoded").get<int>(), 5);
+    EXPECT_GE(state.at("decoded").get<int>(), 5);  // it keeps counting until the scene has 5 too
     EXPECT_GT(state.at("first").at("header").at("seq").get<int>(), 0);
     EXPECT_TRUE(state.at("first").at("pose").at("x").is_number());
     const auto& scene = j.at("topics").at("rimp/scene");
-    EXPECT_EQ(scene.at("decoded").get<int>(), 5);
+    EXPECT_GE(scene.at("decoded").get<int>(), 5);
     std::set<std::string> ids;
     for (const auto& e : scene.at("first").at("entities")) ids.insert(e.get<std::string>());
     for (const char* id : {"workspace", "sensed_obstacles", "regions", "simulation_truth", "beliefs", "robot", "plan"})

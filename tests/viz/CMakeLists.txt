@@ -23,3 +23,11 @@ if(TARGET rimp)
   add_dependencies(test_record rimp)
   gtest_discover_tests(test_record DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "viz;process" TIMEOUT 60)
 endif()
+
+# Peak memory of `rimp render` on a long (6000 s) CDR recording, against the 100 MB target.
+if(RIMP_BUILD_BENCHMARKS AND TARGET rimp)
+  add_executable(bench_render_memory bench_render_memory.cpp)
+  target_link_libraries(bench_render_memory PRIVATE rimp::dds rimp::mcap rimp_warnings)
+  target_compile_definitions(bench_render_memory PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RIMP_CLI_EXE="$<TARGET_FILE:rimp>")
+  add_dependencies(bench_render_memory rimp)
+endif()

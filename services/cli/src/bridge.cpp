@@ -598,28 +598,19 @@ int runBridge(const BridgeOptions& options) {
   return 0;
 }
 
-int bridge(const Args& args) {
-  BridgeOptions options;
-  const char* usage = "(usage: rimp bridge [--port 8765] [--address 127.0.0.1] [--scenario FILE])";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--port" && i + 1 < args.size()) {
-      long port = 0;
-      if (!parseInt("bridge", "--port", args[++i], port)) return 2;
-      if (port < 0 || port > 65535) {
-        std::cerr << "rimp bridge: --port must be 0..65535 (0: any free port)\n";
-        return 2;
-      }
-      options.port = static_cast<int>(port);
-    } else if (args[i] == "--address" && i + 1 < args.size()) {
-      options.address = args[++i];
-    } else if (args[i] == "--scenario" && i + 1 < args.size()) {
-      options.scenario = args[++i];
-    } else {
-      std::cerr << "rimp bridge: unknown argument '" << args[i] << "' " << usage << "\n";
-      return 2;
-    }
-  }
-  return runBridge(options);
+void addBridge(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand(
+      "bridge", "live view for Foxglove (Foxglove WebSocket protocol): every topic as CDR, plus the rimp/scene channel");
+  auto a = std::make_shared<BridgeOptions>();
+  sub->add_option("--port", a->port, "TCP port (0: any free one, printed at start; default 8765)")
+      ->check(app::integer<int>(0, 65535))
+      ->option_text("PORT");
+  sub->add_option("--address", a->address, "IP address to listen on (default 127.0.0.1, loopback only)")
+      ->option_text("IP");
+  sub->add_option("--scenario", a->scenario,
+                  "scenario file: regions, known obstacles and its truth section, drawn as simulation truth")
+      ->option_text("FILE");
+  sub->callback([a, &exit_code] { exit_code = runBridge(*a); });
 }
 
 }  // namespace rimp::cli

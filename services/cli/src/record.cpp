@@ -130,25 +130,16 @@ int runRecord(const RecordOptions& options) {
   return 0;
 }
 
-int record(const Args& args) {
-  RecordOptions options;
-  const char* usage = "(usage: rimp record --out FILE.mcap [--duration S] [--json])";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out" && i + 1 < args.size()) {
-      options.out = args[++i];
-    } else if (args[i] == "--duration" && i + 1 < args.size()) {
-      if (!parseDouble("record", "--duration", args[++i], options.duration) || options.duration <= 0) {
-        std::cerr << "rimp record: --duration must be a positive number of seconds\n";
-        return 2;
-      }
-    } else if (args[i] == "--json") {
-      options.json = true;
-    } else {
-      std::cerr << "rimp record: unknown argument '" << args[i] << "' " << usage << "\n";
-      return 2;
-    }
-  }
-  return runRecord(options);
+void addRecord(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand(
+      "record", "every topic into an MCAP file until SIGINT/SIGTERM: the CDR as it arrived, with omgidl schemas");
+  auto a = std::make_shared<RecordOptions>();
+  sub->add_option("--out", a->out, "the MCAP file to write")->required()->option_text("FILE.mcap");
+  sub->add_option("--duration", a->duration, "stop after S seconds (default: at SIGINT/SIGTERM)")
+      ->check(app::seconds())
+      ->option_text("S");
+  sub->add_flag("--json", a->json, "JSON messages (rimp echo's form, jsonschema schemas) instead of the wire bytes");
+  sub->callback([a, &exit_code] { exit_code = runRecord(*a); });
 }
 
 }  // namespace rimp::cli
