@@ -28,6 +28,42 @@ if(TARGET rimp_mcap)
 else()
   list(APPEND rimp_cli_dds_sources src/record_stub.cpp)
 endif()
+# `rimp render` decodes CDR recordings with the generated types (rimp_viz links rimp::dds), so it
+# lives on the DDS side too.
+if(TARGET rimp_viz)
+  list(APPEND rimp_cli_dds_sources src/render.cpp)
+  list(APPEND rimp_cli_dds_libraries rimp::viz)
+else()
+  list(APPEND rimp_cli_dds_sources src/render_stub.cpp)
+endif()
+# `rimp bridge` (the Foxglove WebSocket protocol) needs websocketpp with Boost.Asio (Debian
+# libwebsocketpp-dev, libboost-dev) and the scenario library; its scene channel's schema comes
+# from the pinned @foxglove/schemas in tools/bridge-check (deploy/setup.sh installs it).
+find_path(RIMP_WEBSOCKETPP_INCLUDE websocketpp/server.hpp)
+find_package(Boost QUIET)
+find_package(Threads REQUIRED)
+set(rimp_cli_bridge OFF)
+if(RIMP_WEBSOCKETPP_INCLUDE AND Boost_FOUND)
+  set(rimp_cli_bridge ON)
+  list(APPEND rimp_cli_dds_sources src/bridge.cpp)
+  set(rimp_scene_schemas ${CMAKE_SOURCE_DIR}/tools/bridge-check/node_modules/@foxglove/schemas)
+  find_program(RIMP_NODE_FOR_SCHEMA node)
+  if(RIMP_NODE_FOR_SCHEMA AND EXISTS ${rimp_scene_schemas}/package.json)
+    add_custom_command(
+      OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/scene_schema.cpp
+      COMMAND ${RIMP_NODE_FOR_SCHEMA} ${CMAKE_SOURCE_DIR}/tools/bridge-check/scene-schema.mjs ${CMAKE_CURRENT_BINARY_DIR}/scene_schema.cpp
+      DEPENDS ${CMAKE_SOURCE_DIR}/tools/bridge-check/scene-schema.mjs ${rimp_scene_schemas}/package.json
+      COMMENT "Foxglove's SceneUpdate JSON schema for rimp bridge"
+      VERBATIM)
+    list(APPEND rimp_cli_dds_sources ${CMAKE_CURRENT_BINARY_DIR}/scene_schema.cpp)
+  else()
+    message(WARNING "rimp bridge: no ${rimp_scene_schemas} (run deploy/setup.sh): the scene channel gets a minimal schema")
+    list(APPEND rimp_cli_dds_sources src/scene_schema_fallback.cpp)
+  endif()
+else()
+  message(WARNING "rimp bridge: websocketpp or Boost not found (install libwebsocketpp-dev libboost-dev): the bridge is left out")
+  list(APPEND rimp_cli_dds_sources src/bridge_stub.cpp)
+endif()
 
 # Compiled once, linked into both.
 add_library(rimp_cli_front OBJECT ${rimp_cli_front_sources})
@@ -56,5 +92,11 @@ target_compile_definitions(rimp PRIVATE RIMP_CLI_FRONT=1)
 
 add_executable(rimp-dds src/main.cpp ${rimp_cli_dds_sources})
 target_link_libraries(rimp-dds PRIVATE rimp_cli_front ${rimp_cli_dds_libraries} rimp_warnings)
+target_compile_definitions(rimp-dds PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(rimp_cli_bridge)
+  target_include_directories(rimp-dds SYSTEM PRIVATE ${RIMP_WEBSOCKETPP_INCLUDE} ${Boost_INCLUDE_DIRS})
+  target_include_directories(rimp-dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(rimp-dds PRIVATE rimp::scenario Threads::Threads)
+endif()
 # `rimp` execs rimp-dds: building one builds both.
 add_dependencies(rimp rimp-dds)

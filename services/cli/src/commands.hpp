@@ -40,6 +40,8 @@ void addPub(CLI::App& rimp, int& exit_code);
 void addWait(CLI::App& rimp, int& exit_code);
 void addMonitor(CLI::App& rimp, int& exit_code);
 void addRecord(CLI::App& rimp, int& exit_code);
+void addRender(CLI::App& rimp, int& exit_code);  // decodes CDR recordings with the DDS types
+void addBridge(CLI::App& rimp, int& exit_code);
 
 /// Why the scenario's task formula would be refused by rimp-symbolic, if it would (nothing in a
 /// build without the symbolic library).

@@ -61,7 +61,8 @@ void addDdsCommands(CLI::App& app, int& exit_code) {
   rimp::cli::addWait(app, exit_code);
   rimp::cli::addMonitor(app, exit_code);
   rimp::cli::addRecord(app, exit_code);
-  rimp::cli::addRender(app, exit_code);  // no DDS, but Cairo and X11 would cost the front ~10 ms
+  rimp::cli::addRender(app, exit_code);  // Cairo/X11 would cost the front ~10 ms; CDR is decoded with the DDS types
+  rimp::cli::addBridge(app, exit_code);
 }
 #endif
 
