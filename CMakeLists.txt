@@ -57,7 +57,7 @@ function(rimp_add_subdirs parent)
   endforeach()
 endfunction()
 
-rimp_add_subdirs(common geometry scenario estimation logging mcap)
+rimp_add_subdirs(common geometry scenario worldgen estimation logging mcap)
 rimp_add_subdirs(. idl)
 rimp_add_subdirs(common dds)
 rimp_add_subdirs(. sim)
