@@ -1,98 +1,163 @@
 #!/usr/bin/env bash
-# N runs of a scenario with randomized truth (object positions drawn from the priors, unknown
-# obstacles jittered), each through deploy/run.sh with its own seed; prints a table and writes
-# batch.json: success rate, sim time to completion, path length, replans, Fix episodes,
-# collisions.
-#   deploy/batch.sh SCENARIO.yaml [--runs N] [--seed S] [--out DIR]   (also: rimp batch ...)
-#                   [--no-replan] [--no-informative] [--compare]
-# --no-replan / --no-informative run the baselines (see rimp-reactive -h); --compare runs the
-# full system and both baselines on the same seeds and prints them side by side.
+# Many runs, each through deploy/run.sh with its own seed; prints a table and writes batch.json:
+# accomplished, collisions, final-placement mismatches, sim time, replans by condition, Fix
+# episodes, failures by reason.
+#   deploy/batch.sh SCENARIO.yaml [--runs N] [--seed S] [--out DIR] [--jobs J] [--time-limit S]
+#   deploy/batch.sh --generated FAMILY|all [--hard] [--objects K] [--runs N] [--seed S] [...]
+#                   [--no-replan] [--no-informative] [--compare] [--guide MODE] [--randomize-truth]
+#   (also: rimp batch ...)
+# A scenario file runs with randomized truth (objects drawn from the priors, unknown obstacles
+# jittered; run i with seed S + i). --generated draws world i with `rimp generate FAMILY --seed
+# S+i` (all: the families in turn, every other round hard) and runs it as drawn (add
+# --randomize-truth to redraw its truth too). --jobs J runs J worlds at once, each on its own
+# DDS domain; lockstep runs are deterministic per seed, so the table is the same for any J.
+# --time-limit S overrides every scenario's sim.time_limit (the default). --no-replan /
+# --no-informative run the baselines (see rimp-reactive -h), --compare the full system and both
+# baselines on the same seeds, --guide MODE passes rimp-reactive's --guide (e.g. none).
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-usage() { sed -n '6,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}/usage: /' >&2; exit 2; }
-[[ $# -ge 1 && -f "$1" ]] || { [[ $# -ge 1 ]] && echo "batch: no scenario file '$1'" >&2; usage; }
-scenario=$1; shift
-runs=10; seed=1; out=""; flags=(); compare=0
+build=${RIMP_BUILD_DIR:-$top/build}
+rimp="$build/services/cli/rimp"
+usage() { sed -n '5,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}/usage: /' >&2; exit 2; }
+die() { echo "batch: $*" >&2; exit 2; }
+
+scenario=""; family=""; hard=0; objects=""
+runs=10; seed=1; out=""; flags=(); compare=0; jobs=1; time_limit=""; guide=""; randomize=""
+if [[ $# -ge 1 && "$1" != --* ]]; then
+  [[ -f "$1" ]] || { echo "batch: no scenario file '$1'" >&2; usage; }
+  scenario=$1; shift; randomize=1
+fi
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --runs) [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || { echo "batch: --runs needs a positive integer" >&2; exit 2; }; runs=$2; shift 2 ;;
-    --seed) [[ "${2:-}" =~ ^[0-9]+$ ]] || { echo "batch: --seed needs a non-negative integer" >&2; exit 2; }; seed=$2; shift 2 ;;
-    --out) [[ $# -ge 2 ]] || { echo "batch: --out needs a directory" >&2; exit 2; }; out=$2; shift 2 ;;
+    --generated) [[ -n "${2:-}" ]] || die "--generated needs a family (or all)"; family=$2; shift 2 ;;
+    --hard) hard=1; shift ;;
+    --objects) [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || die "--objects needs a positive integer"; objects=$2; shift 2 ;;
+    --runs) [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || die "--runs needs a positive integer"; runs=$2; shift 2 ;;
+    --seed) [[ "${2:-}" =~ ^[0-9]+$ ]] || die "--seed needs a non-negative integer"; seed=$2; shift 2 ;;
+    --jobs) [[ "${2:-}" =~ ^[1-9][0-9]*$ && $2 -le 16 ]] || die "--jobs needs an integer from 1 to 16"; jobs=$2; shift 2 ;;
+    --time-limit) [[ "${2:-}" =~ ^[0-9]+([.][0-9]+)?$ && ! "$2" =~ ^0+([.]0*)?$ ]] || die "--time-limit needs positive seconds"; time_limit=$2; shift 2 ;;
+    --out) [[ $# -ge 2 ]] || die "--out needs a directory"; out=$2; shift 2 ;;
     --no-replan|--no-informative) flags+=("$1"); shift ;;
+    --guide) [[ "${2:-}" =~ ^[a-z_]+$ ]] || die "--guide needs a mode (e.g. none)"; guide=$2; shift 2 ;;
+    --randomize-truth) randomize=1; shift ;;
     --compare) compare=1; shift ;;
+    -h|--help) usage ;;
     *) echo "batch: unknown argument '$1'" >&2; usage ;;
   esac
 done
-if [[ $compare -eq 1 && ${#flags[@]} -gt 0 ]]; then
-  echo "batch: --compare runs every mode itself; do not combine it with ${flags[*]}" >&2; exit 2
+[[ -n "$scenario" || -n "$family" ]] || { echo "batch: give a scenario file or --generated FAMILY" >&2; usage; }
+[[ -n "$scenario" && -n "$family" ]] && die "give a scenario file or --generated, not both"
+[[ -z "$family" && ( $hard -eq 1 || -n "$objects" ) ]] && die "--hard and --objects go with --generated"
+families=(pick sequence rotation rooms hidden prior patrol clutter)
+if [[ -n "$family" && "$family" != all ]]; then
+  ok=0; for f in "${families[@]}" swap; do [[ $f == "$family" ]] && ok=1; done
+  [[ $ok -eq 1 ]] || die "unknown family '$family' (one of: ${families[*]} swap all)"
 fi
-out=${out:-$top/runs/$(date +%Y%m%d-%H%M%S)-batch-$(basename "$scenario" .yaml)}
+if [[ $compare -eq 1 && ${#flags[@]} -gt 0 ]]; then
+  die "--compare runs every mode itself; do not combine it with ${flags[*]}"
+fi
+for exe in "$rimp" "$build/sim/rimp-sim"; do [[ -x "$exe" ]] || die "$exe is missing: build first (deploy/build.sh)"; done
+if [[ -n "$scenario" ]]; then label=$(basename "$scenario" .yaml); else label=generated-$family; [[ $hard -eq 1 ]] && label+=-hard; fi
+out=${out:-$top/runs/$(date +%Y%m%d-%H%M%S)-batch-$label}
 if [[ -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
-  echo "batch: output folder '$out' is not empty (an earlier batch is there); give another --out or remove it" >&2
-  exit 2
+  die "output folder '$out' is not empty (an earlier batch is there); give another --out or remove it"
 fi
 mkdir -p "$out"
 if [[ $compare -eq 1 ]]; then modes=(full no-replan no-informative); else
   mode=full; [[ ${#flags[@]} -gt 0 ]] && mode=$(IFS=+; echo "${flags[*]#--}")
   modes=("$mode")
 fi
-total=$(( runs * ${#modes[@]} )); n=0
-for mode in "${modes[@]}"; do
-  args=()
-  if [[ $mode != full ]]; then IFS=+ read -r -a parts <<<"$mode"; for p in "${parts[@]}"; do args+=("--$p"); done; fi
-  mkdir -p "$out/$mode"
+[[ -n "$guide" ]] && for i in "${!modes[@]}"; do modes[$i]="${modes[$i]}+guide-$guide"; done
+
+# The worlds: one file per run index, shared by every mode.
+worlds=(); world_family=()
+if [[ -n "$family" ]]; then
+  mkdir -p "$out/worlds"
   for (( i=0; i<runs; i++ )); do
-    s=$(( seed + i ))
-    done_bar=$(printf '%*s' $(( (n * 30) / total )) '' | tr ' ' '#')
-    printf '\rbatch: [%-30s] %d/%d %s' "$done_bar" "$n" "$total" "$mode" >&2
-    "$top/deploy/run.sh" "$scenario" --seed "$s" --randomize-truth "$s" "${args[@]}" --out "$out/$mode/run-$s" \
-      >"$out/$mode/run-$s.log" 2>&1
-    n=$(( n + 1 ))
+    s=$(( seed + i )); f=$family; h=$hard
+    if [[ $family == all ]]; then f=${families[$(( i % ${#families[@]} ))]}; (( (i / ${#families[@]}) % 2 == 1 )) && h=1; fi
+    file="$out/worlds/$f$([[ $h -eq 1 ]] && echo -hard)-$s.yaml"
+    gen=("$rimp" generate "$f" --seed "$s" --out "$file")
+    [[ $h -eq 1 ]] && gen+=(--hard)
+    [[ -n "$objects" && $f != pick && $f != patrol ]] && gen+=(--objects "$objects")
+    "${gen[@]}" 2>>"$out/worlds/generate.log" || { echo "batch: ${gen[*]} failed (see $out/worlds/generate.log)" >&2; exit 1; }
+    worlds+=("$file"); world_family+=("$f$([[ $h -eq 1 ]] && echo -hard)")
   done
-done
-printf '\rbatch: [%-30s] %d/%d %*s\n' "$(printf '%*s' 30 '' | tr ' ' '#')" "$total" "$total" 16 '' >&2
-python3 - "$out" "${modes[@]}" <<'PY'
-import glob, json, os, re, sys
-out, modes = sys.argv[1], sys.argv[2:]
+else
+  for (( i=0; i<runs; i++ )); do worlds+=("$scenario"); world_family+=("$label"); done
+fi
 
-def row_of(d):
-    seed = int(re.findall(r"run-(\d+)", d)[0])
-    try:
-        s = json.load(open(os.path.join(d, "summary.json"))); o = json.load(open(os.path.join(d, "outcome.json")))
-    except (OSError, ValueError):
-        return {"seed": seed, "outcome": "no result"}
-    path = os.path.join(d, "rimp-reactive.log")
-    log = open(path).read() if os.path.exists(path) else ""
-    # A condition that fired while replanning is off is logged, then "replanning is off".
-    replans = len(re.findall(r"replan \((?:i|ii|iii)\)", log)) - log.count("replanning is off")
-    return {"seed": seed, "outcome": o["outcome"], "sim_time": s["sim_time"], "path_length": s["path_length"],
-            "collisions": s["collisions"]["count"], "replans": replans, "fix_episodes": log.count("Fix mode:")}
-
-mean = lambda xs: sum(xs) / len(xs) if xs else None  # JSON null when nothing to average
-fmt = lambda x, unit: f"{x:.1f}{unit}" if x is not None else "-" 
-result = {"modes": {}}
-for mode in modes:
-    rows = [row_of(d) for d in sorted(glob.glob(f"{out}/{mode}/run-*/"), key=lambda p: int(re.findall(r"run-(\d+)", p)[0]))]
-    ok = [r for r in rows if r.get("outcome") == "accomplished"]
-    print(f"mode {mode}")
-    print(f"{'seed':>5} {'outcome':<13} {'sim time':>9} {'path':>7} {'replans':>7} {'fix':>4} {'collisions':>10}")
-    for r in rows:
-        if "sim_time" in r:
-            print(f"{r['seed']:>5} {r['outcome']:<13} {r['sim_time']:>8.1f}s {r['path_length']:>6.1f}m {r['replans']:>7} {r['fix_episodes']:>4} {r['collisions']:>10}")
-        else:
-            print(f"{r['seed']:>5} {r['outcome']:<13}")
-    result["modes"][mode] = {
-        "runs": len(rows), "accomplished": len(ok), "success_rate": len(ok) / max(1, len(rows)),
-        "mean_sim_time_accomplished": mean([r["sim_time"] for r in ok]),
-        "mean_path_length_accomplished": mean([r["path_length"] for r in ok]),
-        "mean_replans": mean([r["replans"] for r in rows if "replans" in r]),
-        "fix_episodes": sum(r.get("fix_episodes", 0) for r in rows),
-        "collisions": sum(r.get("collisions", 0) for r in rows), "rows": rows}
-print(f"{'mode':<16} {'success':>9} {'sim time':>9} {'path':>7} {'replans':>8} {'fix':>4} {'collisions':>10}")
-for mode, m in result["modes"].items():
-    print(f"{mode:<16} {m['accomplished']:>4}/{m['runs']:<4} {fmt(m['mean_sim_time_accomplished'], 's'):>9} "
-          f"{fmt(m['mean_path_length_accomplished'], 'm'):>7} {fmt(m['mean_replans'], ''):>8} {m['fix_episodes']:>4} {m['collisions']:>10}")
-print("(sim time and path: means over accomplished runs)")
-json.dump(result, open(f"{out}/batch.json", "w"), indent=2)
-print(f"batch: {out}/batch.json")
+# The scenario's own sim.time_limit unless --time-limit: run.sh is always told explicitly.
+limit_of() {
+  [[ -n "$time_limit" ]] && { echo "$time_limit"; return; }
+  python3 - "$1" <<'PY'
+import sys, yaml
+d = yaml.safe_load(open(sys.argv[1]))
+print(((d or {}).get("sim") or {}).get("time_limit", 600.0))
 PY
+}
+
+# Domains: one per job slot, each checked free (nothing answers discovery) before every run,
+# so runs at once never share a domain and a busy one (someone else's) is skipped.
+declare -A in_use=()
+free_domain() {
+  local try candidate
+  for try in $(seq 0 60); do
+    candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
+    [[ -n "${in_use[$candidate]:-}" ]] && continue
+    if RIMP_DOMAIN_ID=$candidate RIMP_DDS_PROFILE=loopback RIMP_DDS_DIR="$top/deploy/dds" "$rimp" topics --timeout 0.6 2>/dev/null | grep -q "^no topics"; then
+      echo "$candidate"; return 0
+    fi
+  done
+  return 1
+}
+
+tasks=()  # "mode|index"
+for mode in "${modes[@]}"; do
+  mkdir -p "$out/$mode"
+  for (( i=0; i<runs; i++ )); do tasks+=("$mode|$i"); done
+done
+total=${#tasks[@]}; finished=0
+declare -a slot_pid=() slot_domain=()
+progress() {
+  printf '\rbatch: [%-30s] %d/%d' "$(printf '%*s' $(( (finished * 30) / total )) '' | tr ' ' '#')" "$finished" "$total" >&2
+}
+started_ms=$(( $(date +%s%N) / 1000000 ))
+trap 'for p in "${slot_pid[@]}"; do [[ -n "$p" ]] && kill -INT "$p" 2>/dev/null; done; wait; echo; echo "batch: interrupted" >&2; exit 4' INT TERM
+progress
+for t in "${tasks[@]}"; do
+  mode=${t%%|*}; i=${t##*|}; s=$(( seed + i )); world=${worlds[$i]}
+  args=()
+  IFS=+ read -r -a parts <<<"$mode"
+  for p in "${parts[@]}"; do
+    case $p in full) ;; guide-*) args+=(--guide "${p#guide-}") ;; *) args+=("--$p") ;; esac
+  done
+  [[ -n "$randomize" ]] && args+=(--randomize-truth "$s")
+  # A free slot: wait for any run to end while all J are busy.
+  slot=-1
+  while [[ $slot -lt 0 ]]; do
+    for (( j=0; j<jobs; j++ )); do
+      if [[ -z "${slot_pid[$j]:-}" ]] || ! kill -0 "${slot_pid[$j]}" 2>/dev/null; then
+        if [[ -n "${slot_pid[$j]:-}" ]]; then
+          wait "${slot_pid[$j]}" 2>/dev/null; finished=$(( finished + 1 )); progress
+          unset "in_use[${slot_domain[$j]}]"
+        fi
+        slot_pid[$j]=""; slot=$j; break
+      fi
+    done
+    [[ $slot -lt 0 ]] && wait -n 2>/dev/null
+  done
+  domain=$(free_domain) || { echo; echo "batch: no free DDS domain found" >&2; exit 1; }
+  in_use[$domain]=1; slot_domain[$slot]=$domain
+  limit=$(limit_of "$world")
+  RIMP_DOMAIN_ID=$domain "$top/deploy/run.sh" "$world" --seed "$s" --time-limit "$limit" "${args[@]}" \
+    --out "$out/$mode/run-$s" >"$out/$mode/run-$s.log" 2>&1 &
+  slot_pid[$slot]=$!
+done
+for (( j=0; j<jobs; j++ )); do
+  if [[ -n "${slot_pid[$j]:-}" ]]; then wait "${slot_pid[$j]}" 2>/dev/null; finished=$(( finished + 1 )); progress; fi
+done
+trap - INT TERM
+wall_ms=$(( $(date +%s%N) / 1000000 - started_ms ))
+echo >&2
+python3 "$top/deploy/batch_table.py" "$out" "$(( wall_ms / 1000 )).$(( wall_ms % 1000 / 100 ))" "$jobs" "${modes[@]}" -- "${world_family[@]}"

@@ -2,7 +2,9 @@
 # Runs one scenario with the four processes: rimp-sim, rimp-informative, rimp-reactive,
 # rimp-symbolic, started in that order (each waits for the previous to report ready), stopped in
 # reverse order when the task is accomplished, reported impossible, or the time limit passes.
-# Exit code: 0 accomplished, 1 infeasible, 3 time limit, 2 bad usage or input, 4 stopped.
+# Exit code: 0 accomplished, 1 infeasible, 3 time limit, 2 bad usage or input, 4 stopped,
+# 5 violation (the task was reported done, but with a collision or an object not where the task
+# last released it: never accomplished).
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
 #                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
@@ -12,7 +14,7 @@ top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
 
-usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 [[ $# -ge 1 ]] || usage
 scenario=$1; shift
 [[ -f "$scenario" ]] || { echo "run: no scenario file '$scenario'" >&2; exit 2; }
@@ -130,13 +132,16 @@ ended_ms=$(( $(date +%s%N) / 1000000 ))
 stop_all
 trap - INT TERM
 [[ -n "${watchdog:-}" ]] && kill "$watchdog" 2>/dev/null
-case $code in
-  0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; *) outcome=stopped ;;
-esac
+# The outcome: the monitor's word judged against the summary (deploy/judge.py): a collision or an
+# object away from where the task last released it makes it "violation" (exit 5); a patrol world
+# at its time limit with its cycles done is accomplished.
+judged=$(python3 "$top/deploy/judge.py" "$out" "$code") || judged='{"outcome": "stopped", "reasons": ["deploy/judge.py failed"]}'
+outcome=$(python3 -c 'import json, sys; j = json.loads(sys.argv[1]); print(j["outcome"]); [print("run: " + r, file=sys.stderr) for r in j["reasons"]]' "$judged")
+case $outcome in accomplished) code=0 ;; violation) code=5 ;; esac
 wall=$(( ended_ms - started_ms ))
 mode=full; [[ ${#baseline[@]} -gt 0 ]] && mode=$(IFS=' '; echo "${baseline[*]}")
-printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}}\n' \
-  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" >"$out/outcome.json"
+printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}, "judged": %s}\n' \
+  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" "$judged" >"$out/outcome.json"
 "$rimp" render "$out" >"$out/render.log" 2>&1 || echo "run: rendering failed (see $out/render.log)" >&2
 echo "run: $outcome; summary in $out/summary.json"
 exit "$code"

@@ -5,7 +5,8 @@ add_library(rimp_sim
   src/triangulation.cpp
   src/unicycle.cpp
   src/world.cpp
-  src/randomize.cpp)
+  src/randomize.cpp
+  src/placement.cpp)
 add_library(rimp::sim ALIAS rimp_sim)
 target_include_directories(rimp_sim PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include

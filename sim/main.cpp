@@ -9,6 +9,7 @@
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
+#include "rimp/sim/placement.hpp"
 #include "rimp/sim/randomize.hpp"
 #include "rimp/sim/simulator.hpp"
 
@@ -128,7 +129,16 @@ class SimProcess {
                                              [this](const msg::VelocityCommand& c) { onCommand(c); }));
     node_.subscribe(rd::topics::kGripper, std::function<void(const msg::GripperCommand&)>(
                                               [this](const msg::GripperCommand& c) { onGripper(c); }));
+    // The task's releases, for the summary's placement check (placement.hpp).
+    node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>([this](const msg::SymbolicAction& a) {
+      placement_.onAction(a.action_id(), a.kind() == msg::ACTION_RELEASE_OBJECT, a.object_id(), a.region());
+    }));
+    node_.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>([this](const msg::ActionResult& r) {
+      placement_.onResult(r.action_id(), r.outcome() == msg::OUTCOME_SUCCEEDED, sim_.robotState().time);
+    }));
   }
+
+  const rimp::sim::PlacementLog& placement() const { return placement_; }
 
   void publishSensors() {
     const auto s = sim_.robotState();
@@ -239,6 +249,7 @@ class SimProcess {
   std::optional<msg::VelocityCommand> latest_;
   Clock::time_point latest_at_{};
   std::set<std::uint64_t> handled_;
+  rimp::sim::PlacementLog placement_;
 };
 
 }  // namespace
@@ -353,6 +364,13 @@ int main(int argc, char** argv) {
     summary["missed_commands"] = process.missed;
     summary["mode"] = settings.lockstep ? "lockstep" : "realtime";
     if (options.randomize) summary["randomized_truth_seed"] = *options.randomize;
+    // Each object's final true position against the task's last release of it; a run with a
+    // mismatch (or a collision) is not accomplished (deploy/judge.py).
+    summary["placement"] = process.placement().check(sim.knowledge(), [&sim](int id) { return sim.objectTruePosition(id); });
+    nlohmann::json releases = nlohmann::json::array();
+    for (const auto& r : process.placement().releases())
+      releases.push_back({{"time", r.time}, {"object", r.object}, {"region", r.region}});
+    summary["task_releases"] = releases;
     if (!options.summary_path.empty()) {
       std::ofstream out(options.summary_path);
       out << summary.dump(2) << "\n";

@@ -1,6 +1,6 @@
 # rimp: the command for people.
-set(rimp_cli_sources src/main.cpp src/parse.cpp src/topics.cpp src/echo.cpp src/pub.cpp src/scenario.cpp src/monitor.cpp src/batch.cpp)
-set(rimp_cli_libraries rimp::dds rimp::scenario rimp_warnings)
+set(rimp_cli_sources src/main.cpp src/parse.cpp src/topics.cpp src/echo.cpp src/pub.cpp src/scenario.cpp src/monitor.cpp src/batch.cpp src/generate.cpp)
+set(rimp_cli_libraries rimp::dds rimp::scenario rimp::worldgen rimp_warnings)
 if(TARGET rimp_symbolic)
   list(APPEND rimp_cli_sources src/ltl2ba.cpp src/task.cpp)
   list(APPEND rimp_cli_libraries rimp::symbolic)

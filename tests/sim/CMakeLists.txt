@@ -6,7 +6,8 @@ set(rimp_sim_test_sources
   test_sensors.cpp
   test_gripper.cpp
   test_determinism.cpp
-  test_randomize.cpp)
+  test_randomize.cpp
+  test_placement.cpp)
 # The shipped-scenario smoke test needs the YAML loader; the unit tests build scenarios in code.
 if(TARGET rimp_scenario)
   list(APPEND rimp_sim_test_sources test_shipped_scenarios.cpp)

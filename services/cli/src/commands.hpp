@@ -42,6 +42,8 @@ int batch(const Args& args);
 int run(const Args& args);
 int record(const Args& args);
 int render(const Args& args);
+/// rimp generate FAMILY --seed N ... --out FILE.yaml (services/cli/src/generate.cpp).
+int generate(const Args& args);
 
 /// Parses a number option value, printing "rimp <cmd>: <option> expects ..." on failure.
 bool parseDouble(const std::string& command, const std::string& option, const std::string& text,

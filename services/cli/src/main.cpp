@@ -39,6 +39,11 @@ void usage(std::ostream& out) {
          "  run SCENARIO [--seed N] [--realtime] [--time-limit S] [--out DIR] [--lan | --discovery-server ADDR]\n"
          "                                         the four processes on one scenario (same as deploy/run.sh)\n"
          "  batch SCENARIO [--runs N] [--seed S]   N runs with randomized truth: success rate, times, replans\n"
+         "  batch --generated FAMILY [--runs N] [--jobs J] [--hard] [--time-limit S]\n"
+         "                                         N generated worlds: accomplished, collisions, placement mismatches\n"
+         "  generate FAMILY --seed N [--objects K] [--obstacles M] [--hard] [--time-limit S] --out FILE.yaml\n"
+         "                                         a random solvable scenario (pick sequence rotation rooms hidden\n"
+         "                                         prior patrol clutter)\n"
          "  task explain SCENARIO                  automaton sizes, initial distance, nominal action sequence\n"
          "  ltl2ba [--hoa|--spin|--dot] [--task] FORMULA\n"
          "                                         translate an LTL formula to a Buchi automaton\n\n"
@@ -65,7 +70,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, int (*)(const rimp::cli::Args&)> commands{
       {"topics", rimp::cli::topics}, {"echo", rimp::cli::echo}, {"pub", rimp::cli::pub},
       {"scenario", rimp::cli::scenario}, {"ltl2ba", rimp::cli::ltl2ba}, {"task", rimp::cli::task},
-      {"wait", rimp::cli::wait}, {"monitor", rimp::cli::monitor}, {"batch", rimp::cli::batch}, {"run", rimp::cli::run}, {"record", rimp::cli::record}, {"render", rimp::cli::render}};
+      {"wait", rimp::cli::wait}, {"monitor", rimp::cli::monitor}, {"batch", rimp::cli::batch}, {"run", rimp::cli::run}, {"record", rimp::cli::record}, {"render", rimp::cli::render}, {"generate", rimp::cli::generate}};
   auto it = commands.find(command);
   if (it == commands.end()) {
     std::cerr << "rimp: unknown command '" << command << "'\n\n";

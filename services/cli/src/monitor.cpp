@@ -78,6 +78,7 @@ int monitor(const Args& args) {
   std::map<int, double> det;
   int target = 0;
   std::string last_message;
+  std::uint32_t collisions = 0;  // the simulator's count, from RobotState
   node.subscribe(dds::topics::kClock, std::function<void(const msg::SimClock&)>([&](const msg::SimClock& c) {
     sim_time = c.time();
     // >=: a simulator whose own limit is the same holds at exactly that time.
@@ -91,8 +92,11 @@ int monitor(const Args& args) {
     action = s.current_action().empty() ? "-" : s.current_action();
     distance = s.distance();
     if (s.phase() == msg::TASK_ACCOMPLISHED) {
-      exit_code = 0;
-      last_message = "task accomplished";
+      // A run with any collision is never accomplished, whatever the symbolic layer says.
+      exit_code = collisions > 0 ? 5 : 0;
+      last_message = collisions > 0 ? "task reported accomplished, but the robot collided (" + std::to_string(collisions) +
+                                          " collision steps): not accomplished"
+                                    : "task accomplished";
       node.requestStop();
     } else if (s.phase() == msg::TASK_INFEASIBLE) {
       exit_code = 1;
@@ -100,6 +104,8 @@ int monitor(const Args& args) {
       node.requestStop();
     }
   }));
+  node.subscribe(dds::topics::kRobotState, std::function<void(const msg::RobotState&)>(
+                                               [&](const msg::RobotState& r) { collisions = r.collisions(); }));
   node.subscribe(dds::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
                                            [&](const msg::SymbolicAction& a) { target = a.object_id(); }));
   node.subscribe(dds::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(

@@ -1,0 +1,39 @@
+#include "rimp/sim/placement.hpp"
+
+namespace rimp::sim {
+
+void PlacementLog::onAction(std::uint64_t action_id, bool is_release, int object, const std::string& region) {
+  actions_[action_id] = {is_release, object, region};
+}
+
+void PlacementLog::onResult(std::uint64_t action_id, bool succeeded, double time) {
+  // Results are transient-local commands: a late-joining reader sees old ones again.
+  if (!answered_.emplace(action_id, succeeded).second || !succeeded) return;
+  const auto it = actions_.find(action_id);
+  if (it == actions_.end() || !it->second.is_release) return;
+  releases_.push_back({it->second.object, it->second.region, time});
+}
+
+nlohmann::json PlacementLog::check(const scenario::Knowledge& knowledge,
+                                   const std::function<geometry::Vec2(int)>& truth) const {
+  std::map<int, Release> last;
+  for (const auto& r : releases_) last[r.object] = r;
+  nlohmann::json objects = nlohmann::json::array();
+  int mismatches = 0;
+  for (const auto& [id, r] : last) {
+    const geometry::Vec2 p = truth(id);
+    const auto* region = knowledge.region(r.region);
+    const bool inside = region != nullptr && geometry::contains(region->polygon, p);
+    const double outside = region == nullptr ? -1.0 : inside ? 0.0 : geometry::distanceToBoundary(region->polygon, p);
+    if (!inside) ++mismatches;
+    objects.push_back({{"object", id},
+                       {"region", r.region},
+                       {"released_at", r.time},
+                       {"position", {p.x(), p.y()}},
+                       {"inside", inside},
+                       {"distance_outside", outside}});
+  }
+  return {{"checked", last.size()}, {"mismatches", mismatches}, {"objects", objects}};
+}
+
+}  // namespace rimp::sim

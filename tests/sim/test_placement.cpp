@@ -1,0 +1,63 @@
+// The summary's placement check: an object must end in the region of the task's last release.
+#include "rimp/sim/placement.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using rimp::geometry::Vec2;
+
+rimp::scenario::Knowledge twoRegions() {
+  rimp::scenario::Knowledge k;
+  k.regions.push_back({"r1", {{0, 0}, {1, 0}, {1, 1}, {0, 1}}});
+  k.regions.push_back({"r2", {{4, 0}, {5, 0}, {5, 1}, {4, 1}}});
+  return k;
+}
+
+TEST(Placement, TheLastSuccessfulReleaseCounts) {
+  rimp::sim::PlacementLog log;
+  log.onAction(1, false, 1, "");     // GraspObject(1)
+  log.onAction(2, true, 1, "r1");    // ReleaseObject(1, r1)
+  log.onAction(3, true, 1, "r2");    // ReleaseObject(1, r2): fails, so r1 stands
+  log.onResult(1, true, 1.0);
+  log.onResult(2, true, 2.0);
+  log.onResult(3, false, 3.0);
+  const auto k = twoRegions();
+  auto at = [](Vec2 p) { return [p](int) { return p; }; };
+  auto j = log.check(k, at({0.5, 0.5}));
+  EXPECT_EQ(j["checked"], 1);
+  EXPECT_EQ(j["mismatches"], 0);
+  EXPECT_EQ(j["objects"][0]["region"], "r1");
+  // Moved away afterwards (e.g. by Fix mode, which is no task action): a mismatch, with how far.
+  j = log.check(k, at({1.5, 0.5}));
+  EXPECT_EQ(j["mismatches"], 1);
+  EXPECT_FALSE(j["objects"][0]["inside"].get<bool>());
+  EXPECT_NEAR(j["objects"][0]["distance_outside"].get<double>(), 0.5, 1e-9);
+  ASSERT_EQ(log.releases().size(), 1u);
+  EXPECT_DOUBLE_EQ(log.releases()[0].time, 2.0);
+}
+
+TEST(Placement, ALaterReleaseElsewhereReplacesTheEarlierOne) {
+  rimp::sim::PlacementLog log;
+  log.onAction(2, true, 1, "r1");
+  log.onResult(2, true, 2.0);
+  log.onAction(4, true, 1, "r2");
+  log.onResult(4, true, 4.0);
+  log.onResult(4, true, 5.0);  // a transient-local repeat is not a second release
+  const auto k = twoRegions();
+  EXPECT_EQ(log.check(k, [](int) { return Vec2(0.5, 0.5); })["mismatches"], 1);
+  EXPECT_EQ(log.check(k, [](int) { return Vec2(4.5, 0.5); })["mismatches"], 0);
+  EXPECT_EQ(log.releases().size(), 2u);
+}
+
+TEST(Placement, ObjectsNeverReleasedAreNotChecked) {
+  rimp::sim::PlacementLog log;
+  log.onAction(1, false, 3, "");
+  log.onResult(1, true, 1.0);
+  log.onResult(9, true, 1.0);  // a result for an action never seen
+  const auto j = log.check(twoRegions(), [](int) { return Vec2(9, 9); });
+  EXPECT_EQ(j["checked"], 0);
+  EXPECT_EQ(j["mismatches"], 0);
+}
+
+}  // namespace
