@@ -44,10 +44,17 @@ def failure_of(row, log, outcome_txt):
             return "infeasible: " + failed[-1][1], failed[-1][2][:300]
         return "infeasible", last_line[:300]
     if outcome == "time_limit":
-        extra = "; ".join(row["judge_reasons"])
+        # What the robot was doing when time ran out: the last action and the executor's phase.
+        evidence = list(row["judge_reasons"])
+        actions = re.findall(r"reactive: action \d+ ((?:Grasp|Release)Object\([^)]*\))\s*$", log, re.M)
+        phases = re.findall(r"rimp-reactive: (?!plan request|baseline|ready|DDS|stopping)(.*)$", log, re.M)
+        if actions:
+            evidence.append("last action " + actions[-1])
+        if phases:
+            evidence.append("last phase: " + phases[-1][:160])
         if failed:
-            return "time limit", (extra + "; " if extra else "") + "last failure: " + failed[-1][1] + ": " + failed[-1][2][:200]
-        return "time limit", extra or last_line[:300]
+            evidence.append("last failure: " + failed[-1][1] + ": " + failed[-1][2][:160])
+        return "time limit", "; ".join(evidence) or last_line[:300]
     return outcome, last_line[:300] or "no outcome"
 
 

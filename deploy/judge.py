@@ -11,7 +11,8 @@ Prints one JSON line: {"outcome": ..., "reasons": [...], "cycles": ...}.
   "violation", with the collisions and mismatched objects as reasons.
 - A recurrent task (a generated world's header line "# judge: patrol object=I regions=A,B
   cycles=N") never ends by itself: at the time limit it is accomplished when object I was
-  released (as a task action) in each of the regions at least N times, i.e. N cycles.
+  released (as a task action) in each of the regions at least N times, i.e. N cycles; an object
+  the task has grasped again since its last release is in transit, not misplaced.
 """
 import json
 import os
@@ -63,7 +64,7 @@ def judge(run_dir, code):
                 reasons.append("no placement check in summary.json")
             else:
                 for o in placement.get("objects", []):
-                    if not o.get("inside"):
+                    if not o.get("held") and not o.get("inside"):
                         x, y = o["position"]
                         reasons.append(f"object {o['object']} ends at ({x:.2f}, {y:.2f}), "
                                        f"{o['distance_outside']:.2f} m outside {o['region']} where the task last released it")

@@ -10,7 +10,12 @@ void PlacementLog::onResult(std::uint64_t action_id, bool succeeded, double time
   // Results are transient-local commands: a late-joining reader sees old ones again.
   if (!answered_.emplace(action_id, succeeded).second || !succeeded) return;
   const auto it = actions_.find(action_id);
-  if (it == actions_.end() || !it->second.is_release) return;
+  if (it == actions_.end()) return;
+  if (!it->second.is_release) {
+    held_[it->second.object] = true;  // grasped again by the task: no placement claimed now
+    return;
+  }
+  held_[it->second.object] = false;
   releases_.push_back({it->second.object, it->second.region, time});
 }
 
@@ -20,8 +25,16 @@ nlohmann::json PlacementLog::check(const scenario::Knowledge& knowledge,
   for (const auto& r : releases_) last[r.object] = r;
   nlohmann::json objects = nlohmann::json::array();
   int mismatches = 0;
+  std::size_t checked = 0;
   for (const auto& [id, r] : last) {
     const geometry::Vec2 p = truth(id);
+    if (const auto h = held_.find(id); h != held_.end() && h->second) {
+      // A recurrent task stopped mid-carry: the object is in the task's hands, not placed.
+      objects.push_back({{"object", id}, {"region", r.region}, {"released_at", r.time}, {"position", {p.x(), p.y()}},
+                         {"held", true}});
+      continue;
+    }
+    ++checked;
     const auto* region = knowledge.region(r.region);
     const bool inside = region != nullptr && geometry::contains(region->polygon, p);
     const double outside = region == nullptr ? -1.0 : inside ? 0.0 : geometry::distanceToBoundary(region->polygon, p);
@@ -33,7 +46,7 @@ nlohmann::json PlacementLog::check(const scenario::Knowledge& knowledge,
                        {"inside", inside},
                        {"distance_outside", outside}});
   }
-  return {{"checked", last.size()}, {"mismatches", mismatches}, {"objects", objects}};
+  return {{"checked", checked}, {"mismatches", mismatches}, {"objects", objects}};
 }
 
 }  // namespace rimp::sim

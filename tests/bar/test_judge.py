@@ -50,6 +50,9 @@ got = run(one, 3, patrol)
 expect("patrol with 1 cycle", got, "time_limit")
 if got.get("cycles") != 1:
     failures.append(f"patrol cycles: {got}")
+held = dict(two, placement={"checked": 0, "mismatches": 0, "objects": [
+    {"object": 1, "region": "r2", "position": [3.0, 1.0], "held": True}]})
+expect("patrol stopped mid-carry", run(held, 3, patrol), "accomplished")
 expect("patrol with 2 cycles and a collision", run(dict(two, collisions=collided["collisions"]), 3, patrol), "violation")
 if failures:
     sys.exit("FAIL:\n  " + "\n  ".join(failures))

@@ -50,6 +50,25 @@ TEST(Placement, ALaterReleaseElsewhereReplacesTheEarlierOne) {
   EXPECT_EQ(log.releases().size(), 2u);
 }
 
+TEST(Placement, AnObjectGraspedAgainIsNotClaimedPlaced) {
+  rimp::sim::PlacementLog log;
+  log.onAction(1, false, 1, "");
+  log.onAction(2, true, 1, "r1");
+  log.onAction(3, false, 1, "");  // a patrol takes it again
+  log.onResult(1, true, 1.0);
+  log.onResult(2, true, 2.0);
+  log.onResult(3, true, 3.0);
+  auto j = log.check(twoRegions(), [](int) { return Vec2(3, 3); });
+  EXPECT_EQ(j["checked"], 0);
+  EXPECT_EQ(j["mismatches"], 0);
+  EXPECT_TRUE(j["objects"][0]["held"].get<bool>());
+  log.onAction(4, true, 1, "r2");
+  log.onResult(4, true, 4.0);
+  j = log.check(twoRegions(), [](int) { return Vec2(3, 3); });
+  EXPECT_EQ(j["checked"], 1);
+  EXPECT_EQ(j["mismatches"], 1);
+}
+
 TEST(Placement, ObjectsNeverReleasedAreNotChecked) {
   rimp::sim::PlacementLog log;
   log.onAction(1, false, 3, "");

@@ -80,7 +80,7 @@ TEST_P(EveryFamily, LoadsIsSolvableAndDeterministic) {
       ASSERT_NE(prior, nullptr);
       EXPECT_LE(mahalanobis(*prior, truthOf(w.scenario, step.object)), (c.hard ? 3.5 : c.family == Family::Prior ? 3.0 : 2.0) + 0.02);
     }
-    EXPECT_GE(k.sim.time_limit, 300.0);
+    EXPECT_GE(k.sim.time_limit, c.family == Family::Patrol ? 200.0 : 300.0);
   }
   EXPECT_EQ(texts.size(), 3u);
 }

@@ -651,6 +651,9 @@ World generate(const Options& options) {
     double limit = 150.0 + path / 0.1 + 60.0 * static_cast<double>(d.steps.size()) +
                    (opt.family == Family::Rotation ? 150.0 * static_cast<double>(d.steps.size()) : 0.0);
     limit = std::clamp(std::ceil(limit / 50.0) * 50.0, 300.0, 3000.0);
+    // A patrol always runs to its limit: allow its cycles about three times over, no more.
+    if (opt.family == Family::Patrol)
+      limit = std::clamp(std::ceil((60.0 + path / 0.15 + 40.0 * static_cast<double>(d.steps.size())) / 50.0) * 50.0, 200.0, 1500.0);
     if (opt.time_limit > 0) limit = opt.time_limit;
     k.sim.time_limit = limit;
     loaded.knowledge.sim.time_limit = limit;

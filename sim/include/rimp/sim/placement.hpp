@@ -38,6 +38,8 @@ class PlacementLog {
   /// {"checked", "mismatches", "objects": [{object, region, released_at, position, inside,
   /// distance_outside}]}: for each object with a task release, whether its final true position
   /// lies in the region of its last one (an object centre on the region's edge counts as in).
+  /// An object the task grasped again after its last release (a recurrent task stopped
+  /// mid-carry) is listed with "held": true and not checked.
   nlohmann::json check(const scenario::Knowledge& knowledge, const std::function<geometry::Vec2(int)>& truth) const;
 
  private:
@@ -49,6 +51,7 @@ class PlacementLog {
   std::map<std::uint64_t, Pending> actions_;
   std::map<std::uint64_t, bool> answered_;
   std::vector<Release> releases_;
+  std::map<int, bool> held_;  ///< true while the task's last success on the object is a grasp
 };
 
 }  // namespace rimp::sim
