@@ -10,95 +10,7 @@
 namespace rimp::cli {
 namespace {
 
-void generateUsage(std::ostream& out) {
-  out << "usage: rimp generate FAMILY --seed N [--objects K] [--obstacles M] [--hard] [--time-limit S] --out FILE.yaml\n"
-         "  FAMILY: ";
-  for (const auto& f : worldgen::familyNames()) out << f << " ";
-  out << "(swap = rotation of 2)\n"
-         "  --out -  writes the scenario to standard output\n";
-}
-
-}  // namespace
-
-int generate(const Args& args) {
-  worldgen::Options options;
-  std::string out;
-  bool have_family = false, have_seed = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string* {
-      if (i + 1 >= args.size()) {
-        std::cerr << "rimp generate: " << a << " needs a value\n";
-        return nullptr;
-      }
-      return &args[++i];
-    };
-    long n = 0;
-    if (a == "-h" || a == "--help") {
-      generateUsage(std::cout);
-      return 0;
-    } else if (a == "--seed") {
-      const auto* v = value();
-      if (v == nullptr || !parseInt("generate", a, *v, n)) return 2;
-      if (n < 0) {
-        std::cerr << "rimp generate: --seed must be non-negative, got " << n << "\n";
-        return 2;
-      }
-      options.seed = static_cast<std::uint64_t>(n);
-      have_seed = true;
-    } else if (a == "--objects") {
-      const auto* v = value();
-      if (v == nullptr || !parseInt("generate", a, *v, n)) return 2;
-      if (n < 1) {
-        std::cerr << "rimp generate: --objects must be at least 1, got " << n << "\n";
-        return 2;
-      }
-      options.objects = static_cast<int>(n);
-    } else if (a == "--obstacles") {
-      const auto* v = value();
-      if (v == nullptr || !parseInt("generate", a, *v, n)) return 2;
-      if (n < 0) {
-        std::cerr << "rimp generate: --obstacles must be non-negative, got " << n << "\n";
-        return 2;
-      }
-      options.obstacles = static_cast<int>(n);
-    } else if (a == "--time-limit") {
-      const auto* v = value();
-      if (v == nullptr || !parseDouble("generate", a, *v, options.time_limit)) return 2;
-      if (!(options.time_limit > 0)) {
-        std::cerr << "rimp generate: --time-limit must be positive seconds, got " << *v << "\n";
-        return 2;
-      }
-    } else if (a == "--hard") {
-      options.hard = true;
-    } else if (a == "--out") {
-      const auto* v = value();
-      if (v == nullptr) return 2;
-      out = *v;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "rimp generate: unknown option '" << a << "'\n";
-      generateUsage(std::cerr);
-      return 2;
-    } else if (!have_family) {
-      const auto f = worldgen::parseFamily(a);
-      if (!f) {
-        std::cerr << "rimp generate: unknown family '" << a << "'\n";
-        generateUsage(std::cerr);
-        return 2;
-      }
-      options.family = *f;
-      if (a == "swap" && options.objects == 0) options.objects = 2;
-      have_family = true;
-    } else {
-      std::cerr << "rimp generate: one family only (got '" << a << "' too)\n";
-      return 2;
-    }
-  }
-  if (!have_family || !have_seed || out.empty()) {
-    std::cerr << "rimp generate: " << (!have_family ? "FAMILY" : !have_seed ? "--seed" : "--out") << " is required\n";
-    generateUsage(std::cerr);
-    return 2;
-  }
+int writeWorld(const worldgen::Options& options, const std::string& out) {
   worldgen::World world;
   try {
     world = worldgen::generate(options);
@@ -129,6 +41,48 @@ int generate(const Args& args) {
             << ", seed " << options.seed << ", " << world.scenario.knowledge.objects.size() << " objects, "
             << world.scenario.truth.unknown_obstacles.size() << " unknown obstacles, draw " << world.attempt + 1 << ")\n";
   return 0;
+}
+
+}  // namespace
+
+void addGenerate(CLI::App& rimp, int& exit_code) {
+  auto* sub = rimp.add_subcommand("generate", "a random solvable scenario of a family (common/worldgen); checked like `rimp scenario check`");
+  auto family = std::make_shared<std::string>();
+  auto options = std::make_shared<worldgen::Options>();
+  auto out = std::make_shared<std::string>();
+  std::string names;
+  for (const auto& f : worldgen::familyNames()) names += (names.empty() ? "" : ", ") + f;
+  sub->add_option("FAMILY", *family, "one of " + names + ", swap (rotation of 2)")
+      ->required()
+      ->check(CLI::IsMember([] {
+        auto all = worldgen::familyNames();
+        all.push_back("swap");
+        return all;
+      }()))
+      ->option_text("FAMILY");
+  sub->add_option("--seed", options->seed, "the world's seed (the same seed gives the same file)")
+      ->required()
+      ->check(app::integer<std::uint64_t>())
+      ->option_text("N");
+  sub->add_option("--objects", options->objects, "task objects (clutter: all objects; default per family)")
+      ->check(app::integer<int>(1, 30))
+      ->option_text("K");
+  sub->add_option("--obstacles", options->obstacles, "unknown obstacles (default per family)")
+      ->check(app::integer<int>(0, 60))
+      ->option_text("M");
+  sub->add_flag("--hard", options->hard,
+                "gaps down to 2r + 0.08 m, doorways 0.8-1.1 m, 180/270 deg fields of view, correlated and "
+                "overlapping priors, truth up to 3.5 sigma away");
+  sub->add_option("--time-limit", options->time_limit, "sim.time_limit (default: estimated from the world)")
+      ->check(app::seconds())
+      ->option_text("S");
+  sub->add_option("--out", *out, "the scenario file to write (- for standard output)")->required()->option_text("FILE.yaml");
+  sub->callback([family, options, out, &exit_code] {
+    worldgen::Options o = *options;
+    o.family = *worldgen::parseFamily(*family);
+    if (*family == "swap" && o.objects == 0) o.objects = 2;
+    exit_code = writeWorld(o, *out);
+  });
 }
 
 }  // namespace rimp::cli
