@@ -8,7 +8,7 @@
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
 #                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
-#                                    [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
+#                                    [--no-replan] [--no-informative] [--guide MODE]   (see rimp-reactive -h)
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
@@ -27,6 +27,7 @@ while [[ $# -gt 0 ]]; do
     --time-limit) [[ $# -ge 2 && "$2" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "run: --time-limit needs seconds" >&2; exit 2; }; time_limit=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
     --no-replan|--no-informative) baseline+=("$1"); shift ;;
+    --guide) [[ $# -ge 2 && "$2" =~ ^[a-z_]+$ ]] || { echo "run: --guide needs a mode (e.g. none)" >&2; exit 2; }; baseline+=(--guide "$2"); shift 2 ;;
     --lan) profile=lan; shift ;;
     --discovery-server) [[ $# -ge 2 ]] || usage; profile=discovery_server; server=$2; shift 2 ;;
     -h|--help) usage ;;
