@@ -123,7 +123,8 @@ progress() {
   printf '\rbatch: [%-30s] %d/%d' "$(printf '%*s' $(( (finished * 30) / total )) '' | tr ' ' '#')" "$finished" "$total" >&2
 }
 started_ms=$(( $(date +%s%N) / 1000000 ))
-trap 'for p in "${slot_pid[@]}"; do [[ -n "$p" ]] && kill -INT "$p" 2>/dev/null; done; wait; echo; echo "batch: interrupted" >&2; exit 4' INT TERM
+# TERM, not INT: a background job of a non-interactive shell starts with SIGINT ignored.
+trap 'for p in "${slot_pid[@]}"; do [[ -n "$p" ]] && kill -TERM "$p" 2>/dev/null; done; wait; echo; echo "batch: interrupted" >&2; exit 4' INT TERM
 progress
 for t in "${tasks[@]}"; do
   mode=${t%%|*}; i=${t##*|}; s=$(( seed + i )); world=${worlds[$i]}
@@ -150,8 +151,13 @@ for t in "${tasks[@]}"; do
   domain=$(free_domain) || { echo; echo "batch: no free DDS domain found" >&2; exit 1; }
   in_use[$domain]=1; slot_domain[$slot]=$domain
   limit=$(limit_of "$world")
-  RIMP_DOMAIN_ID=$domain "$top/deploy/run.sh" "$world" --seed "$s" --time-limit "$limit" "${args[@]}" \
-    --out "$out/$mode/run-$s" >"$out/$mode/run-$s.log" 2>&1 &
+  # A wall-clock guard: lockstep runs at tens of times real time, so a run still going after
+  # 120 s + its sim limit in wall seconds is hung (a crashed process leaves the simulator
+  # stepping at one step per lockstep_timeout); run.sh stops it cleanly on SIGTERM (outcome
+  # "stopped", with the processes' logs as evidence).
+  wall_limit=$(python3 -c "import sys; print(int(120 + float(sys.argv[1])))" "$limit")
+  RIMP_DOMAIN_ID=$domain timeout --signal=TERM --kill-after=30 "$wall_limit" "$top/deploy/run.sh" "$world" --seed "$s" \
+    --time-limit "$limit" "${args[@]}" --out "$out/$mode/run-$s" >"$out/$mode/run-$s.log" 2>&1 &
   slot_pid[$slot]=$!
 done
 for (( j=0; j<jobs; j++ )); do

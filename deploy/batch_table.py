@@ -58,6 +58,20 @@ def failure_of(row, log, outcome_txt):
     return outcome, last_line[:300] or "no outcome"
 
 
+def crash_evidence(d):
+    """The first sign of a process dying or of foreign traffic on the domain, from the logs."""
+    found = []
+    for name in sorted(glob.glob(os.path.join(d, "rimp-*.log"))):
+        text = open(name, errors="replace").read()
+        for pattern in (r"terminate called.*", r".*what\(\):.*", r".*payload size.*larger than the history.*",
+                        r".*did not become ready.*", r".*no command for step \d+ within.*"):
+            m = re.search(pattern, text)
+            if m:
+                found.append(os.path.basename(name) + ": " + re.sub(r"\x1b\[[0-9;]*m", "", m.group(0)).strip()[:160])
+                break
+    return "; ".join(found)
+
+
 def row_of(d, family):
     seed = int(re.findall(r"run-(\d+)", d)[0])
     row = {"seed": seed, "world": family}
@@ -65,8 +79,9 @@ def row_of(d, family):
         s = json.load(open(os.path.join(d, "summary.json")))
         o = json.load(open(os.path.join(d, "outcome.json")))
     except (OSError, ValueError):
-        row.update({"outcome": "no result", "failure": "no result",
-                    "evidence": "no summary.json/outcome.json (see the run's log)"})
+        evidence = crash_evidence(d)
+        row.update({"outcome": "no result", "failure": "no result (stopped: hung or crashed)" if evidence else "no result",
+                    "evidence": evidence or "no summary.json/outcome.json (see the run's log)"})
         return row
     read = lambda name: open(os.path.join(d, name)).read() if os.path.exists(os.path.join(d, name)) else ""
     log, outcome_txt = read("rimp-reactive.log"), read("outcome.txt")
@@ -82,6 +97,9 @@ def row_of(d, family):
         row["cycles"] = judged["cycles"]
     if row["outcome"] != "accomplished":
         row["failure"], row["evidence"] = failure_of(row, log, outcome_txt)
+        crash = crash_evidence(d)
+        if crash:
+            row["evidence"] += ("; " if row["evidence"] else "") + crash
     return row
 
 
