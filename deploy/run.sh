@@ -5,7 +5,7 @@
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
 #                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
-#                                    [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
+#                                    [--no-replan] [--no-informative] [--guide MODE]   (see rimp-reactive -h)
 #   --time-limit S   sim seconds (default: the scenario's sim.time_limit)
 #   RIMP_DOMAIN_ID   a DDS domain 0..232 (default: a free one); RIMP_BUILD_DIR the build (default build/)
 #
@@ -14,13 +14,15 @@
 #   4 stopped (SIGINT/SIGTERM)      5 a process failed: it did not become ready, died during the
 #   run, or exited non-zero when stopped (a run with a failed process is never "accomplished")
 #   6 no free DDS domain found
+#   7 violation: the task was reported done with a collision or an object not where the task last
+#     released it (deploy/judge.py): never "accomplished"
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
-readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6
+readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6 EXIT_VIOLATION=7
 
-help() { sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+help() { sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 usage() { help >&2; exit $EXIT_USAGE; }
 refuse() { echo "run: $*" >&2; exit $EXIT_USAGE; }  # bad input: one line, exit 2
 [[ $# -ge 1 ]] || usage
@@ -45,6 +47,7 @@ while [[ $# -gt 0 ]]; do
       time_limit=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || refuse "--out needs a folder"; out=$2; shift 2 ;;
     --no-replan|--no-informative) baseline+=("$1"); shift ;;
+    --guide) [[ $# -ge 2 && "$2" =~ ^[a-z_]+$ ]] || { echo "run: --guide needs a mode (e.g. none)" >&2; exit 2; }; baseline+=(--guide "$2"); shift 2 ;;
     --lan) profile=lan; shift ;;
     --discovery-server)
       [[ $# -ge 2 ]] || refuse "--discovery-server needs IP:PORT"
@@ -184,18 +187,21 @@ stop_all
 trap - INT TERM
 [[ -n "${watchdog:-}" ]] && kill "$watchdog" 2>/dev/null
 [[ -n "$died" ]] && failed="$died${failed:+, $failed}"
+# The outcome: the monitor's word judged against the summary (deploy/judge.py): a collision or an
+# object away from where the task last released it makes it "violation"; a patrol world at its
+# time limit with its cycles done is accomplished.
+judged=$(python3 "$top/deploy/judge.py" "$out" "$code") || judged='{"outcome": "stopped", "reasons": ["deploy/judge.py failed"]}'
+outcome=$(python3 -c 'import json, sys; j = json.loads(sys.argv[1]); print(j["outcome"]); [print("run: " + r, file=sys.stderr) for r in j["reasons"]]' "$judged")
+case $outcome in accomplished) code=$EXIT_ACCOMPLISHED ;; violation) code=$EXIT_VIOLATION ;; esac
 # Any failed process decides the outcome: its run is never "accomplished".
 if [[ -n "$failed" ]]; then
   echo "run: failed processes: $failed" >&2
-  code=$EXIT_PROCESS_FAILED
+  code=$EXIT_PROCESS_FAILED outcome=process_failed
 fi
-case $code in
-  0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; 5) outcome=process_failed ;; *) outcome=stopped ;;
-esac
 wall=$(( ended_ms - started_ms ))
 mode=full; [[ ${#baseline[@]} -gt 0 ]] && mode=$(IFS=' '; echo "${baseline[*]}")
-printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}}\n' \
-  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" >"$out/outcome.json"
+printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}, "judged": %s}\n' \
+  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" "$judged" >"$out/outcome.json"
 "$rimp" render "$out" >"$out/render.log" 2>&1 || echo "run: rendering failed (see $out/render.log)" >&2
 echo "run: $outcome; summary in $out/summary.json"
 exit "$code"

@@ -1,11 +1,12 @@
 # rimp: the command for people, as two executables from one set of subcommands (src/commands.hpp):
 # - `rimp` links no DDS library (nor Cairo): it runs the light subcommands itself (ltl2ba, task,
-#   scenario, run, batch) and execs its sibling for every other word, so a translation costs no
-#   Fast DDS or X11 loading (issue 14: under 5 ms per `rimp ltl2ba` call; bench_cli measures it);
+#   scenario, run, batch, generate) and execs its sibling for every other word, so a translation
+#   costs no Fast DDS or X11 loading (issue 14: under 5 ms per `rimp ltl2ba` call; bench_cli
+#   measures it);
 # - `rimp-dds` has every subcommand (the DDS ones and render); users call `rimp`, which hands
 #   over to it.
-set(rimp_cli_front_sources src/scenario.cpp src/batch.cpp)
-set(rimp_cli_front_libraries rimp::scenario rimp::app_cli)
+set(rimp_cli_front_sources src/scenario.cpp src/batch.cpp src/generate.cpp)
+set(rimp_cli_front_libraries rimp::scenario rimp::worldgen rimp::app_cli)
 if(TARGET rimp_symbolic)
   list(APPEND rimp_cli_front_sources src/ltl2ba.cpp src/task.cpp)
   list(APPEND rimp_cli_front_libraries rimp::symbolic)

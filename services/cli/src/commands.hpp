@@ -32,6 +32,7 @@ void addLtl2ba(CLI::App& rimp, int& exit_code);
 void addTask(CLI::App& rimp, int& exit_code);
 void addRun(CLI::App& rimp, int& exit_code);
 void addBatch(CLI::App& rimp, int& exit_code);
+void addGenerate(CLI::App& rimp, int& exit_code);
 // rimp-dds only:
 void addRender(CLI::App& rimp, int& exit_code);
 void addTopics(CLI::App& rimp, int& exit_code);

@@ -51,6 +51,7 @@ void addFrontCommands(CLI::App& app, int& exit_code) {
   rimp::cli::addTask(app, exit_code);
   rimp::cli::addRun(app, exit_code);
   rimp::cli::addBatch(app, exit_code);
+  rimp::cli::addGenerate(app, exit_code);
 }
 
 #ifndef RIMP_CLI_FRONT
