@@ -6,17 +6,19 @@
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
 #                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
-#                                    [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
+#                                    [--secure] [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
+# --secure: DDS Security (authentication, encryption, per-process permissions) with the PKI in
+#   RIMP_SECURITY_DIR, or one made by deploy/security/make_pki.sh in OUT/security.
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
 
-usage() { sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 [[ $# -ge 1 ]] || usage
 scenario=$1; shift
 [[ -f "$scenario" ]] || { echo "run: no scenario file '$scenario'" >&2; exit 2; }
-seed=""; randomize=""; realtime=""; time_limit=600; out=""; profile=loopback; server=""; baseline=()
+secure=""; seed=""; randomize=""; realtime=""; time_limit=600; out=""; profile=loopback; server=""; baseline=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seed) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "run: --seed needs a non-negative integer" >&2; exit 2; }; seed=$2; shift 2 ;;
@@ -26,6 +28,7 @@ while [[ $# -gt 0 ]]; do
     --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
     --no-replan|--no-informative) baseline+=("$1"); shift ;;
     --lan) profile=lan; shift ;;
+    --secure) secure=1; shift ;;
     --discovery-server) [[ $# -ge 2 ]] || usage; profile=discovery_server; server=$2; shift 2 ;;
     -h|--help) usage ;;
     *) echo "run: unknown argument '$1'" >&2; usage ;;
@@ -37,6 +40,11 @@ for exe in "$build/sim/rimp-sim" "$build/services/informative/app/rimp-informati
 done
 "$rimp" scenario check "$scenario" >/dev/null || exit 2
 
+probe_profile=$profile  # the free-domain probe below runs without credentials
+if [[ -n "$secure" ]]; then
+  # secure is loopback with DDS Security; the other transports get it through RIMP_DDS_SECURITY.
+  if [[ "$profile" == loopback ]]; then profile=secure; else export RIMP_DDS_SECURITY=1; fi
+fi
 export RIMP_DDS_PROFILE=$profile RIMP_DDS_DIR="$top/deploy/dds"
 [[ -n "$server" ]] && export RIMP_DISCOVERY_SERVER=$server
 if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_CLOCK_MODE=lockstep; fi
@@ -45,7 +53,7 @@ if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_
 if [[ -z "${RIMP_DOMAIN_ID:-}" ]]; then
   for try in $(seq 0 20); do
     candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
-    if RIMP_DOMAIN_ID=$candidate "$rimp" topics --timeout 0.6 | grep -q "^no topics"; then
+    if RIMP_DOMAIN_ID=$candidate RIMP_DDS_PROFILE=$probe_profile RIMP_DDS_SECURITY=0 "$rimp" topics --timeout 0.6 | grep -q "^no topics"; then
       export RIMP_DOMAIN_ID=$candidate; break
     fi
   done
@@ -61,6 +69,10 @@ if [[ -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
   exit 2
 fi
 mkdir -p "$out"
+if [[ -n "$secure" && -z "${RIMP_SECURITY_DIR:-}" ]]; then
+  "$top/deploy/security/make_pki.sh" "$out/security" >/dev/null || { echo "run: cannot make a PKI in $out/security" >&2; exit 1; }
+  export RIMP_SECURITY_DIR="$out/security"
+fi
 cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the run folder
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 

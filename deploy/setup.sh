@@ -11,6 +11,7 @@ packages=(
   libboost-filesystem-dev libboost-serialization-dev libboost-system-dev libboost-program-options-dev
   libspdlog-dev libgtest-dev libyaml-cpp-dev libcairo2-dev nlohmann-json3-dev
   spin
+  openssl libssl-dev iproute2
 )
 
 # Optional extras for other scripts (e.g. deploy/fuzz.sh asks for clang).

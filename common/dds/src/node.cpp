@@ -1,5 +1,7 @@
 #include "rimp/dds/node.hpp"
 
+#include "rimp/dds/security.hpp"
+
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -13,7 +15,9 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <sstream>
 #include <thread>
 
 #ifndef RIMP_DEFAULT_DDS_DIR
@@ -34,7 +38,8 @@ std::string envOr(const char* name, const std::string& fallback) {
 fdds::StatusMask readerEvents() {
   fdds::StatusMask mask = fdds::StatusMask::data_available();
   mask << fdds::StatusMask::requested_deadline_missed() << fdds::StatusMask::liveliness_changed()
-       << fdds::StatusMask::requested_incompatible_qos() << fdds::StatusMask::sample_lost();
+       << fdds::StatusMask::requested_incompatible_qos() << fdds::StatusMask::sample_lost()
+       << fdds::StatusMask::subscription_matched();
   return mask;
 }
 
@@ -56,7 +61,91 @@ const char* policyName(fdds::QosPolicyId_t id) {
   }
 }
 
+std::string guidText(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  std::ostringstream out;
+  out << guid;
+  return out.str();
+}
+
 }  // namespace
+
+// Who is on the domain, from discovery (Fast DDS's threads): participant names by GUID prefix,
+// and remote writers by topic. Only recorded here; the spin() thread reads it. Forwards every
+// discovery callback to the caller's listener (rimp topics).
+class Node::Discovery : public fdds::DomainParticipantListener {
+ public:
+  explicit Discovery(fdds::DomainParticipantListener* next) : next_(next) {}
+
+  void on_participant_discovery(fdds::DomainParticipant* p,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto& prefix = info.info.m_guid.guidPrefix;
+      if (info.status == Info::DISCOVERED_PARTICIPANT || info.status == Info::CHANGED_QOS_PARTICIPANT) {
+        names_[prefix] = info.info.m_participantName.to_string();
+      } else {
+        names_.erase(prefix);
+        for (auto& [topic, writers] : writers_) {
+          for (auto it = writers.begin(); it != writers.end();) {
+            it = it->guid.guidPrefix == prefix ? writers.erase(it) : std::next(it);
+          }
+        }
+      }
+    }
+    if (next_ != nullptr) next_->on_participant_discovery(p, std::move(info));
+  }
+
+  void on_publisher_discovery(fdds::DomainParticipant* p,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto& writers = writers_[info.info.topicName().to_string()];
+      const auto guid = info.info.guid();
+      auto it = std::find_if(writers.begin(), writers.end(), [&](const RemoteWriter& w) { return w.guid == guid; });
+      if (info.status == Info::REMOVED_WRITER) {
+        if (it != writers.end()) writers.erase(it);
+      } else if (it == writers.end()) {
+        const auto name = names_.find(guid.guidPrefix);
+        writers.push_back(RemoteWriter{guid, name == names_.end() ? std::string() : name->second, ++order_});
+      }
+    }
+    if (next_ != nullptr) next_->on_publisher_discovery(p, std::move(info));
+  }
+
+  void on_subscriber_discovery(fdds::DomainParticipant* p,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    if (next_ != nullptr) next_->on_subscriber_discovery(p, std::move(info));
+  }
+
+  std::string name(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = names_.find(prefix);
+    return it == names_.end() ? std::string() : it->second;
+  }
+
+  std::vector<RemoteWriter> writers(const std::string& topic) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = writers_.find(topic);
+    if (it == writers_.end()) return {};
+    std::vector<RemoteWriter> out = it->second;
+    for (auto& w : out) {  // a writer may be announced before its participant's name
+      if (w.participant.empty()) {
+        const auto n = names_.find(w.guid.guidPrefix);
+        if (n != names_.end()) w.participant = n->second;
+      }
+    }
+    return out;
+  }
+
+ private:
+  fdds::DomainParticipantListener* next_;
+  mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> names_;
+  std::map<std::string, std::vector<RemoteWriter>> writers_;
+  std::uint64_t order_{0};
+};
 
 const char* toString(QosKind kind) {
   switch (kind) {
@@ -78,9 +167,21 @@ DdsSettings DdsSettings::fromEnvironment() {
   }
   s.domain_id = static_cast<int>(id);
   s.profile = envOr("RIMP_DDS_PROFILE", "loopback");
-  if (s.profile != "loopback" && s.profile != "lan" && s.profile != "discovery_server") {
+  if (s.profile != "loopback" && s.profile != "lan" && s.profile != "discovery_server" &&
+      s.profile != "secure") {
     throw DdsError("RIMP_DDS_PROFILE='" + s.profile +
-                   "' is not a rimp profile (loopback, lan or discovery_server)");
+                   "' is not a rimp profile (loopback, lan, discovery_server or secure)");
+  }
+  const std::string security = envOr("RIMP_DDS_SECURITY", "0");
+  if (security != "0" && security != "1") {
+    throw DdsError("RIMP_DDS_SECURITY='" + security + "' must be 0 or 1");
+  }
+  s.secure = s.profile == "secure" || security == "1";
+  s.security_dir = envOr("RIMP_SECURITY_DIR", "");
+  s.security_identity = envOr("RIMP_SECURITY_IDENTITY", "");
+  if (s.secure && s.security_dir.empty()) {
+    throw DdsError("the " + (s.profile == "secure" ? std::string("secure profile") : "RIMP_DDS_SECURITY=1") +
+                   " needs RIMP_SECURITY_DIR, a folder made by deploy/security/make_pki.sh DIR");
   }
   s.profile_dir = envOr("RIMP_DDS_DIR", RIMP_DEFAULT_DDS_DIR);
   s.discovery_server = envOr("RIMP_DISCOVERY_SERVER", "");
@@ -100,7 +201,7 @@ Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListen
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Fast DDS 2.9 ignores XML profiles unless they are loaded before any default QoS is read.
   if (factory->load_profiles() != kOk) throw DdsError("Fast DDS could not load its default profiles");
-  for (const std::string& file : {std::string("qos.xml"), settings_.profile + ".xml"}) {
+  for (const std::string& file : {std::string("qos.xml"), settings_.transportProfile() + ".xml"}) {
     const std::string path = settings_.profile_dir + "/" + file;
     if (factory->load_XML_profiles_file(path) != kOk) {
       throw DdsError("cannot load DDS profile file " + path +
@@ -110,9 +211,10 @@ Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListen
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile("rimp_participant", qos) != kOk) {
     throw DdsError("profile rimp_participant missing in " + settings_.profile_dir + "/" +
-                   settings_.profile + ".xml");
+                   settings_.transportProfile() + ".xml");
   }
   qos.name(name_);
+  if (settings_.secure) addSecurity(qos);
   if (settings_.profile == "discovery_server" && !settings_.discovery_server.empty()) {
     const auto colon = settings_.discovery_server.rfind(':');
     const std::string ip = settings_.discovery_server.substr(0, colon);
@@ -128,11 +230,15 @@ Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListen
     servers.clear();
     servers.push_back(server);
   }
-  participant_ = factory->create_participant(settings_.domain_id, qos, listener,
+  discovery_ = std::make_unique<Discovery>(listener);
+  participant_ = factory->create_participant(settings_.domain_id, qos, discovery_.get(),
                                              fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw DdsError("cannot create DDS participant '" + name_ + "' on domain " +
-                   std::to_string(settings_.domain_id));
+                   std::to_string(settings_.domain_id) +
+                   (settings_.secure ? " (Fast DDS refused the security set-up of identity '" + identity_ +
+                                           "' in " + settings_.security_dir + "; its reason is logged above)"
+                                     : std::string()));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT, nullptr);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT, nullptr);
@@ -140,8 +246,10 @@ Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListen
     throw DdsError("cannot create publisher/subscriber for '" + name_ + "'");
   }
   waitset_.attach_condition(stop_guard_);
-  spdlog::info("{}: DDS participant on domain {} (profile {}, {} state QoS)", name_,
-               settings_.domain_id, settings_.profile, settings_.lockstep ? "lockstep" : "realtime");
+  spdlog::info("{}: DDS participant on domain {} (profile {}{}, {} state QoS)", name_,
+               settings_.domain_id, settings_.profile,
+               settings_.secure ? ", DDS Security as '" + identity_ + "'" : std::string(),
+               settings_.lockstep ? "lockstep" : "realtime");
 }
 
 Node::~Node() {
@@ -159,6 +267,30 @@ Node::~Node() {
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
     participant_ = nullptr;
   }
+}
+
+void Node::addSecurity(fdds::DomainParticipantQos& qos) {
+  identity_ = securityIdentityFor(name_, settings_.security_identity);
+  if (identity_.empty()) {
+    throw DdsError("secure profile: no identity for node '" + name_ +
+                   "'; set RIMP_SECURITY_IDENTITY to one of the folders in " + settings_.security_dir);
+  }
+  const SecurityFiles files = securityFiles(settings_.security_dir, identity_);
+  checkSecurityFiles(files);
+  // The builtin plugins of the DDS Security specification, as Fast DDS names them.
+  auto& props = qos.properties().properties();
+  const auto set = [&props](const std::string& name, const std::string& value) {
+    props.emplace_back(name, value);
+  };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + files.ca);
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + files.certificate);
+  set("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + files.private_key);
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + files.ca);
+  set("dds.sec.access.builtin.Access-Permissions.governance", "file://" + files.governance);
+  set("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + files.permissions);
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
 fdds::TypeSupport Node::registerType(fdds::TypeSupport type) {
@@ -199,7 +331,13 @@ fdds::DataWriter* Node::makeWriter(const std::string& topic_name, QosKind kind,
     throw DdsError("QoS profile " + profile + " missing from " + settings_.profile_dir + "/qos.xml");
   }
   fdds::DataWriter* writer = publisher_->create_datawriter(topic, qos, nullptr, fdds::StatusMask::none());
-  if (writer == nullptr) throw DdsError("cannot create writer on " + topic_name);
+  if (writer == nullptr) {
+    throw DdsError("cannot create writer on " + topic_name +
+                   (settings_.secure ? ": the permissions of identity '" + identity_ + "' (" +
+                                           securityFiles(settings_.security_dir, identity_).permissions +
+                                           ") do not allow publishing it"
+                                     : std::string()));
+  }
   attach(writer, nullptr, topic_name);
   return writer;
 }
@@ -217,7 +355,13 @@ fdds::DataReader* Node::makeReader(const std::string& topic_name, QosKind kind,
     qos.deadline().period = eprosima::fastrtps::c_TimeInfinite;
   }
   fdds::DataReader* reader = subscriber_->create_datareader(topic, qos, nullptr, fdds::StatusMask::none());
-  if (reader == nullptr) throw DdsError("cannot create reader on " + topic_name);
+  if (reader == nullptr) {
+    throw DdsError("cannot create reader on " + topic_name +
+                   (settings_.secure ? ": the permissions of identity '" + identity_ + "' (" +
+                                           securityFiles(settings_.security_dir, identity_).permissions +
+                                           ") do not allow subscribing to it"
+                                     : std::string()));
+  }
   return reader;
 }
 
@@ -229,9 +373,38 @@ void Node::attach(fdds::Entity* entity, std::function<void()> on_data, const std
   handlers_[entity] = std::make_unique<Handler>(Handler{std::move(on_data), what});
 }
 
-void Node::handleEvents(fdds::Entity* entity, const std::string& what) {
+std::string Node::participantName(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  return discovery_->name(prefix);
+}
+
+std::vector<RemoteWriter> Node::remoteWriters(const std::string& topic) const {
+  return discovery_->writers(topic);
+}
+
+void Node::checkWriters(fdds::DataReader* reader, Handler& handler) {
+  // Reading the status also resets it, which would otherwise keep waking the wait set.
+  fdds::SubscriptionMatchedStatus s;
+  reader->get_subscription_matched_status(s);
+  const int before = handler.matched_writers;
+  handler.matched_writers = s.current_count;
+  // A command topic has one writer per run; a second is another controller (or an intruder)
+  // whose commands would mix with the real ones. Monitoring tools only watch.
+  if (settings_.monitor || !singleWriterTopic(handler.what) || s.current_count <= 1 || s.current_count <= before) {
+    return;
+  }
+  std::string who;
+  for (const auto& w : remoteWriters(handler.what)) {
+    who += (who.empty() ? "" : ", ") + guidText(w.guid) + " ('" + w.participant + "')";
+  }
+  spdlog::error("{}: {} writers matched on {}, where a run has one: {}", name_, s.current_count, handler.what,
+                who.empty() ? std::string("(not yet announced)") : who);
+}
+
+void Node::handleEvents(fdds::Entity* entity, Handler& handler) {
+  const std::string& what = handler.what;
   const fdds::StatusMask changes = entity->get_status_changes();
   if (auto* reader = dynamic_cast<fdds::DataReader*>(entity)) {
+    if (changes.is_active(fdds::StatusMask::subscription_matched())) checkWriters(reader, handler);
     if (changes.is_active(fdds::StatusMask::requested_deadline_missed())) {
       fdds::RequestedDeadlineMissedStatus s;
       reader->get_requested_deadline_missed_status(s);
@@ -307,9 +480,18 @@ bool Node::spinOnce(std::chrono::nanoseconds timeout) {
     if (it->second->on_data && changes.is_active(fdds::StatusMask::data_available())) {
       it->second->on_data();
     }
-    handleEvents(entity, it->second->what);
+    handleEvents(entity, *it->second);
   }
   now = std::chrono::steady_clock::now();
+  // The matched status may have been read (and reset) elsewhere (matchedWriters()), so the
+  // command topics' writer counts are also looked at once a second.
+  if (now >= next_writer_check_) {
+    next_writer_check_ = now + std::chrono::seconds(1);
+    for (auto& [entity, handler] : handlers_) {
+      if (!handler->on_data || !singleWriterTopic(handler->what)) continue;
+      if (auto* reader = dynamic_cast<fdds::DataReader*>(entity)) checkWriters(reader, *handler);
+    }
+  }
   for (auto& t : timers_) {
     if (t.next <= now) {
       t.next = now + t.period;

@@ -43,7 +43,13 @@ class DdsError : public std::runtime_error {
 
 /// Where a process's DDS settings come from. fromEnvironment() reads:
 ///   RIMP_DOMAIN_ID        domain id, 0..232 (default 0)
-///   RIMP_DDS_PROFILE      loopback (default) | lan | discovery_server
+///   RIMP_DDS_PROFILE      loopback (default) | lan | discovery_server | secure (= loopback with
+///                         DDS Security)
+///   RIMP_DDS_SECURITY     1: DDS Security on top of the profile's transport (lan,
+///                         discovery_server); 0 or unset: off (on anyway for `secure`)
+///   RIMP_SECURITY_DIR     the PKI folder of deploy/security/make_pki.sh (needed when secure)
+///   RIMP_SECURITY_IDENTITY which identity folder of it to use (default: by node name, see
+///                         securityIdentityFor in security.hpp)
 ///   RIMP_DDS_DIR          folder with qos.xml and <profile>.xml (default: the source tree's deploy/dds)
 ///   RIMP_DISCOVERY_SERVER IP:PORT of the discovery server (discovery_server profile only)
 ///   RIMP_CLOCK_MODE       lockstep (default) | realtime: selects the "state" QoS variant
@@ -53,15 +59,29 @@ struct DdsSettings {
   std::string profile_dir;
   std::string discovery_server;  // "IP:PORT", empty = the profile's default
   bool lockstep{true};
+  /// DDS Security (authentication, encryption, access control) with the files under
+  /// security_dir; the identity is security_identity, or the node's by name.
+  bool secure{false};
+  std::string security_dir;
+  std::string security_identity;
   /// Monitoring tools (rimp echo, rimp topics, recorders): state readers become best-effort
   /// without a deadline so they match every writer in either clock mode.
   bool monitor{false};
 
   /// Throws DdsError naming the variable and the accepted values when one is malformed.
   static DdsSettings fromEnvironment();
+  /// The XML file (without .xml) of the transport: the secure profile runs on loopback's.
+  std::string transportProfile() const { return profile == "secure" ? "loopback" : profile; }
 };
 
 class Node;
+
+/// A remote writer as discovery announced it.
+struct RemoteWriter {
+  eprosima::fastrtps::rtps::GUID_t guid;
+  std::string participant;  // the name its participant announced ("" when none)
+  std::uint64_t order{0};   // discovery order: smaller was discovered first
+};
 
 /// Typed writer. publish() fills the header (sequence number, sim-time stamp).
 template <class T>
@@ -102,6 +122,17 @@ class Node {
   template <class T>
   fdds::DataReader* subscribe(const Topic<T>& topic, std::function<void(const T&)> callback);
 
+  /// Like subscribe(), with each sample's SampleInfo (publication_handle names its writer).
+  template <class T>
+  fdds::DataReader* subscribeWithInfo(const Topic<T>& topic,
+                                      std::function<void(const T&, const fdds::SampleInfo&)> callback);
+
+  /// The name announced by the participant of a writer or participant GUID prefix, "" when
+  /// unknown (thread-safe; kept from discovery).
+  std::string participantName(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+  /// The remote writers of a topic that discovery reports alive, in discovery order.
+  std::vector<RemoteWriter> remoteWriters(const std::string& topic) const;
+
   /// A periodic callback on the spin() thread (wall-clock period).
   void addTimer(std::chrono::nanoseconds period, std::function<void()> callback);
 
@@ -127,17 +158,21 @@ class Node {
 
  private:
   struct Handler;
+  class Discovery;
+  void addSecurity(fdds::DomainParticipantQos& qos);
   fdds::Topic* topicFor(const std::string& name, fdds::TypeSupport type);
   fdds::TypeSupport registerType(fdds::TypeSupport type);
   fdds::DataWriter* makeWriter(const std::string& topic, QosKind kind, fdds::TypeSupport type);
   fdds::DataReader* makeReader(const std::string& topic, QosKind kind, fdds::TypeSupport type);
   std::string profileName(QosKind kind, bool writer) const;
   void attach(fdds::Entity* entity, std::function<void()> on_data, const std::string& what);
-  void handleEvents(fdds::Entity* entity, const std::string& what);
+  void handleEvents(fdds::Entity* entity, Handler& handler);
+  void checkWriters(fdds::DataReader* reader, Handler& handler);
   void publishStatus();
 
   std::string name_;
   DdsSettings settings_;
+  std::unique_ptr<Discovery> discovery_;  // outlives the participant (deleted in ~Node first)
   fdds::DomainParticipant* participant_{nullptr};
   fdds::Publisher* publisher_{nullptr};
   fdds::Subscriber* subscriber_{nullptr};
@@ -152,12 +187,14 @@ class Node {
     std::function<void()> callback;
   };
   std::vector<Timer> timers_;
+  std::chrono::steady_clock::time_point next_writer_check_{};
   std::atomic<bool> stop_{false};
   std::atomic<double> sim_time_{0.0};
   std::shared_ptr<Writer<msg::NodeStatus>> status_writer_;
   msg::NodeState state_{msg::NODE_STARTING};
   std::string state_message_;
   std::uint64_t heartbeat_{0};
+  std::string identity_;  // secure profile: the identity folder in use
 };
 
 /// Blocks SIGINT/SIGTERM in every thread (construct it first thing in main, before any thread
@@ -181,7 +218,26 @@ class SignalGuard {
 struct Node::Handler {
   std::function<void()> on_data;
   std::string what;
+  int matched_writers{0};  // readers: the matched-publication count last seen
 };
+
+template <class T>
+fdds::DataReader* Node::subscribeWithInfo(const Topic<T>& topic,
+                                          std::function<void(const T&, const fdds::SampleInfo&)> callback) {
+  fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
+  fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
+  attach(
+      reader,
+      [reader, callback = std::move(callback)]() {
+        T sample;
+        fdds::SampleInfo info;
+        while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+          if (info.valid_data) callback(sample, info);
+        }
+      },
+      topic.name);
+  return reader;
+}
 
 template <class T>
 bool Writer<T>::publish(T& message) {

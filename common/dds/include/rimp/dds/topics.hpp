@@ -79,6 +79,16 @@ inline constexpr Topic<msg::MapUpdate> kMap{"rt/rimp/map", QosKind::Command};
 inline constexpr Topic<msg::NodeStatus> kNodeStatus{"rt/rimp/node/status", QosKind::Status};
 }  // namespace topics
 
+/// The command topics that have exactly one writer in a run (ARCHITECTURE.md's table): a
+/// reader that matches a second writer on one of them logs an error (Node does).
+inline bool singleWriterTopic(const std::string& name) {
+  for (const char* t : {topics::kCmdVel.name, topics::kGripper.name, topics::kAction.name, topics::kResult.name,
+                        topics::kPlanRequest.name, topics::kWaypoints.name}) {
+    if (name == t) return true;
+  }
+  return false;
+}
+
 /// Calls f(topic) for every topic of the contract (tools that handle all of them: echo, record).
 template <class F>
 void forEachTopic(F&& f) {
