@@ -14,12 +14,14 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -27,6 +29,7 @@ namespace {
 
 namespace rd = rimp::dds;
 namespace msg = rimp::msg;
+namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kStaleCommand = 0.5;  // [s] real-time mode: older commands count as zero
@@ -124,10 +127,16 @@ class SimProcess {
     objects_ = node_.createWriter(rd::topics::kObjects);
     obstacles_ = node_.createWriter(rd::topics::kObstacles);
     gripper_result_ = node_.createWriter(rd::topics::kGripperResult);
-    cmd_reader_ = node_.subscribe(rd::topics::kCmdVel, std::function<void(const msg::VelocityCommand&)>(
-                                             [this](const msg::VelocityCommand& c) { onCommand(c); }));
-    node_.subscribe(rd::topics::kGripper, std::function<void(const msg::GripperCommand&)>(
-                                              [this](const msg::GripperCommand& c) { onGripper(c); }));
+    node_.subscribeWithInfo(rd::topics::kCmdVel,
+                            std::function<void(const msg::VelocityCommand&, const fdds::SampleInfo&)>(
+                                [this](const msg::VelocityCommand& c, const fdds::SampleInfo& info) {
+                                  if (fromController(info, rd::topics::kCmdVel.name)) onCommand(c);
+                                }));
+    node_.subscribeWithInfo(rd::topics::kGripper,
+                            std::function<void(const msg::GripperCommand&, const fdds::SampleInfo&)>(
+                                [this](const msg::GripperCommand& c, const fdds::SampleInfo& info) {
+                                  if (fromController(info, rd::topics::kGripper.name)) onGripper(c);
+                                }));
   }
 
   void publishSensors() {
@@ -179,8 +188,18 @@ class SimProcess {
     obstacles_->publish(obstacles);
   }
 
-  /// A controller is up when someone writes cmd_vel (matched writer on our reader).
-  bool controllerPresent() const { return rd::Node::matchedWriters(cmd_reader_) > 0; }
+  /// A controller is up when the run's controller (or, before it is chosen, a candidate)
+  /// has a cmd_vel writer on the domain.
+  bool controllerPresent() {
+    updateController();
+    for (const auto& w : node_.remoteWriters(rd::topics::kCmdVel.name)) {
+      if (controller_ ? w.guid.guidPrefix == *controller_ : w.participant == kController) return true;
+    }
+    return false;
+  }
+
+  /// Samples refused because they came from another writer than the run's controller.
+  std::uint64_t foreign_commands{0};
 
   std::optional<msg::VelocityCommand> takeCommandFor(std::uint64_t step) {
     if (pending_ && pending_->step() == step) {
@@ -196,6 +215,65 @@ class SimProcess {
   std::uint64_t missed{0};
 
  private:
+  // The run's controller: the participant named rimp-reactive whose cmd_vel or gripper writer
+  // was discovered first. Without a rimp-reactive on the domain (a person driving with `rimp
+  // pub`, a test's own controller), the first participant whose command arrives; a
+  // rimp-reactive that turns up later takes over. Samples of every other writer are dropped
+  // and logged: without DDS Security anyone on the domain can write these topics.
+  void updateController() {
+    std::vector<rd::RemoteWriter> writers = node_.remoteWriters(rd::topics::kCmdVel.name);
+    const auto gripper = node_.remoteWriters(rd::topics::kGripper.name);
+    writers.insert(writers.end(), gripper.begin(), gripper.end());
+    std::sort(writers.begin(), writers.end(),
+              [](const rd::RemoteWriter& a, const rd::RemoteWriter& b) { return a.order < b.order; });
+    if (controller_) {
+      const bool alive = std::any_of(writers.begin(), writers.end(), [&](const rd::RemoteWriter& w) {
+        return w.guid.guidPrefix == *controller_;
+      });
+      if (!alive) {
+        spdlog::warn("rimp-sim: the controller ({}) left; the next one to write commands takes over",
+                     controller_name_);
+        controller_.reset();
+      }
+    }
+    if (controller_ && controller_name_ == kController) return;
+    for (const auto& w : writers) {
+      if (w.participant != kController) continue;
+      if (controller_) {
+        spdlog::warn("rimp-sim: {} takes over the commands from '{}'", kController, controller_name_);
+      }
+      choose(w.guid.guidPrefix, w.participant);
+      return;
+    }
+  }
+
+  void choose(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix, const std::string& name) {
+    controller_ = prefix;
+    controller_name_ = name;
+    std::ostringstream id;
+    id << prefix;
+    spdlog::info("rimp-sim: commands are taken from participant {} ('{}') only", id.str(), name);
+  }
+
+  bool fromController(const fdds::SampleInfo& info, const char* topic) {
+    const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
+    updateController();
+    if (!controller_) choose(guid.guidPrefix, node_.participantName(guid.guidPrefix));
+    if (guid.guidPrefix == *controller_) return true;
+    ++foreign_commands;
+    // Rate-limited: the first sample of each foreign writer, then at most one line a second.
+    const auto now = Clock::now();
+    if (foreign_writers_.insert(guid).second || now - last_foreign_log_ > std::chrono::seconds(1)) {
+      last_foreign_log_ = now;
+      std::ostringstream id;
+      id << guid;
+      spdlog::error("rimp-sim: ignored a {} sample from writer {} ('{}'): not this run's controller ('{}'); "
+                    "{} ignored so far",
+                    topic, id.str(), node_.participantName(guid.guidPrefix), controller_name_, foreign_commands);
+    }
+    return false;
+  }
+
   void onCommand(const msg::VelocityCommand& c) {
     latest_ = c;
     latest_at_ = Clock::now();
@@ -234,7 +312,11 @@ class SimProcess {
   std::shared_ptr<rd::Writer<msg::ObjectMeasurements>> objects_;
   std::shared_ptr<rd::Writer<msg::ObstacleDetections>> obstacles_;
   std::shared_ptr<rd::Writer<msg::GripperResult>> gripper_result_;
-  eprosima::fastdds::dds::DataReader* cmd_reader_{nullptr};
+  static constexpr const char* kController = "rimp-reactive";
+  std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> controller_;
+  std::string controller_name_;
+  std::set<eprosima::fastrtps::rtps::GUID_t> foreign_writers_;
+  Clock::time_point last_foreign_log_{};
   std::optional<msg::VelocityCommand> pending_;
   std::optional<msg::VelocityCommand> latest_;
   Clock::time_point latest_at_{};
@@ -351,6 +433,7 @@ int main(int argc, char** argv) {
     auto summary = sim.summaryJson();
     summary["scenario"] = scenario.knowledge.name;
     summary["missed_commands"] = process.missed;
+    summary["foreign_commands"] = process.foreign_commands;
     summary["mode"] = settings.lockstep ? "lockstep" : "realtime";
     if (options.randomize) summary["randomized_truth_seed"] = *options.randomize;
     if (!options.summary_path.empty()) {

@@ -216,3 +216,70 @@ TEST(Shutdown, SigtermStopsEveryProcessCleanlyAndLeavesNoSharedMemory) {
   }
   EXPECT_EQ(rimp::test::fastddsShm(), shm_before);
 }
+
+namespace {
+std::string slurpFile(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+}  // namespace
+
+// Without DDS Security anyone on the domain can write cmd_vel. The simulator takes commands
+// from the run's controller (the rimp-reactive participant) only: a second writer, even one
+// answering each step before the controller does, moves the robot on no step, and the
+// simulator logs it as an error (the second matched writer, and the samples it dropped).
+TEST(SimProcess, ASecondCmdVelWriterGetsNoStepAndIsLoggedAsAnError) {
+  const int domain = 156;
+  const std::string log = ::testing::TempDir() + "/sim_second_writer.log";
+  const std::string summary = ::testing::TempDir() + "/sim_second_writer_summary.json";
+  rimp::test::Child sim(kSim, {kScene, "--summary", summary}, envFor(domain), log);
+  ASSERT_TRUE(sim.started());
+
+  rd::Node controller("rimp-reactive", settingsFor(domain));
+  rd::Node intruder("rimp-intruder", settingsFor(domain));
+  std::map<std::uint64_t, msg::RobotState> states;
+  auto cmd = controller.createWriter(rd::topics::kCmdVel);
+  controller.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>([&](const msg::RobotState& s) {
+    states.emplace(s.step(), s);
+    msg::VelocityCommand c;
+    c.step(s.step());
+    c.v(0.1);
+    c.omega(0.0);
+    cmd->publish(c);
+  }));
+  auto rogue = intruder.createWriter(rd::topics::kCmdVel);
+  std::uint64_t rogue_sent = 0;
+  intruder.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>([&](const msg::RobotState& s) {
+    for (std::uint64_t k = s.step(); k < s.step() + 3; ++k) {  // this step and the next ones
+      msg::VelocityCommand c;
+      c.step(k);
+      c.v(0.9);
+      c.omega(0.5);
+      rogue->publish(c);
+      ++rogue_sent;
+    }
+  }));
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < deadline && states.size() < 150) {
+    intruder.spinOnce(1ms);  // the intruder answers first whenever it can
+    controller.spinOnce(1ms);
+    ASSERT_TRUE(sim.running()) << "rimp-sim exited early";
+  }
+  ASSERT_GE(states.size(), 150u) << "the controller could not drive rimp-sim";
+  EXPECT_GT(rogue_sent, 100u);
+  EXPECT_EQ(rd::Node::matchedReaders(rogue->raw()), 1);  // it does reach the simulator
+  for (const auto& [k, s] : states) {
+    if (k == 0) continue;
+    EXPECT_DOUBLE_EQ(s.v(), 0.1) << "step " << k << " used the intruder's command";
+    EXPECT_DOUBLE_EQ(s.omega(), 0.0) << "step " << k << " used the intruder's command";
+  }
+  sim.signal(SIGTERM);
+  ASSERT_EQ(sim.waitExit(10s).value_or(-1), 0);
+  const std::string text = slurpFile(log);
+  EXPECT_NE(text.find("2 writers matched on rt/rimp/robot/cmd_vel"), std::string::npos) << text;
+  EXPECT_NE(text.find("rimp-intruder"), std::string::npos) << text;
+  EXPECT_NE(text.find("ignored a rt/rimp/robot/cmd_vel sample from writer"), std::string::npos) << text;
+  const auto j = nlohmann::json::parse(slurpFile(summary));
+  EXPECT_GT(j.at("foreign_commands").get<int>(), 0);
+  EXPECT_EQ(j.at("missed_commands").get<int>(), 0);
+}
