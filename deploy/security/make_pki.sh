@@ -6,13 +6,12 @@
 #   DIR/<identity>/cert.pem, key.pem, permissions.xml, permissions.smime   one per identity
 # Identities (a process picks its own by its node name, see common/dds): sim, reactive,
 # symbolic, informative (the four processes), record (rimp record: reads all, writes only its
-# NodeStatus), observer (rimp monitor, wait, echo, topics, pub: read only), discovery (a Fast DDS
-# discovery server: neither reads nor writes a topic).
+# NodeStatus), observer (rimp monitor, wait, echo, topics, pub: read only).
 # Keys are made fresh on every call and never belong in the repository.
 #
 # usage: deploy/security/make_pki.sh DIR [--days N]
 set -euo pipefail
-usage() { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 [[ $# -ge 1 && "$1" != -* ]] || usage
 dir=$1; shift
 days=3650
@@ -83,11 +82,10 @@ declare -A publish=(
   [informative]="rt/rimp/plan/waypoints $status"
   [record]="$status"
   [observer]=""
-  [discovery]=""
 )
 not_before=$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)
 not_after=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)
-for id in sim reactive symbolic informative record observer discovery; do
+for id in sim reactive symbolic informative record observer; do
   mkdir -p "$dir/$id"
   subject="/O=rimp/CN=rimp-$id"
   ssl req -new -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -sha256 \
@@ -99,7 +97,7 @@ for id in sim reactive symbolic informative record observer discovery; do
   for t in ${publish[$id]}; do topics+="<topic>$t</topic>"; done
   rules=""
   [[ -n "$topics" ]] && rules+="<publish><topics>$topics</topics></publish>"
-  [[ "$id" != discovery ]] && rules+="<subscribe><topics><topic>rt/rimp/*</topic></topics></subscribe>"
+  rules+="<subscribe><topics><topic>rt/rimp/*</topic></topics></subscribe>"
   cat >"$dir/$id/permissions.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -122,4 +120,4 @@ XML
 done
 # Readable by the user only (umask above); certificates and signed documents are not secret,
 # but the keys are.
-echo "make_pki: CA, governance and 7 identities in $dir"
+echo "make_pki: CA, governance and 6 identities in $dir"

@@ -270,3 +270,78 @@ void runSecure(const std::string& scenario, int domain) {
 TEST(SecureProfile, RotationSucceedsThroughRunShUnderSecure) { runSecure("rotation", 154); }
 TEST(SecureProfile, SingleObjectSucceedsThroughRunShUnderSecure) { runSecure("single_object", 155); }
 #endif
+
+#ifdef RIMP_BINARY_DIR
+namespace {
+
+// The README's two-host deployment on one machine: network namespaces A (10.231.0.1: rimp-sim,
+// in the clear also the discovery server) and B (10.231.0.2: the three controllers) joined by a
+// veth pair, built and torn down by tests/process/two_hosts.sh.
+void twoHosts(const std::string& tag, bool secure) {
+  if (::geteuid() != 0) GTEST_SKIP() << "network namespaces need root (CI runs as root)";
+  const std::string out = ::testing::TempDir() + "/rimp-hosts-" + tag;
+  std::filesystem::remove_all(out);
+  const std::string a = "rimp-" + tag + "-a", b = "rimp-" + tag + "-b";
+  const auto dropNamespaces = [&] {
+    rimp::test::Child del("/bin/sh", {"-c", "ip netns del " + a + " 2>/dev/null; ip netns del " + b +
+                                                " 2>/dev/null; ip link del rimp" + tag + "a 2>/dev/null; true"},
+                          {});
+    del.waitExit(10s);
+  };
+  dropNamespaces();  // a run killed on its timeout may have left them
+  const std::string err = out + ".stderr";
+  rimp::test::Child run("/bin/sh",
+                        {"-c", "exec /bin/bash \"$@\" 2>" + err, "sh", RIMP_SOURCE_DIR "/tests/process/two_hosts.sh",
+                         RIMP_BINARY_DIR, RIMP_SOURCE_DIR, out, tag, kSingle, secure ? "--secure" : ""},
+                        {}, out + ".stdout");
+  const auto rc = run.waitExit(std::chrono::seconds(RIMP_RUN_BUDGET));
+  if (!rc) {
+    run.signal(SIGTERM);  // its trap removes the namespaces
+    run.waitExit(20s);
+  }
+  dropNamespaces();
+  ASSERT_TRUE(rc.has_value()) << "single_object across two namespaces did not finish: " << slurp(err);
+  if (*rc == 77) GTEST_SKIP() << "cannot make network namespaces here: " << slurp(err);
+  ASSERT_EQ(*rc, 0) << slurp(err) << slurp(out + "/monitor.log");
+  EXPECT_NE(slurp(out + "/monitor.log").find("task accomplished"), std::string::npos);
+  const auto summary = nlohmann::json::parse(slurp(out + "/summary.json"));
+  EXPECT_EQ(summary.at("collisions").at("count").get<int>(), 0);
+
+  // The run crossed the veth: both directions carried the traffic between A and B.
+  const auto stats = [&](const std::string& f) { return nlohmann::json::parse(slurp(out + "/" + f))[0].at("stats64"); };
+  const auto va = stats("veth_a.json"), vb = stats("veth_b.json");
+  EXPECT_GT(va.at("tx").at("bytes").get<double>(), 1e5) << va.dump();
+  EXPECT_GT(va.at("rx").at("bytes").get<double>(), 1e5) << va.dump();
+  // What A sent is what B received (the counters are read a moment apart while the
+  // processes still run).
+  EXPECT_NEAR(va.at("tx").at("packets").get<double>(), vb.at("rx").at("packets").get<double>(),
+              0.02 * va.at("tx").at("packets").get<double>());
+  // Each namespace has only its loopback and its end of the veth, and rimp bound nothing but
+  // them (or the wildcard, which there means the same).
+  for (const auto& [file, own] : std::vector<std::pair<std::string, std::string>>{{"sockets_a.txt", "10.231.0.1"},
+                                                                                 {"sockets_b.txt", "10.231.0.2"}}) {
+    std::istringstream lines(slurp(out + "/" + file));
+    int sockets = 0;
+    for (std::string line; std::getline(lines, line);) {
+      std::istringstream fields(line);
+      std::string state, rq, sq, local;
+      fields >> state >> rq >> sq >> local;
+      const std::string address = local.substr(0, local.rfind(':'));
+      EXPECT_TRUE(address == own || address == "0.0.0.0" || address == "*" || address == "127.0.0.1" ||
+                  address.rfind("239.255.0.", 0) == 0)
+          << file << ": " << line;
+      ++sockets;
+    }
+    EXPECT_GT(sockets, 3) << file;
+  }
+  // And nothing is left behind.
+  rimp::test::Child list("/bin/sh", {"-c", "ip netns list"}, {}, out + ".netns");
+  list.waitExit(10s);
+  EXPECT_EQ(slurp(out + ".netns").find("rimp-" + tag), std::string::npos) << slurp(out + ".netns");
+}
+
+}  // namespace
+
+TEST(SeveralHosts, SingleObjectAcrossTwoNamespacesWithADiscoveryServer) { twoHosts("tc", false); }
+TEST(SeveralHosts, SingleObjectAcrossTwoNamespacesUnderSecure) { twoHosts("ts", true); }
+#endif
