@@ -1,4 +1,4 @@
-add_executable(test_dds test_dds.cpp)
+add_executable(test_dds test_dds.cpp test_security_files.cpp)
 target_link_libraries(test_dds PRIVATE rimp::dds GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_dds PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # Each test process uses its own domain (RIMP_TEST_DOMAIN_BASE + offset in the test).
