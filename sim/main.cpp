@@ -231,7 +231,7 @@ class SimProcess {
         return w.guid.guidPrefix == *controller_;
       });
       if (!alive) {
-        spdlog::warn("rimp-sim: the controller ({}) left; the next one to write commands takes over",
+        spdlog::info("rimp-sim: the controller ({}) left; the next one to write commands takes over",
                      controller_name_);
         controller_.reset();
       }
