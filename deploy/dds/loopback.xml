@@ -1,6 +1,8 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
-  Default participant profile: UDPv4 on 127.0.0.1 only, no shared memory, no multicast.
+  Default participant profile: UDPv4 on 127.0.0.1 only, no shared memory, no multicast. The
+  secure profile (RIMP_DDS_PROFILE=secure) is this transport with DDS Security added in code
+  (common/dds/src/node.cpp, files from deploy/security/make_pki.sh).
   Discovery is unicast to the well-known ports of participant ids 0..63 on 127.0.0.1
   (maxInitialPeersRange: with Fast DDS's default of 4, a fifth process on the domain is never
   found). A custom metatraffic unicast locator stops Fast DDS from opening its default

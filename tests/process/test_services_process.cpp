@@ -125,6 +125,26 @@ TEST(SymbolicProcess, AReleaseThatAlwaysFailsEndsInfeasibleNamingIt) {
   EXPECT_EQ(symbolic.waitExit(2s).value_or(-1), 0);
 }
 
+TEST(SymbolicProcess, ASecondResultWriterIsLoggedAsAnError) {
+  // Without DDS Security a forged ActionResult can come from anyone on the domain: a second
+  // writer on task/result is told through the matched-publication count.
+  const int domain = 157;
+  ReactivePeer fake(domain);
+  const std::string log = ::testing::TempDir() + "/symbolic_second_writer.log";
+  rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle}, envFor(domain), log);
+  ASSERT_TRUE(spinUntil(fake.node, [&] { return fake.actions.size() == 1; })) << "no first action";
+  rd::Node intruder("rimp-intruder", settingsFor(domain));
+  auto forged = intruder.createWriter(rd::topics::kResult);
+  ASSERT_TRUE(spinUntil(intruder, [&] { return rd::Node::matchedReaders(forged->raw()) > 0; }));
+  spinUntil(fake.node, [] { return false; }, 1500ms);  // its once-a-second check
+  symbolic.signal(SIGTERM);
+  ASSERT_EQ(symbolic.waitExit(10s).value_or(-1), 0);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("2 writers matched on rt/rimp/task/result"), std::string::npos) << text;
+  EXPECT_NE(text.find("rimp-intruder"), std::string::npos) << text;
+}
+
 TEST(SymbolicProcess, UnknownPredicateInTheTaskExitsWithTwo) {
   const std::string bad = ::testing::TempDir() + "/bad_task.yaml";
   {
