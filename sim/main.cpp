@@ -218,7 +218,8 @@ class SimProcess {
   // The run's controller: the participant named rimp-reactive whose cmd_vel or gripper writer
   // was discovered first. Without a rimp-reactive on the domain (a person driving with `rimp
   // pub`, a test's own controller), the first participant whose command arrives; a
-  // rimp-reactive that turns up later takes over. Samples of every other writer are dropped
+  // rimp-reactive that turns up later takes over, and so does a second rimp-reactive once the
+  // controller has been silent for the lockstep timeout (a restart). Samples of every other writer are dropped
   // and logged: without DDS Security anyone on the domain can write these topics.
   void updateController() {
     std::vector<rd::RemoteWriter> writers = node_.remoteWriters(rd::topics::kCmdVel.name);
@@ -249,6 +250,7 @@ class SimProcess {
 
   void choose(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix, const std::string& name) {
     controller_ = prefix;
+    last_controller_sample_ = Clock::now();
     controller_name_ = name;
     std::ostringstream id;
     id << prefix;
@@ -259,10 +261,22 @@ class SimProcess {
     const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
     updateController();
     if (!controller_) choose(guid.guidPrefix, node_.participantName(guid.guidPrefix));
-    if (guid.guidPrefix == *controller_) return true;
+    const auto now = Clock::now();
+    // A restarted rimp-reactive writes while its crashed predecessor still counts as alive
+    // (until its lease ends): once the controller has been silent for the lockstep timeout, the
+    // new rimp-reactive takes over rather than wait out the lease.
+    if (guid.guidPrefix != *controller_ && node_.participantName(guid.guidPrefix) == kController &&
+        now - last_controller_sample_ > std::chrono::duration<double>(sim_.knowledge().sim.lockstep_timeout)) {
+      spdlog::warn("rimp-sim: the controller ('{}') has been silent for {} s; another {} takes over",
+                   controller_name_, sim_.knowledge().sim.lockstep_timeout, kController);
+      choose(guid.guidPrefix, kController);
+    }
+    if (guid.guidPrefix == *controller_) {
+      last_controller_sample_ = now;
+      return true;
+    }
     ++foreign_commands;
     // Rate-limited: the first sample of each foreign writer, then at most one line a second.
-    const auto now = Clock::now();
     if (foreign_writers_.insert(guid).second || now - last_foreign_log_ > std::chrono::seconds(1)) {
       last_foreign_log_ = now;
       std::ostringstream id;
@@ -317,6 +331,7 @@ class SimProcess {
   std::string controller_name_;
   std::set<eprosima::fastrtps::rtps::GUID_t> foreign_writers_;
   Clock::time_point last_foreign_log_{};
+  Clock::time_point last_controller_sample_{};
   std::optional<msg::VelocityCommand> pending_;
   std::optional<msg::VelocityCommand> latest_;
   Clock::time_point latest_at_{};

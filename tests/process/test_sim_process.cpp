@@ -283,3 +283,49 @@ TEST(SimProcess, ASecondCmdVelWriterGetsNoStepAndIsLoggedAsAnError) {
   EXPECT_GT(j.at("foreign_commands").get<int>(), 0);
   EXPECT_EQ(j.at("missed_commands").get<int>(), 0);
 }
+
+// A restarted rimp-reactive writes while its predecessor still counts as alive (a crashed
+// participant lingers until its lease ends): once the controller has been silent for the
+// lockstep timeout, the new one takes over.
+TEST(SimProcess, ASecondRimpReactiveTakesOverOnceTheControllerIsSilent) {
+  const int domain = 158;
+  const std::string log = ::testing::TempDir() + "/sim_takeover.log";
+  rimp::test::Child sim(kSim, {kScene}, envFor(domain), log);
+  ASSERT_TRUE(sim.started());
+  std::map<std::uint64_t, msg::RobotState> states;
+  const auto driver = [&](rd::Node& node, double v, bool& on) {
+    auto cmd = node.createWriter(rd::topics::kCmdVel);
+    node.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>([&, cmd, v](const msg::RobotState& s) {
+      states.emplace(s.step(), s);
+      if (!on) return;
+      msg::VelocityCommand c;
+      c.step(s.step());
+      c.v(v);
+      c.omega(0.0);
+      cmd->publish(c);
+    }));
+  };
+  bool first_on = true, second_on = false;
+  rd::Node first("rimp-reactive", settingsFor(domain));
+  driver(first, 0.1, first_on);
+  const auto spin = [&](std::size_t until, std::chrono::seconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (states.size() < until && std::chrono::steady_clock::now() < end) first.spinOnce(2ms);
+  };
+  spin(30, 30s);
+  ASSERT_GE(states.size(), 30u);
+  first_on = false;  // hangs, still on the domain
+  rd::Node second("rimp-reactive", settingsFor(domain));
+  driver(second, 0.2, second_on);
+  second_on = true;
+  const auto end = std::chrono::steady_clock::now() + 40s;
+  while (std::chrono::steady_clock::now() < end && (states.empty() || states.rbegin()->second.v() != 0.2)) {
+    first.spinOnce(1ms);
+    second.spinOnce(1ms);
+  }
+  ASSERT_FALSE(states.empty());
+  EXPECT_DOUBLE_EQ(states.rbegin()->second.v(), 0.2) << "the second rimp-reactive never took over";
+  sim.signal(SIGTERM);
+  ASSERT_EQ(sim.waitExit(10s).value_or(-1), 0);
+  EXPECT_NE(slurpFile(log).find("takes over"), std::string::npos) << slurpFile(log);
+}
