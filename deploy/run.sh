@@ -5,8 +5,8 @@
 # Exit code: 0 accomplished, 1 infeasible, 3 time limit, 2 bad usage or input, 4 stopped.
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
-#                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
-#                                    [--secure] [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
+#                                    [--lan | --discovery-server IP:PORT] [--secure] [--randomize-truth SEED]
+#                                    [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
 # --secure: DDS Security (authentication, encryption, per-process permissions) with the PKI in
 #   RIMP_SECURITY_DIR, or one made by deploy/security/make_pki.sh in OUT/security.
 set -uo pipefail
