@@ -4,9 +4,11 @@
 # reverse order when the task is accomplished, reported impossible, or the time limit passes.
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
-#                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
+#                                    [--lan | --discovery-server IP:PORT] [--secure] [--randomize-truth SEED]
 #                                    [--no-replan] [--no-informative] [--guide MODE]   (see rimp-reactive -h)
 #   --time-limit S   sim seconds (default: the scenario's sim.time_limit)
+#   --secure         DDS Security (authentication, encryption, per-process permissions) with the PKI
+#                    in RIMP_SECURITY_DIR, or one made by deploy/security/make_pki.sh in OUT/security
 #   RIMP_DOMAIN_ID   a DDS domain 0..232 (default: a free one); RIMP_BUILD_DIR the build (default build/)
 #
 # Exit code (outcome.json says the same):
@@ -22,14 +24,14 @@ build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
 readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6 EXIT_VIOLATION=7
 
-help() { sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+help() { sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 usage() { help >&2; exit $EXIT_USAGE; }
 refuse() { echo "run: $*" >&2; exit $EXIT_USAGE; }  # bad input: one line, exit 2
 [[ $# -ge 1 ]] || usage
 [[ "$1" == -h || "$1" == --help ]] && { help; exit 0; }
 scenario=$1; shift
 [[ -f "$scenario" ]] || refuse "no scenario file '$scenario'"
-seed=""; randomize=""; realtime=""; time_limit=""; out=""; profile=loopback; server=""; baseline=()
+secure=""; seed=""; randomize=""; realtime=""; time_limit=""; out=""; profile=loopback; server=""; baseline=()
 valid_server() {  # IPv4:PORT with octets 0..255 and a port 1..65535
   [[ "$1" =~ ^([0-9]{1,3})[.]([0-9]{1,3})[.]([0-9]{1,3})[.]([0-9]{1,3}):([0-9]{1,5})$ ]] || return 1
   local i; for i in 1 2 3 4; do (( 10#${BASH_REMATCH[$i]} <= 255 )) || return 1; done
@@ -49,6 +51,7 @@ while [[ $# -gt 0 ]]; do
     --no-replan|--no-informative) baseline+=("$1"); shift ;;
     --guide) [[ $# -ge 2 && "$2" =~ ^[a-z_]+$ ]] || { echo "run: --guide needs a mode (e.g. none)" >&2; exit 2; }; baseline+=(--guide "$2"); shift 2 ;;
     --lan) profile=lan; shift ;;
+    --secure) secure=1; shift ;;
     --discovery-server)
       [[ $# -ge 2 ]] || refuse "--discovery-server needs IP:PORT"
       valid_server "$2" || refuse "--discovery-server expects IPv4:PORT (e.g. 127.0.0.1:11811), got '$2'"
@@ -67,6 +70,11 @@ for exe in "$build/sim/rimp-sim" "$build/services/informative/app/rimp-informati
 done
 "$rimp" scenario check "$scenario" >/dev/null || exit $EXIT_USAGE
 
+probe_profile=$profile  # the free-domain probe below runs without credentials
+if [[ -n "$secure" ]]; then
+  # secure is loopback with DDS Security; the other transports get it through RIMP_DDS_SECURITY.
+  if [[ "$profile" == loopback ]]; then profile=secure; else export RIMP_DDS_SECURITY=1; fi
+fi
 export RIMP_DDS_PROFILE=$profile RIMP_DDS_DIR="$top/deploy/dds"
 [[ -n "$server" ]] && export RIMP_DISCOVERY_SERVER=$server
 if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_CLOCK_MODE=lockstep; fi
@@ -76,7 +84,7 @@ if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_
 if [[ -z "${RIMP_DOMAIN_ID:-}" ]]; then
   for try in $(seq 0 20); do
     candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
-    answer=$(RIMP_DOMAIN_ID=$candidate "$rimp" topics --timeout 0.6 2>&1); rc=$?
+    answer=$(RIMP_DOMAIN_ID=$candidate RIMP_DDS_PROFILE=$probe_profile RIMP_DDS_SECURITY=0 "$rimp" topics --timeout 0.6 2>&1); rc=$?
     [[ $rc -eq 2 ]] && refuse "${answer#rimp topics: }"
     if [[ $rc -eq 0 && "$answer" == "no topics"* ]]; then
       export RIMP_DOMAIN_ID=$candidate; break
@@ -93,6 +101,10 @@ if [[ -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
   refuse "output folder '$out' is not empty (an earlier run is there); give another --out or remove it"
 fi
 mkdir -p "$out"
+if [[ -n "$secure" && -z "${RIMP_SECURITY_DIR:-}" ]]; then
+  "$top/deploy/security/make_pki.sh" "$out/security" >/dev/null || { echo "run: cannot make a PKI in $out/security" >&2; exit 1; }
+  export RIMP_SECURITY_DIR="$out/security"
+fi
 cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the run folder
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 
