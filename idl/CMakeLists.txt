@@ -26,3 +26,8 @@ add_library(rimp::msgs ALIAS rimp_msgs)
 # Generated headers include each other as "Common.h", so both levels are on the path.
 target_include_directories(rimp_msgs SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen ${rimp_idl_out})
 target_link_libraries(rimp_msgs PUBLIC fastrtps fastcdr)
+
+if(RIMP_FUZZ)
+  # Coverage feedback for tests/dds/fuzz_msg_* comes from the generated deserialize code too.
+  target_compile_options(rimp_msgs PRIVATE -fsanitize=fuzzer-no-link)
+endif()

@@ -124,10 +124,23 @@ class SimProcess {
     objects_ = node_.createWriter(rd::topics::kObjects);
     obstacles_ = node_.createWriter(rd::topics::kObstacles);
     gripper_result_ = node_.createWriter(rd::topics::kGripperResult);
-    cmd_reader_ = node_.subscribe(rd::topics::kCmdVel, std::function<void(const msg::VelocityCommand&)>(
-                                             [this](const msg::VelocityCommand& c) { onCommand(c); }));
-    node_.subscribe(rd::topics::kGripper, std::function<void(const msg::GripperCommand&)>(
-                                              [this](const msg::GripperCommand& c) { onGripper(c); }));
+    // Object ids in commands must name objects of this scenario (ids 1..N).
+    node_.setValidation(rd::ValidationContext{static_cast<int>(sim_.knowledge().objects.size())});
+    cmd_reader_ = node_.subscribe(
+        rd::topics::kCmdVel,
+        std::function<void(const msg::VelocityCommand&)>([this](const msg::VelocityCommand& c) { onCommand(c); }),
+        std::function<void(const msg::VelocityCommand&, const rd::Rejection&)>(
+            [this](const msg::VelocityCommand& c, const rd::Rejection&) { onBadCommand(c); }));
+    node_.subscribe(
+        rd::topics::kGripper,
+        std::function<void(const msg::GripperCommand&)>([this](const msg::GripperCommand& c) { onGripper(c); }),
+        std::function<void(const msg::GripperCommand&, const rd::Rejection&)>(
+            [this](const msg::GripperCommand& c, const rd::Rejection& why) {
+              // Answer a command we can correlate, so the controller does not wait for a grasp
+              // that will never happen; the command itself is not executed.
+              if (c.command_id() == 0 || !handled_.insert(c.command_id()).second) return;
+              reply(c.command_id(), false, "rejected: " + why.message);
+            }));
   }
 
   void publishSensors() {
@@ -194,6 +207,7 @@ class SimProcess {
   const std::optional<msg::VelocityCommand>& latest() const { return latest_; }
   Clock::time_point latestAt() const { return latest_at_; }
   std::uint64_t missed{0};
+  std::uint64_t rejected_commands{0};  ///< cmd_vel samples rejected by validate()
 
  private:
   void onCommand(const msg::VelocityCommand& c) {
@@ -203,11 +217,21 @@ class SimProcess {
     // Commands for other steps are late or early answers: lockstep ignores them.
   }
 
+  // A command with NaN or infinity (rejected by validate()) answers its step with zero
+  // velocity, as Simulator::setCommand refuses non-finite commands: the robot stops at once
+  // instead of the lockstep waiting its timeout for a command that will not come.
+  void onBadCommand(const msg::VelocityCommand& c) {
+    ++rejected_commands;
+    if (c.step() != sim_.robotState().step) return;
+    msg::VelocityCommand zero;
+    zero.header(c.header());
+    zero.step(c.step());
+    pending_ = zero;
+  }
+
   void onGripper(const msg::GripperCommand& c) {
-    if (c.command_id() == 0) {
-      reply(c.command_id(), false, "command_id 0 is invalid");
-      return;
-    }
+    // validate() has rejected command_id 0, unknown actions and object ids (rejected samples
+    // never get here).
     if (!handled_.insert(c.command_id()).second) return;  // a transient-local resend
     rimp::sim::GripperRequest request;
     request.action = c.action() == msg::GRIPPER_GRASP ? rimp::sim::GripperAction::Grasp
@@ -240,6 +264,13 @@ class SimProcess {
   Clock::time_point latest_at_{};
   std::set<std::uint64_t> handled_;
 };
+
+// Clamped (and, from in-process callers, refused) commands are counted in the summary; the log
+// says so too, rate-limited, since a controller that oversteers does it every step.
+void logCommand(rd::Node& node, std::uint64_t step, const rimp::sim::CommandResult& result) {
+  if (result.refused) node.warnLimited("cmd_vel refused", "step " + std::to_string(step) + ": " + result.reason);
+  if (result.clamped) node.warnLimited("cmd_vel clamped", "step " + std::to_string(step) + ": " + result.reason);
+}
 
 }  // namespace
 
@@ -330,11 +361,12 @@ int main(int argc, char** argv) {
           node.setState(msg::NODE_ACTIVE, "stepping");
           active = true;
         }
-        sim.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0);
+        logCommand(node, k, sim.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0));
       } else {
         const auto& latest = process.latest();
         const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand);
-        sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0);
+        logCommand(node, sim.robotState().step,
+                   sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0));
         next_tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
         while (!node.stopRequested() && Clock::now() < next_tick) {
           node.spinOnce(std::chrono::duration_cast<std::chrono::nanoseconds>(next_tick - Clock::now()));
@@ -351,14 +383,17 @@ int main(int argc, char** argv) {
     auto summary = sim.summaryJson();
     summary["scenario"] = scenario.knowledge.name;
     summary["missed_commands"] = process.missed;
+    summary["rejected_commands"] = process.rejected_commands;
     summary["mode"] = settings.lockstep ? "lockstep" : "realtime";
     if (options.randomize) summary["randomized_truth_seed"] = *options.randomize;
+    // Scenario and obstacle names are the user's bytes: a name that is not UTF-8 is written
+    // with U+FFFD in place of the bad bytes, never an exception (nlohmann type_error.316).
     if (!options.summary_path.empty()) {
       std::ofstream out(options.summary_path);
-      out << summary.dump(2) << "\n";
+      out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       if (!out) spdlog::error("rimp-sim: cannot write summary to {}", options.summary_path);
     }
-    std::cout << summary.dump() << std::endl;
+    std::cout << summary.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << std::endl;
   } catch (const rd::DdsError& e) {
     std::cerr << "rimp-sim: " << e.what() << "\n";
     return 2;

@@ -3,3 +3,24 @@ target_link_libraries(test_dds PRIVATE rimp::dds GTest::gtest_main rimp_warnings
 target_compile_definitions(test_dds PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # Each test process uses its own domain (RIMP_TEST_DOMAIN_BASE + offset in the test).
 gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
+
+add_executable(test_validate test_validate.cpp)
+target_link_libraries(test_validate PRIVATE rimp::dds GTest::gtest_main rimp_warnings)
+gtest_discover_tests(test_validate DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
+
+if(RIMP_FUZZ)
+  # One libFuzzer target per message type (CDR bytes -> deserialize -> validate -> JSON), and the
+  # tool that writes their seed corpora from real messages (deploy/fuzz.sh runs both).
+  foreach(message RobotState VelocityCommand GripperCommand GripperResult LaserScan ObjectMeasurements
+                  ObstacleDetections SimClock SymbolicAction ActionResult TaskStatus PlanRequest
+                  WaypointBundle ObjectBelief MapUpdate NodeStatus)
+    add_executable(fuzz_msg_${message} fuzz_message.cpp)
+    target_compile_definitions(fuzz_msg_${message} PRIVATE RIMP_FUZZ_MESSAGE=${message})
+    target_compile_options(fuzz_msg_${message} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_msg_${message} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_msg_${message} PRIVATE rimp::dds rimp_warnings)
+  endforeach()
+  add_executable(fuzz_seeds fuzz_seeds.cpp)
+  target_compile_definitions(fuzz_seeds PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_link_libraries(fuzz_seeds PRIVATE rimp::dds rimp::scenario rimp::sim rimp_warnings)
+endif()

@@ -1,5 +1,6 @@
 # Process-level tests: the real executables on their own DDS domains, loopback profile.
-add_executable(test_process test_sim_process.cpp test_cli_process.cpp test_services_process.cpp)
+add_executable(test_process test_sim_process.cpp test_cli_process.cpp test_services_process.cpp
+                            test_validation_process.cpp)
 target_link_libraries(test_process PRIVATE rimp::dds GTest::gtest_main nlohmann_json::nlohmann_json rimp_warnings)
 target_compile_definitions(test_process PRIVATE
   RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

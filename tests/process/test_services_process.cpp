@@ -190,7 +190,7 @@ TEST(InformativeProcess, AnswersValidRequestsAndRejectsInvalidOnesWithAReason) {
   requests->publish(r);
   ASSERT_TRUE(spinUntil(peer, [&] { return bundles.count(2) && bundles.count(3); }));
   EXPECT_EQ(bundles[2].outcome(), msg::PLAN_INVALID_REQUEST);
-  EXPECT_NE(bundles[2].reason().find("positive definite"), std::string::npos) << bundles[2].reason();
+  EXPECT_NE(bundles[2].reason().find("positive semi-definite"), std::string::npos) << bundles[2].reason();
   EXPECT_EQ(bundles[3].outcome(), msg::PLAN_INVALID_REQUEST);
   EXPECT_NE(bundles[3].reason().find("9"), std::string::npos) << bundles[3].reason();
 

@@ -734,6 +734,97 @@ TEST(Errors, ReleaseTargetOutsideItsRegionOrInsideAKnownObstacleIsRejected) {
   }
 }
 
+// ----- limits (scenario.hpp, limits; deploy/scenarios/README.md, "Limits") -----
+
+// A list of `n` copies of `entry` in YAML flow style.
+std::string flowList(std::size_t n, const std::string& entry) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < n; ++i) text += (i ? ", " : "") + entry;
+  return text + "]";
+}
+
+TEST(Limits, RaysBeyondTheLimitAreRejectedAtTheirPositionAndTheLimitItselfPasses) {
+  const std::string text = replaced(kBase, "  range: 3.0", "  range: 3.0\n  rays: 2000000000");
+  expectAt(expectDiagnostic(check(text), "sensor.rays", "the limit is 10000"), positionOf(text, "2000000000"));
+  const std::string at_limit = replaced(kBase, "  range: 3.0", "  range: 3.0\n  rays: " + std::to_string(limits::kRays));
+  EXPECT_TRUE(check(at_limit).empty()) << dump(check(at_limit));
+}
+
+TEST(Limits, TinyDtAndTooManyStepsAreRejected) {
+  {
+    const std::string text = kBase + "sim: {dt: 1e-300}\n";
+    expectAt(expectDiagnostic(check(text), "sim.dt", "the smallest step is 0.0001"), positionOf(text, "1e-300"));
+  }
+  {
+    const std::string text = kBase + "sim: {dt: 0.001, time_limit: 1e5}\n";  // 1e8 steps
+    expectAt(expectDiagnostic(check(text), "sim.time_limit", "steps; the limit is 1e+07"), positionOf(text, "1e5"));
+  }
+  {
+    const std::string text = kBase + "sim: {time_limit: 1e6}\n";  // with the default dt: 2e7 steps
+    expectDiagnostic(check(text), "sim.time_limit", "steps");
+  }
+  {
+    const std::string text = kBase + "sim: {dt: 1e-4, time_limit: 1000}\n";  // 1e7 steps: the limit
+    EXPECT_TRUE(check(text).empty()) << dump(check(text));
+  }
+}
+
+TEST(Limits, TooManyObjectsAreReportedOnceAtTheList) {
+  const std::string object = "{id: 1, radius: 0.1, prior: {mean: [2, 7], covariance: [[1, 0], [0, 1]]}}";
+  const std::string text =
+      replaced(kBase, "objects:\n  - id: 1", "objects: " + flowList(limits::kObjects + 1, object) + "\nunused:\n  - id: 1");
+  const auto diagnostics = check(text);
+  expectAt(expectDiagnostic(diagnostics, "objects", "has 1001 objects; the limit is 1000"),
+           positionOf(text, "[{id: 1"));
+}
+
+TEST(Limits, PolygonsWithTooManyVerticesAndTooManyPolygonsAreRejected) {
+  {
+    const std::string text = replaced(kBase, "vertices: [[4, 0], [4.4, 0], [4.4, 4], [4, 4]]",
+                                      "vertices: " + flowList(limits::kVertices + 1, "[4, 0]"));
+    expectAt(expectDiagnostic(check(text), "workspace.known[0].vertices", "has 1001 vertices; the limit is 1000"),
+             positionOf(text, "[[4, 0], [4, 0]"));
+  }
+  {
+    const std::string text = replaced(kBase, "  recognizable:\n    - name: crate\n      vertices: [[7, 5], [8, 5], [8, 5.5], [7.5, 5.5], [7.5, 6], [7, 6]]",
+                                      "  recognizable: " + flowList(limits::kPolygons + 1, "{name: c, vertices: [[7, 5], [8, 5], [8, 6]]}"));
+    expectDiagnostic(check(text), "truth.recognizable", "has 1001 entries; the limit is 1000");
+  }
+}
+
+TEST(Limits, PlannerAndControllerCountsHaveUpperBounds) {
+  const std::string text = kBase + "planner: {max_iterations: 2000000000, group_cap: 2000000000}\n"
+                                   "controller: {max_fix_episodes: 2000000000}\n";
+  const auto diagnostics = check(text);
+  expectAt(expectDiagnostic(diagnostics, "planner.max_iterations", "the limit is 10000000"),
+           positionOf(text, "2000000000"));
+  expectDiagnostic(diagnostics, "planner.group_cap", "the limit is 100000");
+  expectDiagnostic(diagnostics, "controller.max_fix_episodes", "the limit is 1000");
+}
+
+TEST(Limits, AFileBeyondOneMebibyteIsOneDiagnosticAtLineOne) {
+  const std::string big = kBase + "# " + std::string(limits::kFileBytes, 'x') + "\n";
+  const auto diagnostics = check(big);
+  ASSERT_EQ(diagnostics.size(), 1u) << dump(diagnostics);
+  EXPECT_EQ(diagnostics[0].line, 1);
+  EXPECT_EQ(diagnostics[0].column, 1);
+  EXPECT_NE(diagnostics[0].reason.find("the limit is 1048576 bytes"), std::string::npos) << diagnostics[0].reason;
+  const std::string path = ::testing::TempDir() + "/too_big.yaml";
+  std::ofstream(path) << big;
+  const auto from_file = validateFile(path);
+  ASSERT_EQ(from_file.size(), 1u) << dump(from_file);
+  EXPECT_EQ(from_file[0].format().rfind(path + ":1:1: the file is " + std::to_string(big.size()) + " bytes", 0), 0u)
+      << from_file[0].format();
+  EXPECT_THROW(loadKnowledge(path), ScenarioError);
+}
+
+TEST(Errors, StringsThatAreNotUtf8AreRejectedWithTheirPosition) {
+  const std::string text = replaced(kBase, "name: base", "name: \"caf\xE9\"");
+  expectAt(expectDiagnostic(check(text), "name", "is not valid UTF-8 (byte 0xE9 at offset 3)"), positionOf(text, "\"caf"));
+  const std::string utf8 = replaced(kBase, "name: base", "name: caf\xC3\xA9");
+  EXPECT_TRUE(check(utf8).empty()) << dump(check(utf8));
+}
+
 TEST(Errors, EveryProblemIsReportedAtOnceInFileOrder) {
   std::string text = replaced(kBase, "  range: 3.0", "  range: -3.0");
   text = replaced(text, "  - name: r2", "  - name: R2");

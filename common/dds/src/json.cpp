@@ -1,6 +1,7 @@
 #include "rimp/dds/json.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 namespace rimp::dds {
 namespace {
@@ -14,6 +15,11 @@ json matrix(const std::array<double, 4>& a) {
   return json::array({number(a[0]), number(a[1]), number(a[2]), number(a[3])});
 }
 
+// Every string of a message through validUtf8: JSON text is UTF-8, and nlohmann's dump() throws
+// (type_error.316) on anything else, which made `rimp echo` and `rimp record` exit on one bad
+// string from a peer.
+json str(const std::string& s) { return json(validUtf8(s)); }
+
 template <class Seq>
 json list(const Seq& items) {
   json out = json::array();
@@ -22,6 +28,50 @@ json list(const Seq& items) {
 }
 
 }  // namespace
+
+std::string validUtf8(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned char c = p[i];
+    std::size_t len = 0;
+    std::uint32_t code = 0;
+    if (c < 0x80) {
+      out.push_back(static_cast<char>(c));
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+      code = c & 0x1Fu;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      code = c & 0x0Fu;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      code = c & 0x07u;
+    }
+    bool ok = len > 0 && i + len <= n;
+    for (std::size_t k = 1; ok && k < len; ++k) {
+      if ((p[i + k] & 0xC0u) != 0x80u) ok = false;
+      code = (code << 6) | (p[i + k] & 0x3Fu);
+    }
+    // Overlong forms, UTF-16 surrogates and code points past U+10FFFF are not UTF-8 either.
+    if (ok && ((len == 3 && code < 0x800) || (len == 4 && (code < 0x10000 || code > 0x10FFFF)) ||
+               (code >= 0xD800 && code <= 0xDFFF)))
+      ok = false;
+    if (ok) {
+      out.append(s, i, len);
+      i += len;
+    } else {
+      out += "\xEF\xBF\xBD";  // U+FFFD REPLACEMENT CHARACTER, one per offending byte
+      ++i;
+    }
+  }
+  return out;
+}
 
 const char* toString(msg::GripperState v) {
   return v == msg::GRIPPER_OPEN ? "GRIPPER_OPEN" : v == msg::GRIPPER_CLOSED ? "GRIPPER_CLOSED" : "?";
@@ -99,9 +149,9 @@ json toJson(const msg::Point2& m) { return {{"x", number(m.x())}, {"y", number(m
 json toJson(const msg::Pose2& m) {
   return {{"x", number(m.x())}, {"y", number(m.y())}, {"psi", number(m.psi())}};
 }
-json toJson(const msg::Polygon& m) { return {{"name", m.name()}, {"vertices", list(m.vertices())}}; }
+json toJson(const msg::Polygon& m) { return {{"name", str(m.name())}, {"vertices", list(m.vertices())}}; }
 json toJson(const msg::Disk& m) {
-  return {{"name", m.name()}, {"center", toJson(m.center())}, {"radius", number(m.radius())}};
+  return {{"name", str(m.name())}, {"center", toJson(m.center())}, {"radius", number(m.radius())}};
 }
 json toJson(const msg::MapSnapshot& m) {
   return {{"revision", m.revision()}, {"boundary", toJson(m.boundary())},
@@ -122,7 +172,7 @@ json toJson(const msg::GripperCommand& m) {
 }
 json toJson(const msg::GripperResult& m) {
   return {{"header", toJson(m.header())}, {"command_id", m.command_id()},
-          {"accepted", m.accepted()}, {"reason", m.reason()}};
+          {"accepted", m.accepted()}, {"reason", str(m.reason())}};
 }
 json toJson(const msg::LaserScan& m) {
   json ranges = json::array();
@@ -148,19 +198,19 @@ json toJson(const msg::SimClock& m) {
 }
 json toJson(const msg::SymbolicAction& m) {
   return {{"header", toJson(m.header())}, {"action_id", m.action_id()}, {"kind", toString(m.kind())},
-          {"object_id", m.object_id()}, {"region", m.region()}, {"target", toJson(m.target())},
+          {"object_id", m.object_id()}, {"region", str(m.region())}, {"target", toJson(m.target())},
           {"automaton_state", m.automaton_state()}, {"next_state", m.next_state()}};
 }
 json toJson(const msg::ActionResult& m) {
   return {{"header", toJson(m.header())}, {"action_id", m.action_id()},
-          {"outcome", toString(m.outcome())}, {"reason", toString(m.reason())}, {"message", m.message()}};
+          {"outcome", toString(m.outcome())}, {"reason", toString(m.reason())}, {"message", str(m.message())}};
 }
 json toJson(const msg::TaskStatus& m) {
   return {{"header", toJson(m.header())}, {"automaton_state", m.automaton_state()},
           {"distance", m.distance()}, {"phase", toString(m.phase())},
-          {"current_action_id", m.current_action_id()}, {"current_action", m.current_action()},
-          {"blocked_actions", m.blocked_actions()}, {"message", m.message()},
-          {"last_result_id", m.last_result_id()}, {"controller_state", m.controller_state()}};
+          {"current_action_id", m.current_action_id()}, {"current_action", str(m.current_action())},
+          {"blocked_actions", str(m.blocked_actions())}, {"message", str(m.message())},
+          {"last_result_id", m.last_result_id()}, {"controller_state", str(m.controller_state())}};
 }
 json toJson(const msg::PlanRequest& m) {
   json priors = json::array();
@@ -181,7 +231,7 @@ json toJson(const msg::WaypointBundle& m) {
   }
   const auto& s = m.statistics();
   return {{"header", toJson(m.header())}, {"request_id", m.request_id()}, {"object_id", m.object_id()},
-          {"outcome", toString(m.outcome())}, {"reason", m.reason()}, {"waypoints", waypoints},
+          {"outcome", toString(m.outcome())}, {"reason", str(m.reason())}, {"waypoints", waypoints},
           {"grasp_point", toJson(m.grasp_point())},
           {"statistics", {{"iterations", s.iterations()}, {"nodes", s.nodes()},
                           {"time_to_first_solution", number(s.time_to_first_solution())},
@@ -194,8 +244,12 @@ json toJson(const msg::ObjectBelief& m) {
 }
 json toJson(const msg::MapUpdate& m) { return {{"header", toJson(m.header())}, {"world_map", toJson(m.world_map())}}; }
 json toJson(const msg::NodeStatus& m) {
-  return {{"header", toJson(m.header())}, {"node", m.node()}, {"state", toString(m.state())},
-          {"heartbeat", m.heartbeat()}, {"pid", m.pid()}, {"message", m.message()}};
+  json rejections = json::array();
+  for (const auto& r : m.rejections())
+    rejections.push_back({{"topic", str(r.topic())}, {"reason", str(r.reason())}, {"count", r.count()}});
+  return {{"header", toJson(m.header())}, {"node", str(m.node())}, {"state", toString(m.state())},
+          {"heartbeat", m.heartbeat()}, {"pid", m.pid()}, {"message", str(m.message())},
+          {"rejections", rejections}};
 }
 
 }  // namespace rimp::dds

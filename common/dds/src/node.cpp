@@ -354,7 +354,37 @@ void Node::publishStatus() {
   status.heartbeat(++heartbeat_);
   status.pid(static_cast<int32_t>(::getpid()));
   status.message(state_message_);
+  for (const auto& [key, count] : rejections_) {
+    if (status.rejections().size() >= message_limits::kRejectionCounters) break;
+    msg::RejectionCount c;
+    c.topic(key.first);
+    c.reason(key.second);
+    c.count(count);
+    status.rejections().push_back(c);
+  }
   status_writer_->publish(status);
+}
+
+void Node::reject(const std::string& topic, const Rejection& rejection) {
+  ++rejections_[{topic, rejection.reason}];
+  const std::uint64_t events = log_limiter_.admit(topic + " " + rejection.reason);
+  if (events == 0) return;
+  if (events == 1) {
+    spdlog::warn("{}: rejected a sample on {} ({}): {}", name_, topic, rejection.reason, rejection.message);
+  } else {
+    spdlog::warn("{}: rejected {} samples on {} ({}) since the last report; the latest: {}", name_, events, topic,
+                 rejection.reason, rejection.message);
+  }
+}
+
+void Node::warnLimited(const std::string& key, const std::string& message) {
+  const std::uint64_t events = log_limiter_.admit("warn " + key);
+  if (events == 0) return;
+  if (events == 1) {
+    spdlog::warn("{}: {}", name_, message);
+  } else {
+    spdlog::warn("{}: {} ({} times since the last report)", name_, message, events);
+  }
 }
 
 int Node::matchedReaders(fdds::DataWriter* writer) {

@@ -14,7 +14,7 @@
 //   sensor:
 //     range: > 0                          sensing range of scanner and camera [m]
 //     fov: (0, 2 pi]                      field of view centred on the heading [rad]
-//     rays: integer >= 1                  range-scanner rays
+//     rays: integer 1..10000              range-scanner rays
 //     noise_fraction: >= 0                camera noise std / distance (paper: 0.05)
 //     noise_floor: > 0                    camera noise std floor [m] (keeps R positive definite)
 //     scan_noise_std: >= 0                range-scanner noise std [m]
@@ -37,7 +37,7 @@
 //   controller: {k_v, k_omega, epsilon, varepsilon, mu1, mu2, p, goal_tolerance,
 //                waypoint_tolerance, stall_time (all > 0), max_fix_episodes >= 0}
 //   sim: {dt, time_limit, lockstep_timeout, grasp_tolerance (all > 0), grasp_facing in (0, pi],
-//         seed >= 0}
+//         seed >= 0}; dt >= 1e-4, time_limit / dt <= 1e7
 //   truth:                             R  what only the simulator reads
 //     objects: [{id, position: [x, y]}]   R  one entry per object
 //     unknown_obstacles:                     strictly convex polygons or disks
@@ -52,6 +52,9 @@
 // centroid (the release target) inside them and outside every known obstacle, no obstacle
 // entirely outside the workspace, unique names and ids, truth ids matching the object ids.
 //
+// Every count and size has an upper bound (scenario.hpp, limits; the README's "Limits"), and
+// every string must be valid UTF-8.
+//
 // Every problem becomes one Diagnostic (file, 1-based line and column from YAML::Mark, dotted key
 // path, reason); nothing stops at the first problem, so a user fixes a file in one pass.
 #include "rimp/scenario/scenario.hpp"
@@ -64,6 +67,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -349,6 +353,28 @@ bool readInt(Report& report, const YAML::Node& node, const std::string& path, in
   return true;
 }
 
+// The documented upper bounds (scenario.hpp, limits; deploy/scenarios/README.md, "Limits").
+std::string limitReason(const std::string& what, std::size_t limit) {
+  return "has " + what + "; the limit is " + std::to_string(limit) +
+         " (see \"Limits\" in deploy/scenarios/README.md)";
+}
+
+bool atMost(Report& report, const YAML::Node& node, const std::string& path, int value, int limit) {
+  if (value <= limit) return true;
+  report.add(node, path,
+             "is " + std::to_string(value) + "; the limit is " + std::to_string(limit) +
+                 " (see \"Limits\" in deploy/scenarios/README.md)");
+  return false;
+}
+
+// A list with more entries than its limit is reported once, at the list, and not read further.
+bool listWithin(Report& report, const YAML::Node& node, const std::string& path, std::size_t limit,
+                const char* entries) {
+  if (!node.IsSequence() || node.size() <= limit) return true;
+  report.add(node, path, limitReason(std::to_string(node.size()) + " " + entries, limit));
+  return false;
+}
+
 bool readSeed(Report& report, const YAML::Node& node, const std::string& path,
               std::uint64_t& out) {
   if (!node.IsScalar() || node.Tag() == "!" || !plainInteger(node.Scalar(), false)) {
@@ -377,10 +403,39 @@ bool readBool(Report& report, const YAML::Node& node, const std::string& path, b
   return false;
 }
 
+// Offset of the first byte that is not part of valid UTF-8 (YAML text is Unicode; names end
+// up in logs, DDS strings and JSON summaries), or nothing.
+std::optional<std::size_t> invalidUtf8(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned c = p[i];
+    std::size_t len = c < 0x80 ? 1 : (c >= 0xC2 && c <= 0xDF) ? 2 : (c >= 0xE0 && c <= 0xEF) ? 3
+                                                           : (c >= 0xF0 && c <= 0xF4) ? 4 : 0;
+    if (len == 0 || i + len > s.size()) return i;
+    unsigned code = len == 1 ? c : c & (0x7Fu >> len);
+    for (std::size_t k = 1; k < len; ++k) {
+      if ((p[i + k] & 0xC0u) != 0x80u) return i;
+      code = (code << 6) | (p[i + k] & 0x3Fu);
+    }
+    if ((len == 3 && code < 0x800) || (len == 4 && (code < 0x10000 || code > 0x10FFFF)) ||
+        (code >= 0xD800 && code <= 0xDFFF))
+      return i;
+    i += len;
+  }
+  return std::nullopt;
+}
+
 bool readString(Report& report, const YAML::Node& node, const std::string& path,
                 std::string& out, bool allow_empty) {
   if (!node.IsScalar()) {
     report.add(node, path, "expected a string, got " + describe(node));
+    return false;
+  }
+  if (const auto bad = invalidUtf8(node.Scalar())) {
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(node.Scalar()[*bad]));
+    report.add(node, path, std::string("is not valid UTF-8 (byte ") + byte + " at offset " +
+                               std::to_string(*bad) + "); save the file as UTF-8");
     return false;
   }
   if (!allow_empty && node.Scalar().find_first_not_of(" \t\r\n") == std::string::npos) {
@@ -451,6 +506,7 @@ bool readPolygon(Report& report, const YAML::Node& node, const std::string& path
     report.add(node, path, "expected a polygon [[x, y], ...], got " + describe(node));
     return false;
   }
+  if (!listWithin(report, node, path, limits::kVertices, "vertices")) return false;
   Polygon polygon;
   bool ok = true;
   for (std::size_t i = 0; i < node.size(); ++i) {
@@ -599,6 +655,13 @@ class Loader {
   explicit Loader(const std::string& file) : report_(file), file_(file) {}
 
   std::vector<Diagnostic> run(const std::string& text, ScenarioWithTruth* out) {
+    if (text.size() > limits::kFileBytes) {
+      // Not parsed at all: a file this size is not a scenario someone wrote.
+      report_.add(Where{1, 1, ""}, "the file is " + std::to_string(text.size()) +
+                                       " bytes; the limit is " + std::to_string(limits::kFileBytes) +
+                                       " bytes (see \"Limits\" in deploy/scenarios/README.md)");
+      return report_.take();
+    }
     YAML::Node root;
     std::optional<YAML::Mark> second_document;
     try {
@@ -720,7 +783,12 @@ class Loader {
           sensor.fov = fov;
       }
     }
-    if (const auto* n = map.get("rays")) readInt(report_, *n, map.path("rays"), sensor.rays, 1);
+    if (const auto* n = map.get("rays")) {
+      int rays = sensor.rays;
+      if (readInt(report_, *n, map.path("rays"), rays, 1) &&
+          atMost(report_, *n, map.path("rays"), rays, limits::kRays))
+        sensor.rays = rays;
+    }
     real(map, "noise_fraction", sensor.noise_fraction, Range::NonNegative);
     real(map, "noise_floor", sensor.noise_floor, Range::Positive);
     real(map, "scan_noise_std", sensor.scan_noise_std, Range::NonNegative);
@@ -737,6 +805,7 @@ class Loader {
                   "expected a list of {name, " + polygon_key + "} entries, got " + describe(node));
       return;
     }
+    if (!listWithin(report_, node, path, limits::kPolygons, "entries")) return;
     for (std::size_t i = 0; i < node.size(); ++i) {
       const std::string entry_path = indexed(path, i);
       MapView map(report_, node[i], entry_path, {"name", polygon_key});
@@ -811,6 +880,7 @@ class Loader {
                                           describe(node));
       return;
     }
+    if (!listWithin(report_, node, "objects", limits::kObjects, "objects")) return;
     for (std::size_t i = 0; i < node.size(); ++i) {
       const std::string path = indexed("objects", i);
       MapView map(report_, node[i], path, {"id", "radius", "prior"});
@@ -857,15 +927,23 @@ class Loader {
     real(map, "step", p.step, Range::Positive);
     real(map, "p_v", p.p_v, Range::OpenUnit);
     real(map, "p_u", p.p_u, Range::OpenUnit);
-    if (const auto* n = map.get("group_cap"))
-      readInt(report_, *n, map.path("group_cap"), p.group_cap, 0);
+    if (const auto* n = map.get("group_cap")) {
+      int cap = p.group_cap;
+      if (readInt(report_, *n, map.path("group_cap"), cap, 0) &&
+          atMost(report_, *n, map.path("group_cap"), cap, limits::kGroupCap))
+        p.group_cap = cap;
+    }
     if (const auto* n = map.get("allow_stay"))
       readBool(report_, *n, map.path("allow_stay"), p.allow_stay);
     if (const auto* n = map.get("check_segments"))
       readBool(report_, *n, map.path("check_segments"), p.check_segments);
     real(map, "time_budget", p.time_budget, Range::Positive);
-    if (const auto* n = map.get("max_iterations"))
-      readInt(report_, *n, map.path("max_iterations"), p.max_iterations, 1);
+    if (const auto* n = map.get("max_iterations")) {
+      int iterations = p.max_iterations;
+      if (readInt(report_, *n, map.path("max_iterations"), iterations, 1) &&
+          atMost(report_, *n, map.path("max_iterations"), iterations, limits::kMaxIterations))
+        p.max_iterations = iterations;
+    }
     if (const auto* n = map.get("first_solution"))
       readBool(report_, *n, map.path("first_solution"), p.first_solution);
     if (const auto* n = map.get("seed")) readSeed(report_, *n, map.path("seed"), p.seed);
@@ -886,8 +964,12 @@ class Loader {
     real(map, "p", c.p, Range::Positive);
     real(map, "goal_tolerance", c.goal_tolerance, Range::Positive);
     real(map, "waypoint_tolerance", c.waypoint_tolerance, Range::Positive);
-    if (const auto* n = map.get("max_fix_episodes"))
-      readInt(report_, *n, map.path("max_fix_episodes"), c.max_fix_episodes, 0);
+    if (const auto* n = map.get("max_fix_episodes")) {
+      int episodes = c.max_fix_episodes;
+      if (readInt(report_, *n, map.path("max_fix_episodes"), episodes, 0) &&
+          atMost(report_, *n, map.path("max_fix_episodes"), episodes, limits::kFixEpisodes))
+        c.max_fix_episodes = episodes;
+    }
     real(map, "stall_time", c.stall_time, Range::Positive);
   }
 
@@ -897,8 +979,20 @@ class Loader {
                  "seed"});
     if (!map.ok()) return;
     SimParams& s = knowledge().sim;
-    real(map, "dt", s.dt, Range::Positive);
-    real(map, "time_limit", s.time_limit, Range::Positive);
+    bool dt_ok = real(map, "dt", s.dt, Range::Positive);
+    if (const auto* n = map.get("dt"); n && dt_ok && s.dt < limits::kMinDt) {
+      report_.add(*n, map.path("dt"),
+                  "is " + number(s.dt) + " s; the smallest step is " + number(limits::kMinDt) +
+                      " s (see \"Limits\" in deploy/scenarios/README.md)");
+      dt_ok = false;
+    }
+    const bool limit_ok = real(map, "time_limit", s.time_limit, Range::Positive);
+    if (dt_ok && limit_ok && s.time_limit / s.dt > limits::kSteps) {
+      const auto* n = map.get("time_limit") ? map.get("time_limit") : map.get("dt");
+      report_.add(*n, map.path(map.get("time_limit") ? "time_limit" : "dt"),
+                  "time_limit / dt is " + number(s.time_limit / s.dt) + " steps; the limit is " +
+                      number(limits::kSteps) + " (see \"Limits\" in deploy/scenarios/README.md)");
+    }
     real(map, "lockstep_timeout", s.lockstep_timeout, Range::Positive);
     real(map, "grasp_tolerance", s.grasp_tolerance, Range::Positive);
     if (const auto* n = map.get("grasp_facing")) {
@@ -940,6 +1034,7 @@ class Loader {
                   "expected a list of {id, position} entries, got " + describe(node));
       return;
     }
+    if (!listWithin(report_, node, "truth.objects", limits::kObjects, "entries")) return;
     parse_.truth_objects_given = true;
     for (std::size_t i = 0; i < node.size(); ++i) {
       const std::string path = indexed("truth.objects", i);
@@ -967,6 +1062,7 @@ class Loader {
                       describe(node));
       return;
     }
+    if (!listWithin(report_, node, path, limits::kPolygons, "entries")) return;
     for (std::size_t i = 0; i < node.size(); ++i) {
       const std::string entry_path = indexed(path, i);
       MapView map(report_, node[i], entry_path, {"name", "polygon", "disk"});
@@ -1291,9 +1387,23 @@ std::string readFile(const std::string& path, std::vector<Diagnostic>& diagnosti
         {path, 0, 0, "", std::string("cannot open the scenario file: ") + std::strerror(errno)});
     return {};
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  // Never more than the limit plus one byte in memory: a pipe or /dev/zero has no size.
+  const auto tooLarge = [&](const std::string& size) {
+    diagnostics.push_back({path, 1, 1, "",
+                           "the file is " + size + " bytes; the limit is " +
+                               std::to_string(limits::kFileBytes) +
+                               " bytes (see \"Limits\" in deploy/scenarios/README.md)"});
+    return std::string{};
+  };
+  std::error_code error;
+  const auto size = std::filesystem::file_size(path, error);
+  if (!error && size > limits::kFileBytes) return tooLarge(std::to_string(size));
+  std::string text;
+  char buffer[65536];
+  while (text.size() <= limits::kFileBytes && in.read(buffer, sizeof buffer).gcount() > 0)
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+  if (text.size() > limits::kFileBytes) return tooLarge("more than " + std::to_string(limits::kFileBytes));
+  return text;
 }
 
 ScenarioWithTruth loadOrThrow(const std::string& text, const std::string& file_name) {

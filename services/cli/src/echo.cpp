@@ -47,7 +47,8 @@ int echo(const Args& args) {
     using T = typename std::decay_t<decltype(t)>::Message;
     if (found || !matches(t.name)) return;
     found = true;
-    node.subscribe(t, std::function<void(const T&)>([&](const T& m) {
+    // Unchecked: echo shows what is on the wire, malformed samples included.
+    node.subscribeUnchecked(t, std::function<void(const T&)>([&](const T& m) {
       std::cout << dds::toJson(m).dump() << "\n" << std::flush;
       if (++received == count) node.requestStop();
     }));

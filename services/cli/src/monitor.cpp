@@ -108,6 +108,10 @@ int monitor(const Args& args) {
     // Replans are the paper's conditions (i)-(iii) and stalls; initial and Fix-mode plans are not.
     if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert(r.request_id());
   }));
+  // Its own NodeStatus, so what it rejected (malformed statuses, clocks, beliefs) is counted
+  // where every process's rejections are.
+  node.enableStatus();
+  node.setState(msg::NODE_READY, "monitoring");
   auto last_print = std::chrono::steady_clock::now();
   const bool tty = isatty(fileno(stdout));
   while (node.spinOnce(std::chrono::milliseconds(50))) {

@@ -65,7 +65,8 @@ int record(const Args& args) {
     const auto channel = writer->addChannel(schema, t.name, "json",
                                             {{"dds_qos_kind", dds::toString(t.kind)}, {"dds_type", type}});
     ++topics;
-    node.subscribe(t, std::function<void(const T&)>([&, channel](const T& m) {
+    // Unchecked: a recording keeps what was on the wire, malformed samples included.
+    node.subscribeUnchecked(t, std::function<void(const T&)>([&, channel](const T& m) {
       if (!failure.empty()) return;
       const auto wall = std::chrono::duration_cast<std::chrono::nanoseconds>(
           std::chrono::system_clock::now().time_since_epoch());

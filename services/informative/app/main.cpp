@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <condition_variable>
 #include <fstream>
 #include <iostream>
@@ -37,6 +38,16 @@ class PlannerWorker {
     interrupt_.store(true);
     cv_.notify_all();
     thread_.join();
+  }
+
+  /// Answers a request that failed validation at the DDS edge without planning it.
+  void refuse(const msg::PlanRequest& request, const std::string& reason) {
+    rimp::informative::PlanResult result;
+    result.outcome = rimp::informative::PlanOutcome::invalid_request;
+    result.reason = reason;
+    auto bundle = rimp::informative_app::toMsg(request.request_id(), request.object_id(), result);
+    std::lock_guard<std::mutex> lock(publish_mutex_);
+    writer_->publish(bundle);
   }
 
   void submit(const msg::PlanRequest& request) {
@@ -151,18 +162,25 @@ int main(int argc, char** argv) {
     auto writer = node.createWriter(rd::topics::kWaypoints);
     PlannerWorker worker(knowledge, writer, export_dir);
     std::set<std::uint64_t> handled;
-    node.subscribe(rd::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>(
-                                                 [&](const msg::PlanRequest& request) {
-      if (request.request_id() == 0) {
-        spdlog::warn("rimp-informative: ignoring a PlanRequest with request_id 0 (invalid)");
-        return;
-      }
-      // Transient-local history is replayed to a restarted planner: answer each id once.
-      if (!handled.insert(request.request_id()).second) return;
-      // The planner has no clock of its own: its answers carry the sim time of the request.
-      node.setSimTime(request.header().stamp());
-      worker.submit(request);
-    }));
+    // Requests are validated at the DDS edge (rimp/dds/validate.hpp: request_id 0, NaN,
+    // non-PSD covariances, unknown object ids, oversized maps); a rejected request with an id
+    // is answered PLAN_INVALID_REQUEST with the reason, never planned.
+    node.setValidation(rd::ValidationContext{static_cast<int>(knowledge.objects.size())});
+    node.subscribe(
+        rd::topics::kPlanRequest,
+        std::function<void(const msg::PlanRequest&)>([&](const msg::PlanRequest& request) {
+          // Transient-local history is replayed to a restarted planner: answer each id once.
+          if (!handled.insert(request.request_id()).second) return;
+          // The planner has no clock of its own: its answers carry the sim time of the request.
+          node.setSimTime(request.header().stamp());
+          worker.submit(request);
+        }),
+        std::function<void(const msg::PlanRequest&, const rd::Rejection&)>(
+            [&](const msg::PlanRequest& request, const rd::Rejection& why) {
+              if (request.request_id() == 0 || !handled.insert(request.request_id()).second) return;
+              if (std::isfinite(request.header().stamp())) node.setSimTime(request.header().stamp());
+              worker.refuse(request, why.message);
+            }));
     const auto& p = knowledge.planner;
     spdlog::info("rimp-informative: parameters step={} p_v={} p_u={} group_cap={} allow_stay={} check_segments={} "
                  "time_budget={} max_iterations={} first_solution={} seed={} eps={}",

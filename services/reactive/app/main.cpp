@@ -35,8 +35,19 @@ class ReactiveProcess {
     belief_ = node_.createWriter(rd::topics::kBelief);
     map_ = node_.createWriter(rd::topics::kMap);
     result_ = node_.createWriter(rd::topics::kResult);
-    node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
-                                             [this](const msg::SymbolicAction& a) { onAction(a); }));
+    // Every input is validated at the DDS edge (rimp/dds/validate.hpp) against this scenario's
+    // object ids; a rejected action is still answered, so the symbolic controller moves on.
+    node_.setValidation(rd::ValidationContext{static_cast<int>(knowledge_.objects.size())});
+    node_.subscribe(
+        rd::topics::kAction,
+        std::function<void(const msg::SymbolicAction&)>([this](const msg::SymbolicAction& a) { onAction(a); }),
+        std::function<void(const msg::SymbolicAction&, const rd::Rejection&)>(
+            [this](const msg::SymbolicAction& a, const rd::Rejection& why) {
+              if (a.action_id() == 0) return;  // nothing to answer
+              engage();
+              if (!handled_actions_.insert(a.action_id()).second) return;
+              refuseAction(a.action_id(), why.message);
+            }));
     // The velocity writer appears only with the first action (onAction): until then rimp-sim
     // sees no controller and, in lockstep, holds time still, so no sim time passes while the
     // processes start, however long discovery takes (the symbolic controller's first action can
@@ -105,17 +116,21 @@ class ReactiveProcess {
     if (!handled_actions_.insert(a.action_id()).second) return;  // transient-local replay
     const std::string problem = rimp::reactive_app::checkAction(a, knowledge_);
     if (!problem.empty()) {
-      spdlog::error("rimp-reactive: rejecting action {}: {}", a.action_id(), problem);
-      msg::ActionResult r;
-      r.action_id(a.action_id());
-      r.outcome(msg::OUTCOME_FAILED);
-      r.reason(msg::FAILURE_INVALID_ACTION);
-      r.message(problem);
-      result_->publish(r);
+      refuseAction(a.action_id(), problem);
       return;
     }
     executor_.startAction(rimp::reactive_app::fromMsg(a));
     releaseHold();
+  }
+
+  void refuseAction(std::uint64_t action_id, const std::string& problem) {
+    spdlog::error("rimp-reactive: rejecting action {}: {}", action_id, problem);
+    msg::ActionResult r;
+    r.action_id(action_id);
+    r.outcome(msg::OUTCOME_FAILED);
+    r.reason(msg::FAILURE_INVALID_ACTION);
+    r.message(problem);
+    result_->publish(r);
   }
 
   // Lockstep: the command of the held step goes out once the peer answered (see runStep).

@@ -37,6 +37,9 @@ class SymbolicProcess {
                   std::string state_file)
       : knowledge_(knowledge), controller_(std::move(controller)), node_(node), state_file_(std::move(state_file)) {
     loadStateFile();
+    // Every input is validated at the DDS edge (rimp/dds/validate.hpp) against this scenario's
+    // object ids: a forged or broken result, belief or state is counted, logged and not used.
+    node_.setValidation(rd::ValidationContext{static_cast<int>(knowledge_.objects.size())});
     action_ = node_.createWriter(rd::topics::kAction);
     status_ = node_.createWriter(rd::topics::kTaskStatus);
     node_.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(

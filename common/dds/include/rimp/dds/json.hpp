@@ -1,12 +1,19 @@
 // Every message of the contract as JSON (for `rimp echo`, recordings and logs). Field names
-// are the IDL member names; enums are written as their IDL names.
+// are the IDL member names; enums are written as their IDL names. Strings that are not valid
+// UTF-8 (a peer may send any bytes) have each offending byte replaced by U+FFFD, so the JSON
+// always dumps; NaN and infinities are written as null.
 #pragma once
 
 #include "rimp/dds/topics.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <string>
+
 namespace rimp::dds {
+
+/// `s` with every byte that is not part of a valid UTF-8 sequence replaced by U+FFFD.
+std::string validUtf8(const std::string& s);
 
 nlohmann::json toJson(const msg::Header& m);
 nlohmann::json toJson(const msg::Point2& m);

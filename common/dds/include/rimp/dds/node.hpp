@@ -7,6 +7,7 @@
 #pragma once
 
 #include "rimp/dds/topics.hpp"
+#include "rimp/dds/validate.hpp"
 
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -20,6 +21,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -97,10 +99,35 @@ class Node {
   template <class T>
   std::shared_ptr<Writer<T>> createWriter(const Topic<T>& topic);
 
-  /// The callback runs on the spin() thread for every valid sample taken. Returns the reader
-  /// (owned by the node) for status queries such as matchedWriters().
+  /// The callback runs on the spin() thread for every valid sample taken that passes
+  /// validate(sample, validation()) and the per-writer header.seq check; a sample that fails is
+  /// counted (NodeStatus.rejections), logged (rate-limited) and never reaches `callback`.
+  /// `on_reject` (optional) hears of content rejections, so a receiver can answer a request it
+  /// will not execute (a refused GripperCommand, an invalid PlanRequest); it is not called for
+  /// seq rejections (replays and forgeries get no answer). Returns the reader (owned by the
+  /// node) for status queries such as matchedWriters().
   template <class T>
-  fdds::DataReader* subscribe(const Topic<T>& topic, std::function<void(const T&)> callback);
+  fdds::DataReader* subscribe(const Topic<T>& topic, std::function<void(const T&)> callback,
+                              std::function<void(const T&, const Rejection&)> on_reject = nullptr);
+
+  /// Every sample as it came, unvalidated: for tools whose job is to show what is on the wire
+  /// (rimp echo, rimp record). Nothing that acts on a sample uses this.
+  template <class T>
+  fdds::DataReader* subscribeUnchecked(const Topic<T>& topic, std::function<void(const T&)> callback);
+
+  /// What subscribe() validates against (the scenario's object count); set it before spinning.
+  void setValidation(const ValidationContext& context) { validation_ = context; }
+  const ValidationContext& validation() const { return validation_; }
+
+  /// Counts a rejected sample of `topic` and logs it, rate-limited per (topic, reason). Public
+  /// so a receiver's own checks (beyond validate()) are counted and logged the same way.
+  void reject(const std::string& topic, const Rejection& rejection);
+  /// Rejections so far per (topic, reason).
+  const std::map<std::pair<std::string, std::string>, std::uint64_t>& rejections() const { return rejections_; }
+
+  /// A warning that may repeat every step (a clamped command): logged the first time per key,
+  /// then at most once per second with the number of occurrences.
+  void warnLimited(const std::string& key, const std::string& message);
 
   /// A periodic callback on the spin() thread (wall-clock period).
   void addTimer(std::chrono::nanoseconds period, std::function<void()> callback);
@@ -158,6 +185,9 @@ class Node {
   msg::NodeState state_{msg::NODE_STARTING};
   std::string state_message_;
   std::uint64_t heartbeat_{0};
+  ValidationContext validation_;
+  std::map<std::pair<std::string, std::string>, std::uint64_t> rejections_;
+  RateLimiter log_limiter_;
 };
 
 /// Blocks SIGINT/SIGTERM in every thread (construct it first thing in main, before any thread
@@ -200,8 +230,53 @@ std::shared_ptr<Writer<T>> Node::createWriter(const Topic<T>& topic) {
   return std::make_shared<Writer<T>>(*this, w);
 }
 
+namespace detail {
+inline SequenceTracker::WriterId writerOf(const fdds::SampleInfo& info) {
+  const auto& guid = info.sample_identity.writer_guid();
+  SequenceTracker::WriterId id{};
+  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), id.begin());
+  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), id.begin() + 12);
+  return id;
+}
+inline SequenceTracker::InstanceId instanceOf(const fdds::SampleInfo& info) {
+  SequenceTracker::InstanceId id{};
+  for (std::size_t i = 0; i < id.size(); ++i) id[i] = info.instance_handle.value[i];
+  return id;
+}
+}  // namespace detail
+
 template <class T>
-fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(const T&)> callback) {
+fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(const T&)> callback,
+                                  std::function<void(const T&, const Rejection&)> on_reject) {
+  fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
+  fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
+  auto tracker = std::make_shared<SequenceTracker>();
+  const std::string name = topic.name;
+  attach(
+      reader,
+      [this, reader, name, tracker, callback = std::move(callback), on_reject = std::move(on_reject)]() {
+        T sample;
+        fdds::SampleInfo info;
+        while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          if (auto bad = tracker->check(detail::writerOf(info), sample.header().seq(), detail::instanceOf(info))) {
+            reject(name, *bad);
+            continue;
+          }
+          if (auto bad = validate(sample, validation_)) {
+            reject(name, *bad);
+            if (on_reject) on_reject(sample, *bad);
+            continue;
+          }
+          callback(sample);
+        }
+      },
+      topic.name);
+  return reader;
+}
+
+template <class T>
+fdds::DataReader* Node::subscribeUnchecked(const Topic<T>& topic, std::function<void(const T&)> callback) {
   fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
   fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
   attach(

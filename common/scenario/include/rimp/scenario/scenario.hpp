@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -24,6 +25,24 @@ using geometry::Disk;
 using geometry::Polygon;
 using geometry::Pose2;
 using geometry::Vec2;
+
+/// Upper bounds of every count and size in a scenario file, checked by the loader with the
+/// file:line:column of the offending key (deploy/scenarios/README.md, "Limits", says why each is
+/// where it is). Each is far beyond any run the system is built for; they exist so a typo
+/// (`rays: 2000000000`, `dt: 1e-300`) is an error at load time instead of a process that
+/// computes for days.
+namespace limits {
+inline constexpr std::size_t kFileBytes = 1 << 20;  ///< 1 MiB per file
+inline constexpr int kRays = 10000;                 ///< sensor.rays
+inline constexpr std::size_t kObjects = 1000;       ///< objects (and truth.objects)
+inline constexpr std::size_t kVertices = 1000;      ///< vertices of one polygon
+inline constexpr std::size_t kPolygons = 1000;      ///< entries of known, regions, unknown_obstacles, recognizable
+inline constexpr double kMinDt = 1e-4;              ///< sim.dt lower bound [s] (10 kHz)
+inline constexpr double kSteps = 1e7;               ///< sim.time_limit / sim.dt
+inline constexpr int kMaxIterations = 10000000;     ///< planner.max_iterations
+inline constexpr int kGroupCap = 100000;            ///< planner.group_cap
+inline constexpr int kFixEpisodes = 1000;           ///< controller.max_fix_episodes
+}  // namespace limits
 
 struct RobotSpec {
   double radius{0.25};          ///< disk radius r [m]
