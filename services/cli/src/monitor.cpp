@@ -98,6 +98,10 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
     if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert(r.request_id());
     progress.replans = replans.size();
   }));
+  // Its own NodeStatus, so what it rejected (malformed statuses, clocks, beliefs) is counted
+  // where every process's rejections are.
+  node.enableStatus();
+  node.setState(msg::NODE_READY, "monitoring");
   auto last_print = std::chrono::steady_clock::now();
   ChangedLines lines;
   const bool tty = isatty(fileno(stdout));

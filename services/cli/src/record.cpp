@@ -66,7 +66,8 @@ int runRecord(const RecordOptions& options) {
       // A minimal JSON Schema per type: the fields are those of the IDL (see rimp/dds/json.hpp).
       const auto schema = writer->addSchema(type, "jsonschema", R"({"title":")" + type + R"(","type":"object"})");
       const auto channel = writer->addChannel(schema, t.name, "json", metadata);
-      node.subscribe(t, std::function<void(const T&)>([&, channel](const T& m) {
+      // Unchecked: a recording keeps what was on the wire, malformed samples included.
+      node.subscribeUnchecked(t, std::function<void(const T&)>([&, channel](const T& m) {
         if (!failure.empty()) return;
         try {
           writer->write(channel, static_cast<std::uint32_t>(m.header().seq()), nanoseconds(m.header().stamp()),
