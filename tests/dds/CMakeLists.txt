@@ -22,5 +22,9 @@ if(RIMP_FUZZ)
   endforeach()
   add_executable(fuzz_seeds fuzz_seeds.cpp)
   target_compile_definitions(fuzz_seeds PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  target_link_libraries(fuzz_seeds PRIVATE rimp::dds rimp::scenario rimp::sim rimp_warnings)
+  # A plain program, but the libraries it links carry the fuzzers' coverage hooks: their
+  # runtime without libFuzzer's main.
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libclang_rt.fuzzer_no_main-x86_64.a
+                  OUTPUT_VARIABLE rimp_fuzzer_no_main OUTPUT_STRIP_TRAILING_WHITESPACE)
+  target_link_libraries(fuzz_seeds PRIVATE rimp::dds rimp::scenario rimp::sim ${rimp_fuzzer_no_main} rimp_warnings)
 endif()

@@ -5,6 +5,7 @@
 // accepts serializes back to bytes that deserialize to an accepted message; toJson(...).dump()
 // never throws (strings that are not UTF-8 included). Never a crash, hang or huge allocation.
 #include "rimp/dds/json.hpp"
+#include "rimp/dds/node.hpp"
 #include "rimp/dds/validate.hpp"
 
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -19,7 +20,8 @@
 
 namespace {
 using Message = rimp::msg::RIMP_FUZZ_MESSAGE;
-using Type = rimp::dds::MessageTraits<Message>::PubSubType;
+// The type every rimp reader registers (Node::subscribe): the generated one, hardened.
+using Type = rimp::dds::CheckedPubSubType<Message>;
 // A scenario with three objects: ids 1..3 valid, others rejected.
 const rimp::dds::ValidationContext kContext{3};
 }  // namespace

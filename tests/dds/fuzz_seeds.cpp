@@ -7,6 +7,7 @@
 #include "rimp/scenario/scenario.hpp"
 #include "rimp/sim/simulator.hpp"
 
+#include <Eigen/LU>
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <cstdio>

@@ -6,6 +6,7 @@
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/node.hpp"
 
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -313,7 +314,7 @@ TEST(ValidationProcess, EchoAndRecordKeepGoingOnAStringThatIsNotUtf8) {
   std::remove(mcap.c_str());
   rimp::test::Child echo(RIMP_CLI_EXE, {"echo", "task/result", "--count", "2", "--timeout", "30"}, envFor(domain),
                          echo_out);
-  rimp::test::Child record(RIMP_CLI_EXE, {"record", "--out", mcap, "--duration", "30"}, envFor(domain));
+  rimp::test::Child record(RIMP_CLI_EXE, {"record", "--out", mcap, "--duration", "5"}, envFor(domain));
   rd::Node peer("test-reactive", settingsFor(domain));
   auto results = peer.createWriter(rd::topics::kResult);
   // Both subscribe to task/result: two matched readers.
@@ -329,10 +330,9 @@ TEST(ValidationProcess, EchoAndRecordKeepGoingOnAStringThatIsNotUtf8) {
   const std::string text = slurp(echo_out);
   EXPECT_NE(text.find("grip \xEF\xBF\xBD\xEF\xBF\xBD failed"), std::string::npos) << text;
   EXPECT_NE(text.find("\"fine\""), std::string::npos) << text;
-  // The recorder is still recording: it stops cleanly, with both messages in the file.
-  ASSERT_TRUE(record.running()) << "rimp record ended on the bad string";
-  record.signal(SIGINT);
-  EXPECT_EQ(record.waitExit(10s).value_or(-1), 0);
+  // The recorder ends at its --duration, with exit 0 (1 was the failure on the bad string) and
+  // both messages in the file.
+  EXPECT_EQ(record.waitExit(30s).value_or(-1), 0);
   std::ifstream in(mcap, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(bytes.find("grip \xEF\xBF\xBD\xEF\xBF\xBD failed"), std::string::npos);
@@ -367,3 +367,66 @@ TEST(ValidationProcess, ScenarioLimitsAndNonUtf8NamesExitTwoWithLineAndColumn) {
     }
   }
 }
+
+#if defined(RIMP_SYMBOLIC_EXE) && defined(RIMP_REACTIVE_EXE)
+namespace {
+// RobotState samples whose encapsulation (the payload's first two bytes) is no CDR
+// representation: fastddsgen's deserialize() let Fast CDR's BadParamException escape on these.
+class BadEncapsulation : public msg::RobotStatePubSubType {
+ public:
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    if (!msg::RobotStatePubSubType::serialize(data, payload)) return false;
+    payload->data[0] = 0x7f;
+    payload->data[1] = 0x7f;
+    return true;
+  }
+};
+}  // namespace
+
+TEST(ValidationProcess, ASampleWithABadEncapsulationIsDroppedAndTheReceiversLiveOn) {
+  namespace fdds = eprosima::fastdds::dds;
+  const int domain = 198;
+  rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle}, envFor(domain));
+  rimp::test::Child reactive(RIMP_REACTIVE_EXE, {kSingle}, envFor(domain));
+  rd::Node peer("test-peer", settingsFor(domain));
+  StatusWatch status(peer);
+  ASSERT_TRUE(spinUntil(peer, [&] { return status.ready("rimp-symbolic") && status.ready("rimp-reactive"); }));
+  // A participant of its own: the type name is rimp's, the bytes are not.
+  rd::Node evil("test-evil", settingsFor(domain));
+  fdds::TypeSupport type(new BadEncapsulation());
+  type->auto_fill_type_object(false);
+  type->auto_fill_type_information(false);
+  ASSERT_EQ(type.register_type(evil.participant()), eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  fdds::Topic* topic = evil.participant()->create_topic(rd::topics::kRobotState.name, type.get_type_name(),
+                                                        fdds::TOPIC_QOS_DEFAULT);
+  ASSERT_NE(topic, nullptr);
+  fdds::Publisher* publisher = evil.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::DataWriterQos qos;
+  ASSERT_EQ(publisher->get_datawriter_qos_from_profile("rimp_state_lockstep_writer", qos),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  fdds::DataWriter* writer = publisher->create_datawriter(topic, qos);
+  ASSERT_NE(writer, nullptr);
+  ASSERT_TRUE(spinUntil(evil, [&] { return rd::Node::matchedReaders(writer) >= 2; }));
+  msg::RobotState s;
+  for (std::uint64_t k = 1; k <= 5; ++k) {
+    s.header().seq(k);
+    ASSERT_TRUE(writer->write(&s));
+  }
+  // Reliable: acknowledged means in both readers' histories, to be taken on their next wake-up.
+  ASSERT_EQ(writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  const auto beats = [&](const std::string& node) { return status.latest[node].heartbeat(); };
+  const auto symbolic_beat = beats("rimp-symbolic"), reactive_beat = beats("rimp-reactive");
+  ASSERT_TRUE(spinUntil(peer, [&] {
+    return beats("rimp-symbolic") > symbolic_beat + 2 && beats("rimp-reactive") > reactive_beat + 2;
+  })) << "a receiver stopped its heartbeat";
+  EXPECT_TRUE(symbolic.running());
+  EXPECT_TRUE(reactive.running());
+  publisher->delete_datawriter(writer);
+  evil.participant()->delete_publisher(publisher);
+  symbolic.signal(SIGTERM);
+  reactive.signal(SIGTERM);
+  EXPECT_EQ(symbolic.waitExit(10s).value_or(-1), 0);
+  EXPECT_EQ(reactive.waitExit(10s).value_or(-1), 0);
+}
+#endif

@@ -20,6 +20,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastcdr/exceptions/Exception.h>
 
 #include <algorithm>
 #include <atomic>
@@ -64,6 +65,22 @@ struct DdsSettings {
 };
 
 class Node;
+
+/// The generated TypeSupport of T, hardened for bytes from the wire: fastddsgen's deserialize()
+/// catches only NotEnoughMemoryException, so a payload with an unknown encapsulation (its first
+/// two bytes) threw BadParamException out of take_next_sample and ended the process (found by
+/// tests/dds/fuzz_msg_*). Here every Fast CDR exception means "not a sample": false, dropped.
+template <class T>
+class CheckedPubSubType : public MessageTraits<T>::PubSubType {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return MessageTraits<T>::PubSubType::deserialize(payload, data);
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      return false;
+    }
+  }
+};
 
 /// Typed writer. publish() fills the header (sequence number, sim-time stamp).
 template <class T>
@@ -225,7 +242,7 @@ bool Writer<T>::publish(T& message) {
 
 template <class T>
 std::shared_ptr<Writer<T>> Node::createWriter(const Topic<T>& topic) {
-  fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
+  fdds::TypeSupport type(new CheckedPubSubType<T>());
   fdds::DataWriter* w = makeWriter(topic.name, topic.kind, type);
   return std::make_shared<Writer<T>>(*this, w);
 }
@@ -248,7 +265,7 @@ inline SequenceTracker::InstanceId instanceOf(const fdds::SampleInfo& info) {
 template <class T>
 fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(const T&)> callback,
                                   std::function<void(const T&, const Rejection&)> on_reject) {
-  fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
+  fdds::TypeSupport type(new CheckedPubSubType<T>());
   fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
   auto tracker = std::make_shared<SequenceTracker>();
   const std::string name = topic.name;
@@ -277,7 +294,7 @@ fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(cons
 
 template <class T>
 fdds::DataReader* Node::subscribeUnchecked(const Topic<T>& topic, std::function<void(const T&)> callback) {
-  fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
+  fdds::TypeSupport type(new CheckedPubSubType<T>());
   fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
   attach(
       reader,
