@@ -219,6 +219,9 @@ TEST(ValidateGripperResult, NeedsACommandIdAndASaneReason) {
   EXPECT_EQ(verdict(m), "ok");
   m.reason(std::string(rd::message_limits::kStringBytes + 1, 'x'));
   EXPECT_EQ(verdict(m), rd::kReasonTooLarge);
+  m.reason(std::string("refused\0hidden", 14));  // a CDR string ends at its NUL
+  EXPECT_EQ(verdict(m), rd::kReasonOutOfRange);
+  EXPECT_NE(why(m).find("reason holds a NUL byte at offset 7"), std::string::npos) << why(m);
   m.reason("");
   m.command_id(0);
   EXPECT_EQ(verdict(m), rd::kReasonBadId);

@@ -54,9 +54,14 @@ Result size(std::size_t n, std::size_t limit, const std::string& field) {
 }
 
 Result text(const std::string& s, const std::string& field) {
-  if (s.size() <= lim::kStringBytes) return std::nullopt;
-  return reject(kReasonTooLarge, field + " is " + std::to_string(s.size()) + " bytes long; at most " +
-                                     std::to_string(lim::kStringBytes) + " are accepted");
+  if (s.size() > lim::kStringBytes)
+    return reject(kReasonTooLarge, field + " is " + std::to_string(s.size()) + " bytes long; at most " +
+                                       std::to_string(lim::kStringBytes) + " are accepted");
+  // A CDR string ends at its NUL: one inside is not a string any writer of ours can send, and
+  // it would not survive being passed on (found by fuzz_msg_NodeStatus).
+  if (const auto nul = s.find('\0'); nul != std::string::npos)
+    return reject(kReasonOutOfRange, field + " holds a NUL byte at offset " + std::to_string(nul));
+  return std::nullopt;
 }
 
 // An enum member decoded from CDR can hold any 32-bit value; the IDL defines 0..count-1.
