@@ -199,6 +199,25 @@ TEST(RunScript, ATimeLimitEndsTheRunWithExitThreeAndEveryProcessStopped) {
   EXPECT_EQ(rimp::test::fastddsShm(), shm_before);
 }
 
+// Issue 10 item 8: without --time-limit the scenario's own sim.time_limit holds (run.sh passed
+// 600 whatever the scenario said).
+TEST(RunScript, TheScenariosOwnTimeLimitIsTheDefault) {
+  const std::string out = ::testing::TempDir() + "/rimp-run-own-limit";
+  std::filesystem::remove_all(out);
+  const std::string scene = ::testing::TempDir() + "/rimp_own_limit.yaml";
+  {
+    std::ofstream(scene) << slurp(RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml") << "\nsim:\n  time_limit: 12\n";
+  }
+  auto env = rimp::test::envFor(71);
+  env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+  rimp::test::Child run("/bin/bash", {RIMP_SOURCE_DIR "/deploy/run.sh", scene, "--out", out}, env, out + ".stdout");
+  const auto rc = run.waitExit(kRunBudget);
+  ASSERT_TRUE(rc.has_value()) << slurp(out + ".stdout");
+  EXPECT_EQ(*rc, 3) << slurp(out + ".stdout");
+  const auto summary = nlohmann::json::parse(slurp(out + "/summary.json"));
+  EXPECT_NEAR(summary.at("sim_time").get<double>(), 12.0, 1e-6);
+}
+
 }  // namespace
 
 namespace {
@@ -206,6 +225,8 @@ namespace {
 // The pid of the child of `parent` whose command name is `name`, or -1.
 pid_t childNamed(pid_t parent, const std::string& name) {
   for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
     const std::string stat = slurp(entry.path().string() + "/stat");
     const auto open = stat.find('('), close = stat.rfind(')');
     if (open == std::string::npos || close == std::string::npos) continue;
