@@ -514,3 +514,19 @@ TEST(RunScriptInput, ItsExitCodesAreExactlyThoseItsHeaderLists) {
     }
   }
 }
+
+// `rimp run` uses the processes of the build it belongs to, whatever RIMP_BUILD_DIR says (issue
+// 13: build-asan/services/cli/rimp ran build/'s processes). run.sh checks the executables before
+// it looks at the output folder, so an occupied folder shows which build it used.
+TEST(RunScriptInput, RimpRunUsesTheProcessesOfItsOwnBuild) {
+  const std::string out = ::testing::TempDir() + "/rimp-run-own-build";
+  std::filesystem::create_directories(out);
+  { std::ofstream(out + "/symbolic_state.json") << "{}"; }
+  auto env = envFor(48);
+  env.push_back("RIMP_BUILD_DIR=/nonexistent-build");
+  const auto r = runExe(kCli, {"run", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml", "--out", out}, "own_build", env);
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_EQ(r.err.find("/nonexistent-build"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("is not empty"), std::string::npos) << r.err;
+  std::filesystem::remove_all(out);
+}
