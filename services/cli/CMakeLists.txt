@@ -34,14 +34,14 @@ add_library(rimp_cli_front OBJECT ${rimp_cli_front_sources})
 target_link_libraries(rimp_cli_front PUBLIC ${rimp_cli_front_libraries} PRIVATE rimp_warnings)
 target_compile_definitions(rimp_cli_front PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-# The front is linked statically where it can be (not with sanitizers, and only with a static
+# The front is linked statically where it can be (not with sanitizers or fuzzing, only with a static
 # yaml-cpp): with no work for the dynamic loader, a call costs little more than the exec itself
 # (measured on the 2-core machine under load: 3.2 ms of CPU static, 7.2 ms dynamic, 1.9 ms for
 # /bin/true). Its objects and archives are named directly so that no shared library comes in
 # through the targets' link interfaces.
 find_library(RIMP_YAML_CPP_STATIC NAMES libyaml-cpp.a)
 mark_as_advanced(RIMP_YAML_CPP_STATIC)
-if(NOT RIMP_SANITIZE AND RIMP_YAML_CPP_STATIC AND TARGET rimp_symbolic)
+if(NOT RIMP_SANITIZE AND NOT RIMP_FUZZ AND RIMP_YAML_CPP_STATIC AND TARGET rimp_symbolic)
   add_executable(rimp src/main.cpp $<TARGET_OBJECTS:rimp_cli_front>)
   target_link_libraries(rimp PRIVATE rimp::app_cli rimp_warnings
                         $<TARGET_FILE:rimp_scenario> $<TARGET_FILE:rimp_symbolic> $<TARGET_FILE:rimp_geometry>
