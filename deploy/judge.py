@@ -4,8 +4,8 @@
 usage: deploy/judge.py RUN_DIR MONITOR_EXIT_CODE
 Prints one JSON line: {"outcome": ..., "reasons": [...], "cycles": ...}.
 
-- The monitor's code: 0 the symbolic controller reported the task accomplished, 1 infeasible,
-  3 time limit, anything else stopped.
+- The monitor's code: 0 the symbolic controller reported the task accomplished (7: so, but the
+  robot collided), 1 infeasible, 3 time limit, anything else stopped.
 - A run is "accomplished" only with no collision and every object where the task last released
   it (summary.json "placement"); otherwise a run the controller called accomplished is a
   "violation", with the collisions and mismatched objects as reasons.
@@ -21,7 +21,8 @@ import sys
 
 
 def judge(run_dir, code):
-    outcome = {0: "accomplished", 1: "infeasible", 3: "time_limit"}.get(code, "stopped")
+    # 7: the monitor saw the task reported done with collisions; the summary below says why.
+    outcome = {0: "accomplished", 1: "infeasible", 3: "time_limit", 7: "accomplished"}.get(code, "stopped")
     reasons = []
     result = {}
     try:

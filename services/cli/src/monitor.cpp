@@ -74,7 +74,7 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
     progress.distance = s.distance();
     if (s.phase() == msg::TASK_ACCOMPLISHED) {
       // A run with any collision is never accomplished, whatever the symbolic layer says.
-      exit_code = collisions > 0 ? 5 : 0;
+      exit_code = collisions > 0 ? 7 : 0;  // run.sh's "violation"
       last_message = collisions > 0 ? "task reported accomplished, but the robot collided (" + std::to_string(collisions) +
                                           " collision steps): not accomplished"
                                     : "task accomplished";
