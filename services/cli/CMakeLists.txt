@@ -45,9 +45,9 @@ mark_as_advanced(RIMP_YAML_CPP_STATIC)
 if(NOT RIMP_SANITIZE AND NOT RIMP_FUZZ AND RIMP_YAML_CPP_STATIC AND TARGET rimp_symbolic)
   add_executable(rimp src/main.cpp $<TARGET_OBJECTS:rimp_cli_front>)
   target_link_libraries(rimp PRIVATE rimp::app_cli rimp_warnings
-                        $<TARGET_FILE:rimp_scenario> $<TARGET_FILE:rimp_symbolic> $<TARGET_FILE:rimp_geometry>
+                        $<TARGET_FILE:rimp_worldgen> $<TARGET_FILE:rimp_scenario> $<TARGET_FILE:rimp_symbolic> $<TARGET_FILE:rimp_geometry>
                         ${RIMP_YAML_CPP_STATIC})
-  add_dependencies(rimp rimp_cli_front rimp_scenario rimp_symbolic rimp_geometry)
+  add_dependencies(rimp rimp_cli_front rimp_worldgen rimp_scenario rimp_symbolic rimp_geometry)
   target_link_options(rimp PRIVATE -static)
 else()
   add_executable(rimp src/main.cpp)
