@@ -32,6 +32,7 @@ def expect(what, got, outcome):
 expect("clean", run(clean, 0), "accomplished")
 collided = dict(clean, collisions={"count": 3, "events": [{"time": 1.0, "body": "robot", "with": "rock"}]})
 expect("collision", run(collided, 0), "violation")
+expect("collision seen by the monitor (exit 7)", run(collided, 7), "violation")
 misplaced = dict(clean, placement={"checked": 1, "mismatches": 1, "objects": [
     {"object": 4, "region": "r2", "position": [3.0, 1.0], "inside": False, "distance_outside": 0.63}]})
 got = run(misplaced, 0)
