@@ -185,7 +185,8 @@ json toJson(const msg::WaypointBundle& m) {
           {"grasp_point", toJson(m.grasp_point())},
           {"statistics", {{"iterations", s.iterations()}, {"nodes", s.nodes()},
                           {"time_to_first_solution", number(s.time_to_first_solution())},
-                          {"planning_time", number(s.planning_time())}, {"cost", number(s.cost())}}}};
+                          {"planning_time", number(s.planning_time())}, {"setup_time", number(s.setup_time())},
+                          {"cost", number(s.cost())}}}};
 }
 json toJson(const msg::ObjectBelief& m) {
   return {{"header", toJson(m.header())}, {"object_id", m.object_id()}, {"mean", toJson(m.mean())},

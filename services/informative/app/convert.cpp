@@ -17,9 +17,7 @@ informative::PlanRequest fromMsg(const msg::PlanRequest& m, const scenario::Know
     o.covariance = dds::fromRowMajor(p.covariance());
     r.objects.push_back(o);
   }
-  r.map.boundary = dds::fromMsg(m.world_map().boundary());
-  for (const auto& poly : m.world_map().polygons()) r.map.polygons.push_back(dds::fromMsg(poly));
-  for (const auto& disk : m.world_map().disks()) r.map.disks.push_back(dds::fromMsg(disk));
+  r.map = fromMsg(m.world_map());
   r.robot_radius = m.robot_radius();
   r.sensor = knowledge.sensor;
   r.eps = knowledge.thresholds.eps;
@@ -29,7 +27,16 @@ informative::PlanRequest fromMsg(const msg::PlanRequest& m, const scenario::Know
   return r;
 }
 
-msg::WaypointBundle toMsg(std::uint64_t request_id, int object_id, const informative::PlanResult& result) {
+informative::PlanningMap fromMsg(const msg::MapSnapshot& m) {
+  informative::PlanningMap map;
+  map.boundary = dds::fromMsg(m.boundary());
+  for (const auto& poly : m.polygons()) map.polygons.push_back(dds::fromMsg(poly));
+  for (const auto& disk : m.disks()) map.disks.push_back(dds::fromMsg(disk));
+  return map;
+}
+
+msg::WaypointBundle toMsg(std::uint64_t request_id, int object_id, const informative::PlanResult& result,
+                          double setup_seconds) {
   msg::WaypointBundle b;
   b.request_id(request_id);
   b.object_id(object_id);
@@ -55,6 +62,7 @@ msg::WaypointBundle toMsg(std::uint64_t request_id, int object_id, const informa
   s.nodes(static_cast<uint64_t>(std::max(0L, result.stats.nodes)));
   s.time_to_first_solution(result.stats.time_to_first_solution);
   s.planning_time(result.stats.elapsed);
+  s.setup_time(setup_seconds);
   s.cost(result.stats.cost);
   return b;
 }

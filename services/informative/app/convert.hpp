@@ -13,6 +13,11 @@ namespace rimp::informative_app {
 /// left for informative::validateRequest to name.
 informative::PlanRequest fromMsg(const msg::PlanRequest& m, const scenario::Knowledge& knowledge);
 
-msg::WaypointBundle toMsg(std::uint64_t request_id, int object_id, const informative::PlanResult& result);
+/// `setup_seconds`: the planner's set-up time of this request (InformativePlanner::lastSetupSeconds).
+msg::WaypointBundle toMsg(std::uint64_t request_id, int object_id, const informative::PlanResult& result,
+                          double setup_seconds = 0.0);
+
+/// The map of a MapUpdate as the planner's collision map takes it.
+informative::PlanningMap fromMsg(const msg::MapSnapshot& m);
 
 }  // namespace rimp::informative_app

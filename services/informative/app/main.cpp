@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <fstream>
 #include <iostream>
@@ -39,6 +40,16 @@ class PlannerWorker {
     thread_.join();
   }
 
+  /// A map update: the planner's kept collision map is brought up to date between requests, so
+  /// the next request's set-up finds it built.
+  void submitMap(const msg::MapUpdate& update) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending_map_ = rimp::informative_app::fromMsg(update.world_map());
+    }
+    cv_.notify_all();
+  }
+
   void submit(const msg::PlanRequest& request) {
     std::optional<msg::PlanRequest> dropped;
     {
@@ -65,23 +76,45 @@ class PlannerWorker {
     rimp::informative::InformativePlanner planner;
     for (;;) {
       msg::PlanRequest request;
+      std::optional<rimp::informative::PlanningMap> map;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return closing_ || pending_.has_value(); });
+        cv_.wait(lock, [this] { return closing_ || pending_.has_value() || pending_map_.has_value(); });
         if (closing_) return;
-        request = *pending_;
-        pending_.reset();
-        interrupt_.store(false);
+        if (!pending_) {
+          map = std::move(pending_map_);
+          pending_map_.reset();
+        } else {
+          request = *pending_;
+          pending_.reset();
+          interrupt_.store(false);
+        }
+      }
+      if (map) {
+        // Idle: do the map's part of the next request's set-up now.
+        const auto start = std::chrono::steady_clock::now();
+        if (!planner.updateMap(*map)) {
+          spdlog::warn("rimp-informative: ignoring a map update with a malformed map (non-finite numbers, a polygon "
+                       "of fewer than 3 vertices or a non-positive disk radius)");
+          continue;
+        }
+        spdlog::debug("rimp-informative: map update ({} polygons, {} disks) in {:.2f} ms", map->polygons.size(),
+                      map->disks.size(),
+                      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        continue;
       }
       const auto converted = rimp::informative_app::fromMsg(request, knowledge_);
       spdlog::info("rimp-informative: request {} for object {} ({} objects, {} polygons, {} disks)",
                    request.request_id(), request.object_id(), converted.objects.size(),
                    converted.map.polygons.size(), converted.map.disks.size());
       const auto result = planner.plan(converted, &interrupt_);
-      auto bundle = rimp::informative_app::toMsg(request.request_id(), request.object_id(), result);
-      spdlog::info("rimp-informative: request {}: {} ({} waypoints, cost {:.4g}, {} iterations, {:.1f} ms){}{}",
+      auto bundle =
+          rimp::informative_app::toMsg(request.request_id(), request.object_id(), result, planner.lastSetupSeconds());
+      spdlog::info("rimp-informative: request {}: {} ({} waypoints, cost {:.4g}, {} iterations, {:.1f} ms: "
+                   "set-up {:.2f} ms, search {:.1f} ms){}{}",
                    request.request_id(), rimp::informative::toString(result.outcome), bundle.waypoints().size(),
                    result.stats.cost, result.stats.iterations, 1e3 * result.stats.elapsed,
+                   1e3 * planner.lastSetupSeconds(), 1e3 * planner.lastSearchSeconds(),
                    result.reason.empty() ? "" : ": ", result.reason);
       exportTree(planner, request.request_id());  // before the answer: it is complete when heard
       std::lock_guard<std::mutex> lock(publish_mutex_);
@@ -108,6 +141,7 @@ class PlannerWorker {
   std::mutex publish_mutex_;
   std::condition_variable cv_;
   std::optional<msg::PlanRequest> pending_;
+  std::optional<rimp::informative::PlanningMap> pending_map_;
   std::atomic<bool> interrupt_{false};
   bool closing_{false};
   std::thread thread_;
@@ -163,6 +197,8 @@ int main(int argc, char** argv) {
       node.setSimTime(request.header().stamp());
       worker.submit(request);
     }));
+    node.subscribe(rd::topics::kMap, std::function<void(const msg::MapUpdate&)>(
+                                         [&](const msg::MapUpdate& update) { worker.submitMap(update); }));
     const auto& p = knowledge.planner;
     spdlog::info("rimp-informative: parameters step={} p_v={} p_u={} group_cap={} allow_stay={} check_segments={} "
                  "time_budget={} max_iterations={} first_solution={} seed={} eps={}",

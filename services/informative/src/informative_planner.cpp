@@ -5,7 +5,9 @@
 #include <ompl/util/Console.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <mutex>
 
 namespace rimp::informative {
@@ -43,13 +45,34 @@ void installOmplSpdlogHandler() {
 
 InformativePlanner::InformativePlanner() { installOmplSpdlogHandler(); }
 
+std::shared_ptr<CollisionMap> InformativePlanner::collisionMapFor(const PlanningMap& map) {
+  if (!map_ || !map_->extend(map)) map_ = std::make_shared<CollisionMap>(map);
+  return map_;
+}
+
+bool InformativePlanner::updateMap(const PlanningMap& map) {
+  // A map that plan() would refuse is not kept: the next request brings (and names) it.
+  const auto finite = [](const Polygon& polygon) {
+    return std::all_of(polygon.begin(), polygon.end(), [](const Vec2& v) { return v.allFinite(); });
+  };
+  if (map.boundary.size() < 3 || !finite(map.boundary)) return false;
+  for (const Polygon& polygon : map.polygons)
+    if (polygon.size() < 3 || !finite(polygon)) return false;
+  for (const Disk& disk : map.disks)
+    if (!disk.center.allFinite() || !(disk.radius > 0.0) || !std::isfinite(disk.radius)) return false;
+  collisionMapFor(map)->precompute();
+  return true;
+}
+
 PlanResult InformativePlanner::plan(const PlanRequest& request, const std::atomic<bool>* external_stop) {
   const auto start = std::chrono::steady_clock::now();
   stop_.store(false);
   tree_.reset();
   PlanResult result;
+  setup_seconds_ = search_seconds_ = 0.0;
   const auto finish = [&](PlanResult& r) -> PlanResult& {
     r.stats.elapsed = secondsSince(start);
+    if (setup_seconds_ == 0.0) setup_seconds_ = r.stats.elapsed;
     return r;
   };
 
@@ -60,7 +83,7 @@ PlanResult InformativePlanner::plan(const PlanRequest& request, const std::atomi
   }
   std::shared_ptr<PlanningContext> context;
   try {
-    context = std::make_shared<PlanningContext>(request);
+    context = std::make_shared<PlanningContext>(request, collisionMapFor(request.map));
   } catch (const std::invalid_argument& e) {
     result.outcome = PlanOutcome::invalid_request;
     result.reason = e.what();
@@ -81,7 +104,10 @@ PlanResult InformativePlanner::plan(const PlanRequest& request, const std::atomi
   const ompl::base::PlannerTerminationCondition ptc = ompl::base::plannerOrTerminationCondition(
       ompl::base::timedPlannerTerminationCondition(request.params.time_budget),
       ompl::base::PlannerTerminationCondition(stopped));
+  setup_seconds_ = secondsSince(start);
+  const auto search_start = std::chrono::steady_clock::now();
   const ompl::base::PlannerStatus status = tree_->solve(ptc);
+  search_seconds_ = secondsSince(search_start);
   const bool interrupted = stopped();
 
   PlanStats& stats = result.stats;

@@ -114,8 +114,11 @@ std::vector<int> Lattice::distanceField(const std::vector<int>& sources) const {
 
 // ---- PlanningContext -------------------------------------------------------------------
 
-PlanningContext::PlanningContext(const PlanRequest& request) : request_(request) {
-  collision_ = std::make_shared<CollisionMap>(request_.map);
+PlanningContext::PlanningContext(const PlanRequest& request)
+    : PlanningContext(request, std::make_shared<CollisionMap>(request.map)) {}
+
+PlanningContext::PlanningContext(const PlanRequest& request, std::shared_ptr<CollisionMap> map)
+    : request_(request), collision_(std::move(map)) {
 
   auto space = std::make_shared<ompl::base::RealVectorStateSpace>(2);
   const auto [lower, upper] = geometry::boundingBox(request_.map.boundary);
@@ -227,8 +230,11 @@ void PlanningContext::computeRegionAndField() {
     bool sees = false;
     for (int object : component_) {
       const Vec2& mean = riccati_->means()[object];
-      if (!camera.inRange(w, mean)) continue;
-      if (camera.isVisible(measurementPose(index), mean, riccati_->map()) && lattice_->isFree(index)) {
+      if (!camera.inRange(w, mean) || !lattice_->isFree(index)) continue;
+      // A line of sight the clearance field certifies needs no exact test (most of them).
+      const Pose2 pose = measurementPose(index);
+      if (camera.inFieldOfView(pose, mean) &&
+          (collision_->certifySegment(w, mean, 0.0) > 0 || estimation::isSegmentFree(riccati_->map(), w, mean))) {
         sees = true;
         if (object == target_) target_region.push_back(index);
         if (component_.size() == 1 || object == target_) break;

@@ -29,9 +29,26 @@ class InformativePlanner {
   /// The tree of the last call (for export), or nullptr.
   std::shared_ptr<const InformationTree> lastTree() const { return tree_; }
 
+  /// A map update (rt/rimp/map): the collision map kept between requests is grown to it (new
+  /// obstacles only) or rebuilt, and its clearance field computed, so the next request on this
+  /// map pays none of it. Not thread-safe against plan(): call it from the planning thread.
+  /// Returns false (keeping nothing) for a map with non-finite numbers, a polygon of fewer than 3
+  /// vertices or a non-positive disk radius.
+  bool updateMap(const PlanningMap& map);
+  /// The collision map for `map`: the kept one when it holds the same map, grown when `map`
+  /// extends it, else a new one (kept from then on).
+  std::shared_ptr<CollisionMap> collisionMapFor(const PlanningMap& map);
+
+  /// Of the last plan(): set-up (validation, planning context, tree set-up) and search [s].
+  double lastSetupSeconds() const { return setup_seconds_; }
+  double lastSearchSeconds() const { return search_seconds_; }
+
  private:
   std::atomic<bool> stop_{false};
   std::shared_ptr<InformationTree> tree_;
+  std::shared_ptr<CollisionMap> map_;
+  double setup_seconds_{0.0};
+  double search_seconds_{0.0};
 };
 
 }  // namespace rimp::informative

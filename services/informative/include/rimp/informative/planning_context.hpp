@@ -65,11 +65,15 @@ class PlanningContext {
   /// Builds everything from a request that validateRequest() accepted. Throws
   /// std::invalid_argument for a start in collision.
   explicit PlanningContext(const PlanRequest& request);
+  /// The same over a collision map kept between requests (its map must be request.map: the
+  /// informative planner's cache checks that). Saves building FCL and the clearance field.
+  PlanningContext(const PlanRequest& request, std::shared_ptr<CollisionMap> map);
   ~PlanningContext();
 
   const PlanRequest& request() const { return request_; }
   const ompl::base::SpaceInformationPtr& spaceInformation() const { return si_; }
   const CollisionMap& collisionMap() const { return *collision_; }
+  std::shared_ptr<const CollisionMap> sharedCollisionMap() const { return collision_; }
   const Lattice& lattice() const { return *lattice_; }
   const estimation::RiccatiMap& riccati() const { return *riccati_; }
 
