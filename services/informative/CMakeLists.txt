@@ -6,6 +6,7 @@ add_library(rimp_informative
   src/planning_context.cpp
   src/information_tree.cpp
   src/exact_oracle.cpp
+  src/rig_tree.cpp
   src/informative_planner.cpp)
 add_library(rimp::informative ALIAS rimp_informative)
 target_include_directories(rimp_informative PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,4 +1,4 @@
-add_executable(test_informative test_planner.cpp test_collision_map.cpp)
+add_executable(test_informative test_planner.cpp test_collision_map.cpp test_rig_tree.cpp)
 target_link_libraries(test_informative PRIVATE rimp::informative nlohmann_json::nlohmann_json
                                                GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_informative PRIVATE

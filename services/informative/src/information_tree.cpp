@@ -63,6 +63,9 @@ InformationTree::InformationTree(const ompl::base::SpaceInformationPtr& si,
       },
       [this] { return getStep(); });
   setParams(context_->request().params);
+  addPlannerProgressProperty("best cost REAL", [this] { return std::to_string(progress_cost_.load()); });
+  addPlannerProgressProperty("iterations INTEGER",
+                             [this] { return std::to_string(progress_iterations_.load()); });
 }
 
 InformationTree::~InformationTree() { clear(); }
@@ -139,6 +142,8 @@ void InformationTree::clear() {
   first_solution_cost_ = -1.0;
   failure_.clear();
   history_.clear();
+  progress_cost_.store(std::numeric_limits<double>::infinity());
+  progress_iterations_.store(0);
 }
 
 std::uint16_t InformationTree::allInputsMask() const { return allow_stay_ ? 0x1FF : 0xFF; }
@@ -204,6 +209,7 @@ int InformationTree::addNode(Node node, const Eigen::MatrixXd* joint) {
     ++solutions_;
     if (best_ < 0 || node.cost < bestCost()) {
       best_ = id;
+      progress_cost_.store(node.cost);
       const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time_).count();
       history_.emplace_back(now, node.cost);
       if (first_solution_time_ < 0.0) {
@@ -338,6 +344,7 @@ ompl::base::PlannerStatus InformationTree::solve(const ompl::base::PlannerTermin
       break;
     }
     ++iterations_;
+    progress_iterations_.store(iterations_);
     int group = -1;
     if (unit(rng_) < p_v_) {
       group = nodes_[preferred].group;

@@ -20,8 +20,10 @@
 
 #include <Eigen/Core>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <iosfwd>
@@ -167,6 +169,10 @@ class InformationTree : public ompl::base::Planner {
   std::vector<std::pair<double, double>> history_;
   std::chrono::steady_clock::time_point start_time_;
   Vec2 query_{0.0, 0.0};  ///< the f_V sample, distance-function stand-in for NN id -1
+  // Read by ompl::tools::Benchmark's progress thread while solve() runs ("best cost REAL",
+  // "iterations INTEGER"), hence atomics rather than the vectors above.
+  std::atomic<double> progress_cost_{std::numeric_limits<double>::infinity()};
+  std::atomic<long> progress_iterations_{0};
   mutable std::vector<ompl::base::State*> export_states_;
  public:
   std::chrono::steady_clock::time_point solveStartTime() const { return start_time_; }
