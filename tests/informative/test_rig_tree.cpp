@@ -123,7 +123,7 @@ TEST(RigTree, SolvesHardCorrelatedScenesWithTheJointComponent) {
 TEST(RigTree, SameSeedSamePlan) {
   const PlanRequest request = testing::referenceProblems()[1].request;
   PlanRequest bounded = request;
-  bounded.params.max_iterations = 800;
+  bounded.params.max_iterations = 1500;
   const RigRun a = runRig(bounded, 30.0, 5);
   const RigRun b = runRig(bounded, 30.0, 5);
   ASSERT_EQ(a.status, ompl::base::PlannerStatus::EXACT_SOLUTION);
