@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
 # Real-time factor of the whole system: runs a scenario (default: the rotation) in lockstep
-# through deploy/run.sh and prints sim time over wall time and the CPU time of each process.
-# Target: at least 20x faster than real time on a 2-core machine. A benchmark, not a test.
-#   deploy/bench_system.sh [SCENARIO.yaml] [RUNS]
+# through deploy/run.sh (recording on) and prints sim time over wall time, then the time per
+# step split into simulator (sensors + physics, timed inside rimp-sim), its hand-off to DDS,
+# and its wait for the controller's command (rimp-reactive's work plus both DDS hops), and the
+# CPU time per step of every process (from /proc: DDS threads included). The machine's load is
+# printed too: on a shared machine the CPU figures are the ones to compare.
+# Target: at least 150x faster than real time on a 2-core machine (issue 14). A benchmark, not a test.
+#   deploy/bench_system.sh [SCENARIO.yaml] [RUNS]     RIMP_BENCH_SKIP_BUILD=1: use ./build as it is
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 scenario=${1:-$top/deploy/scenarios/rotation.yaml}
 runs=${2:-3}
-"$top/deploy/setup.sh"
-"$top/deploy/build.sh" >/dev/null
+if [[ "${RIMP_BENCH_SKIP_BUILD:-}" != 1 ]]; then
+  "$top/deploy/setup.sh"
+  "$top/deploy/build.sh" >/dev/null
+fi
+echo "bench_system: load average $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores"
 for i in $(seq 1 "$runs"); do
   out=$(mktemp -d /tmp/rimp-bench-XXXXXX)
   "$top/deploy/run.sh" "$scenario" --seed "$i" --out "$out" >/dev/null 2>&1 || true
@@ -18,6 +25,15 @@ out, run = sys.argv[1], sys.argv[2]
 s = json.load(open(f"{out}/summary.json")); o = json.load(open(f"{out}/outcome.json"))
 wall = o["wall_seconds"]; sim = s["sim_time"]
 cpu = ", ".join(f"{k} {v:.1f} s" for k, v in o["cpu_seconds"].items())
-print(f"run {run}: {o['outcome']:<12} sim {sim:7.1f} s  wall {wall:6.1f} s  real-time factor {sim / wall:5.1f}x (target >= 20x)  CPU: {cpu}")
+print(f"run {run}: {o['outcome']:<12} sim {sim:7.1f} s  wall {wall:6.1f} s  real-time factor {sim / wall:5.1f}x (target >= 150x)  CPU: {cpu}")
+t = s.get("timing")
+if t and t["steps"] > 0:
+    n = t["steps"]
+    us = lambda seconds: 1e6 * seconds / n
+    print(f"       per step ({n} steps): wall {us(wall):6.0f} us = simulator {us(t['compute_seconds']):5.0f} us"
+          f" + DDS hand-off {us(t['publish_seconds']):5.0f} us + waiting for the command {us(t['wait_seconds']):5.0f} us"
+          f" (controller + middleware) + other {us(wall - t['compute_seconds'] - t['publish_seconds'] - t['wait_seconds']):5.0f} us")
+    print("       CPU per step: " + ", ".join(f"{k} {us(v):.0f} us" for k, v in o["cpu_seconds"].items())
+          + f"; total {us(sum(o['cpu_seconds'].values())):.0f} us")
 PY
 done

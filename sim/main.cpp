@@ -114,6 +114,18 @@ int parse(int argc, char** argv, Options& o) {
   return 0;
 }
 
+// Where the lockstep loop's wall time goes, for deploy/bench_system.sh (summary.json "timing"):
+// computing (sensors and the step itself), handing samples to DDS, and waiting for the
+// controller's command (the controller's work plus both DDS hops).
+struct StepTiming {
+  std::uint64_t steps{0};
+  double compute{0.0};
+  double publish{0.0};
+  double wait{0.0};
+};
+
+double secondsBetween(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
 // The DDS edge of the simulator: converts library results to messages.
 class SimProcess {
  public:
@@ -130,7 +142,16 @@ class SimProcess {
                                               [this](const msg::GripperCommand& c) { onGripper(c); }));
   }
 
+  StepTiming timing;
+
   void publishSensors() {
+    const auto t0 = Clock::now();
+    double in_dds = 0.0;
+    const auto publish = [&](auto& writer, auto& message) {
+      const auto p0 = Clock::now();
+      writer->publish(message);
+      in_dds += secondsBetween(p0, Clock::now());
+    };
     const auto s = sim_.robotState();
     node_.setSimTime(s.time);
 
@@ -139,7 +160,7 @@ class SimProcess {
     clock.time(s.time);
     clock.dt(sim_.knowledge().sim.dt);
     clock.mode(node_.settings().lockstep ? msg::CLOCK_MODE_LOCKSTEP : msg::CLOCK_MODE_REALTIME);
-    clock_->publish(clock);
+    publish(clock_, clock);
 
     msg::RobotState state;
     state.step(s.step);
@@ -149,7 +170,7 @@ class SimProcess {
     state.gripper(s.gripper == rimp::sim::GripperState::Holding ? msg::GRIPPER_CLOSED : msg::GRIPPER_OPEN);
     state.held_object(s.held_object);
     state.collisions(static_cast<uint32_t>(sim_.collisionCount()));
-    state_->publish(state);
+    publish(state_, state);
 
     const auto scan = sim_.scan();
     msg::LaserScan m;
@@ -159,7 +180,7 @@ class SimProcess {
     m.angle_increment(static_cast<float>(scan.angle_increment));
     m.range_max(static_cast<float>(scan.range_max));
     m.ranges().assign(scan.ranges.begin(), scan.ranges.end());
-    scan_->publish(m);
+    publish(scan_, m);
 
     msg::ObjectMeasurements objects;
     objects.step(s.step);
@@ -171,12 +192,14 @@ class SimProcess {
       om.covariance(rd::toRowMajor(y.covariance));
       objects.measurements().push_back(om);
     }
-    objects_->publish(objects);
+    publish(objects_, objects);
 
     msg::ObstacleDetections obstacles;
     obstacles.step(s.step);
     for (const auto& p : sim_.recognizedPolygons()) obstacles.polygons().push_back(rd::toMsg(p.vertices, p.name));
-    obstacles_->publish(obstacles);
+    publish(obstacles_, obstacles);
+    timing.publish += in_dds;
+    timing.compute += secondsBetween(t0, Clock::now()) - in_dds;
   }
 
   /// A controller is up when someone writes cmd_vel (matched writer on our reader).
@@ -301,6 +324,7 @@ int main(int argc, char** argv) {
         // Wait for the command of this step; without a controller, hold time still.
         const auto k = sim.robotState().step;
         auto start = Clock::now();
+        const auto wait_start = start;
         auto last_publish = start;
         std::optional<msg::VelocityCommand> command;
         while (!node.stopRequested()) {
@@ -329,6 +353,8 @@ int main(int argc, char** argv) {
         if (!active) {
           node.setState(msg::NODE_ACTIVE, "stepping");
           active = true;
+        } else {
+          process.timing.wait += secondsBetween(wait_start, Clock::now());  // not the start-up wait
         }
         sim.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0);
       } else {
@@ -344,7 +370,10 @@ int main(int argc, char** argv) {
           active = true;
         }
       }
+      const auto step_start = Clock::now();
       const auto report = sim.step();
+      process.timing.compute += secondsBetween(step_start, Clock::now());
+      ++process.timing.steps;
       if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
     }
 
@@ -352,6 +381,11 @@ int main(int argc, char** argv) {
     summary["scenario"] = scenario.knowledge.name;
     summary["missed_commands"] = process.missed;
     summary["mode"] = settings.lockstep ? "lockstep" : "realtime";
+    // Wall time, not part of the deterministic record (it differs run to run).
+    summary["timing"] = {{"steps", process.timing.steps},
+                         {"compute_seconds", process.timing.compute},
+                         {"publish_seconds", process.timing.publish},
+                         {"wait_seconds", process.timing.wait}};
     if (options.randomize) summary["randomized_truth_seed"] = *options.randomize;
     if (!options.summary_path.empty()) {
       std::ofstream out(options.summary_path);

@@ -11,3 +11,11 @@ if(RIMP_BUILD_BENCHMARKS)
   target_compile_definitions(bench_informative PRIVATE
     RIMP_INFORMATIVE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endif()
+
+if(RIMP_BUILD_BENCHMARKS)
+  # Writes ompl::tools::Benchmark logs under runs/bench_informative_hard (OMPL 1.5 format).
+  add_executable(bench_informative_hard bench_informative_hard.cpp)
+  target_link_libraries(bench_informative_hard PRIVATE rimp::informative nlohmann_json::nlohmann_json rimp_warnings)
+  target_compile_definitions(bench_informative_hard PRIVATE
+    RIMP_INFORMATIVE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+endif()

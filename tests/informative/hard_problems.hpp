@@ -18,20 +18,23 @@ namespace rimp::informative::testing {
 
 struct HardSceneSpec {
   int objects{12};          ///< N (5..20)
-  int cluster_size{4};      ///< objects sharing one placement uncertainty
-  double correlation{0.8};  ///< shared part of each object's prior variance within a cluster
+  int cluster_size{5};      ///< objects sharing one placement uncertainty
+  double correlation{0.9};  ///< shared part of each object's prior variance within a cluster
+  double variance{4.0};     ///< prior variance per axis of every object [m^2]
+  double spread{4.0};       ///< cluster members lie within this of the cluster's centre [m]
   int walls{10};            ///< thin rectangular walls
   int disks{20};            ///< round obstacles (walls + disks = obstacles)
   double size{14.0};        ///< square workspace side [m]
-  double range{2.5};        ///< sensing range [m]
-  double noise_floor{0.04}; ///< sigma_min [m]: one close measurement gives det ~ sigma_min^4
-  double eps{2e-7};         ///< needs about sigma_min^2 / sqrt(eps) ~ 4 measurements near mu_i
+  double range{3.0};        ///< sensing range [m]
+  double noise_floor{0.05}; ///< sigma_min [m]: one close measurement gives det ~ sigma_min^4
+  double eps{5e-8};         ///< needs about sigma_min^2 / sqrt(eps) ~ 11 measurements near mu_i
   double step{0.5};         ///< lattice step d [m]
 };
 
 /// A hard request: target object 1 (the first of cluster 0), start in a free corner region far
-/// from it. Means are drawn free of obstacles; the joint covariance is
-/// blockdiag over clusters of (s_indep I_2 per object + s_shared (1 1^T kron I_2)).
+/// from it. Means are drawn free of obstacles; the joint covariance is block-diagonal over
+/// clusters, each block (1 - c) v I per object plus c v (1 1^T kron I_2) shared (c = correlation,
+/// v = variance).
 inline PlanRequest hardScene(const HardSceneSpec& spec, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -57,11 +60,12 @@ inline PlanRequest hardScene(const HardSceneSpec& spec, std::uint64_t seed) {
     }
   };
   request.start.position = draw(Vec2(0.5, 0.5), Vec2(0.3 * w, 0.3 * w), request.robot_radius + 0.05);
-  // Clusters: a centre, then members within 1.5 m of it; cluster 0 (the target's) far from the start.
+  // Clusters: a centre, then members within `spread` of it; cluster 0 (the target's) far from the
+  // start, so its members lie between (measuring them on the way informs the target).
   const int n = spec.objects;
   const int clusters = (n + spec.cluster_size - 1) / spec.cluster_size;
   Eigen::MatrixXd joint = Eigen::MatrixXd::Zero(2 * n, 2 * n);
-  const double total = 1.0;  // prior variance per axis of each object [m^2]
+  const double total = spec.variance;
   const double shared = spec.correlation * total;
   int id = 0;
   for (int c = 0; c < clusters; ++c) {
@@ -72,8 +76,8 @@ inline PlanRequest hardScene(const HardSceneSpec& spec, std::uint64_t seed) {
       PriorObject object;
       object.id = id + 1;
       object.radius = 0.1;
-      object.mean = k == 0 ? centre
-                           : draw(centre - Vec2(1.5, 1.5), centre + Vec2(1.5, 1.5), 0.35);
+      const Vec2 spread(spec.spread, spec.spread);
+      object.mean = k == 0 ? centre : draw(centre - spread, centre + spread, 0.35);
       object.mean = object.mean.cwiseMax(Vec2(0.4, 0.4)).cwiseMin(Vec2(w - 0.4, w - 0.4));
       object.covariance = total * Eigen::Matrix2d::Identity();
       request.objects.push_back(object);
