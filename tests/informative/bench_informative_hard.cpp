@@ -3,8 +3,9 @@
 //
 // 1. Set-up per request at 20 objects and 30 obstacles (target: at most 1 ms), the collision map
 //    kept between requests: cold (first request), warm (same map, new start), after a map update
-//    pre-built by updateMap() (what rimp-informative does on rt/rimp/map) and after one that was
-//    not (the request grows the map itself). Wall and CPU time: the machine may be shared.
+//    taken by updateMap() (what rimp-informative does on rt/rimp/map: tiles near new obstacles
+//    go stale), after one pre-computed in full, and after one that only came with the request.
+//    Wall and CPU time: the machine may be shared.
 // 2. Hard scenes: N = 5, 12, 20 objects correlated in clusters of 4 (a shared placement error, so
 //    measuring one informs the others: the tree carries the joint covariance of the target's
 //    cluster), 10 walls and 20 disks, a threshold that needs several close measurements. The
@@ -83,7 +84,7 @@ void timedRequest(InformativePlanner& planner, PlanRequest request, SetupFigure&
 void setupBenchmark() {
   std::printf("set-up per request, 20 objects, 30 obstacles (10 walls, 20 disks), 14 m x 14 m, step 0.5 m "
               "(target <= 1 ms)\n");
-  SetupFigure cold, warm, prebuilt, grown, fresh_planner;
+  SetupFigure cold, warm, updated, prebuilt, grown, fresh_planner;
   for (std::uint64_t scene = 1; scene <= 8; ++scene) {
     testing::HardSceneSpec spec;
     spec.objects = 20;
@@ -109,9 +110,14 @@ void setupBenchmark() {
       moveStart(request);
       timedRequest(planner, request, warm);
     }
-    // A map update with three more disks, pre-built as rimp-informative does between requests.
-    request.map.disks.resize(17);
+    // A map update with three more disks, taken between requests as rimp-informative does (the
+    // kept map grown, tiles near the new disks stale), then fully pre-computed.
+    request.map.disks.resize(16);
     planner.updateMap(request.map);
+    moveStart(request);
+    timedRequest(planner, request, updated);
+    request.map.disks.resize(17);
+    planner.updateMap(request.map, true);
     moveStart(request);
     timedRequest(planner, request, prebuilt);
     // Three more, arriving only with the request.
@@ -123,7 +129,8 @@ void setupBenchmark() {
   }
   cold.print("cold (first request, map built)");
   warm.print("warm (kept map, new start)");
-  prebuilt.print("after a pre-built map update");
+  updated.print("after a map update (lazy tiles)");
+  prebuilt.print("after a pre-computed map update");
   grown.print("after a map update in the request");
   fresh_planner.print("fresh planner per request");
   std::printf("  target <= 1 ms per request on a kept map: warm CPU median %.3f ms -> %s\n\n", median(warm.cpu_ms),

@@ -91,7 +91,7 @@ class PlannerWorker {
         }
       }
       if (map) {
-        // Idle: do the map's part of the next request's set-up now.
+        // Idle: bring the kept collision map up to date (its clearance tiles follow lazily).
         const auto start = std::chrono::steady_clock::now();
         if (!planner.updateMap(*map)) {
           spdlog::warn("rimp-informative: ignoring a map update with a malformed map (non-finite numbers, a polygon "

@@ -50,7 +50,7 @@ std::shared_ptr<CollisionMap> InformativePlanner::collisionMapFor(const Planning
   return map_;
 }
 
-bool InformativePlanner::updateMap(const PlanningMap& map) {
+bool InformativePlanner::updateMap(const PlanningMap& map, bool precompute) {
   // A map that plan() would refuse is not kept: the next request brings (and names) it.
   const auto finite = [](const Polygon& polygon) {
     return std::all_of(polygon.begin(), polygon.end(), [](const Vec2& v) { return v.allFinite(); });
@@ -60,7 +60,8 @@ bool InformativePlanner::updateMap(const PlanningMap& map) {
     if (polygon.size() < 3 || !finite(polygon)) return false;
   for (const Disk& disk : map.disks)
     if (!disk.center.allFinite() || !(disk.radius > 0.0) || !std::isfinite(disk.radius)) return false;
-  collisionMapFor(map)->precompute();
+  const auto kept = collisionMapFor(map);
+  if (precompute) kept->precompute();
   return true;
 }
 

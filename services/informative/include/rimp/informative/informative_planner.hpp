@@ -30,11 +30,14 @@ class InformativePlanner {
   std::shared_ptr<const InformationTree> lastTree() const { return tree_; }
 
   /// A map update (rt/rimp/map): the collision map kept between requests is grown to it (new
-  /// obstacles only) or rebuilt, and its clearance field computed, so the next request on this
-  /// map pays none of it. Not thread-safe against plan(): call it from the planning thread.
-  /// Returns false (keeping nothing) for a map with non-finite numbers, a polygon of fewer than 3
-  /// vertices or a non-positive disk radius.
-  bool updateMap(const PlanningMap& map);
+  /// obstacles only; the clearance tiles near them are marked stale) or rebuilt. `precompute`
+  /// also computes every clearance tile now; by default they are computed when a request needs
+  /// them (measured on the rotation: pre-computing on every update of the reactive layer's map
+  /// cost rimp-informative about 90 us of CPU per sim step, more than it saves).
+  /// Not thread-safe against plan(): call it from the planning thread. Returns false (keeping
+  /// nothing) for a map with non-finite numbers, a polygon of fewer than 3 vertices or a
+  /// non-positive disk radius.
+  bool updateMap(const PlanningMap& map, bool precompute = false);
   /// The collision map for `map`: the kept one when it holds the same map, grown when `map`
   /// extends it, else a new one (kept from then on).
   std::shared_ptr<CollisionMap> collisionMapFor(const PlanningMap& map);
