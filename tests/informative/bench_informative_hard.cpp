@@ -112,11 +112,11 @@ void setupBenchmark() {
     }
     // A map update with three more disks, taken between requests as rimp-informative does (the
     // kept map grown, tiles near the new disks stale), then fully pre-computed.
-    request.map.disks.resize(16);
+    request.map.disks.assign(base.map.disks.begin(), base.map.disks.begin() + 16);
     planner.updateMap(request.map);
     moveStart(request);
     timedRequest(planner, request, updated);
-    request.map.disks.resize(17);
+    request.map.disks.assign(base.map.disks.begin(), base.map.disks.begin() + 17);
     planner.updateMap(request.map, true);
     moveStart(request);
     timedRequest(planner, request, prebuilt);
@@ -198,13 +198,13 @@ void hardBenchmark(const std::string& out_dir, int runs, double seconds, double 
                 scene.context->infeasibility().empty() ? "" : (" INFEASIBLE: " + scene.context->infeasibility()).c_str());
     if (!scene.context->infeasibility().empty()) continue;
 
-    // The exhaustive oracle with a growing node cap, until it completes or 20 s have gone (its
+    // The exhaustive oracle with a growing node cap, until it completes or 10 s have gone (its
     // dominance test against every node of a cell grows quadratically with the archive).
     {
       const auto t_oracle = Clock::now();
       OracleResult oracle;
       long cap = 5000;
-      for (; std::chrono::duration<double>(Clock::now() - t_oracle).count() < 20.0; cap *= 2) {
+      for (; std::chrono::duration<double>(Clock::now() - t_oracle).count() < 10.0; cap *= 2) {
         oracle = solveExactly(*scene.context, cap);
         if (oracle.complete) break;
       }
