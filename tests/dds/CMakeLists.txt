@@ -28,3 +28,10 @@ if(RIMP_FUZZ)
                   OUTPUT_VARIABLE rimp_fuzzer_no_main OUTPUT_STRIP_TRAILING_WHITESPACE)
   target_link_libraries(fuzz_seeds PRIVATE rimp::dds rimp::scenario rimp::sim ${rimp_fuzzer_no_main} rimp_warnings)
 endif()
+
+if(RIMP_BUILD_BENCHMARKS)
+  # Two processes (the binary starts itself again with --pong); prints figures, asserts nothing.
+  add_executable(bench_dds bench_dds.cpp)
+  target_link_libraries(bench_dds PRIVATE rimp::dds rimp_warnings)
+  target_compile_definitions(bench_dds PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
