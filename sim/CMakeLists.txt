@@ -5,7 +5,8 @@ add_library(rimp_sim
   src/triangulation.cpp
   src/unicycle.cpp
   src/world.cpp
-  src/randomize.cpp)
+  src/randomize.cpp
+  src/placement.cpp)
 add_library(rimp::sim ALIAS rimp_sim)
 target_include_directories(rimp_sim PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -16,4 +17,4 @@ target_link_libraries(rimp_sim
 
 # rimp-sim executable: the DDS edge around the library.
 add_executable(rimp-sim main.cpp)
-target_link_libraries(rimp-sim PRIVATE rimp::sim rimp::scenario rimp::dds rimp_warnings)
+target_link_libraries(rimp-sim PRIVATE rimp::sim rimp::scenario rimp::dds rimp::app_cli rimp_warnings)

@@ -6,20 +6,24 @@
 // matched on cmd_vel, time does not advance: the run starts when the controller is there.
 // Real time (--realtime): step every dt of wall time with the latest command; a command older
 // than kStaleCommand is replaced by zero velocity.
+#include "rimp/app/cli.hpp"
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
+#include "rimp/sim/placement.hpp"
 #include "rimp/sim/randomize.hpp"
 #include "rimp/sim/simulator.hpp"
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -27,6 +31,7 @@ namespace {
 
 namespace rd = rimp::dds;
 namespace msg = rimp::msg;
+namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kStaleCommand = 0.5;  // [s] real-time mode: older commands count as zero
@@ -41,78 +46,36 @@ struct Options {
   std::optional<std::uint64_t> randomize;
 };
 
-void usage(std::ostream& out) {
-  out << "usage: rimp-sim SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--summary FILE]\n"
-         "                [--randomize-truth SEED]   objects drawn from their priors, unknown obstacles jittered\n";
+// Returns -1 to go on, or the exit code (0 after --help/--version, 2 with one line on bad input).
+int parse(int argc, char** argv, Options& o) {
+  CLI::App app("rimp-sim: the simulator process (ground truth, robot, sensors, gripper)", "rimp-sim");
+  rimp::app::setup(app);
+  app.add_option("SCENARIO", o.scenario, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
+  app.add_option("--seed", o.seed, "seed of the sensor noise (default: the scenario's sim.seed)")
+      ->check(rimp::app::integer<std::uint64_t>())
+      ->option_text("N");
+  app.add_flag("--realtime", o.realtime, "step every dt of wall time instead of lockstep");
+  app.add_option("--time-limit", o.time_limit, "sim seconds before the run ends (default: the scenario's sim.time_limit)")
+      ->check(rimp::app::seconds())
+      ->option_text("S");
+  app.add_option("--summary", o.summary_path, "write the run's JSON summary here at the end")->option_text("FILE");
+  app.add_option("--randomize-truth", o.randomize, "objects drawn from their priors, unknown obstacles jittered")
+      ->check(rimp::app::integer<std::uint64_t>())
+      ->option_text("SEED");
+  return rimp::app::parse(app, argc, argv);
 }
 
-// Returns 0 to go on, or the exit code.
-int parse(int argc, char** argv, Options& o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) {
-        std::cerr << "rimp-sim: " << name << " needs a value\n";
-        return nullptr;
-      }
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      usage(std::cout);
-      return -1;
-    } else if (a == "--seed") {
-      const char* v = value("--seed");
-      char* end = nullptr;
-      if (v == nullptr) return 2;
-      const unsigned long long s = std::strtoull(v, &end, 10);
-      if (*v == '\0' || *end != '\0' || *v == '-') {
-        std::cerr << "rimp-sim: --seed expects a non-negative integer, got '" << v << "'\n";
-        return 2;
-      }
-      o.seed = s;
-    } else if (a == "--randomize-truth") {
-      const char* v = value("--randomize-truth");
-      char* end = nullptr;
-      if (v == nullptr) return 2;
-      const unsigned long long s = std::strtoull(v, &end, 10);
-      if (*v == '\0' || *end != '\0' || *v == '-') {
-        std::cerr << "rimp-sim: --randomize-truth expects a non-negative integer, got '" << v << "'\n";
-        return 2;
-      }
-      o.randomize = s;
-    } else if (a == "--realtime") {
-      o.realtime = true;
-    } else if (a == "--summary") {
-      const char* v = value("--summary");
-      if (v == nullptr) return 2;
-      o.summary_path = v;
-    } else if (a == "--time-limit") {
-      const char* v = value("--time-limit");
-      char* end = nullptr;
-      if (v == nullptr) return 2;
-      const double t = std::strtod(v, &end);
-      if (*end != '\0' || !(t > 0.0) || !std::isfinite(t)) {
-        std::cerr << "rimp-sim: --time-limit expects a positive number of seconds, got '" << v << "'\n";
-        return 2;
-      }
-      o.time_limit = t;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "rimp-sim: unknown option '" << a << "'\n";
-      usage(std::cerr);
-      return 2;
-    } else if (o.scenario.empty()) {
-      o.scenario = a;
-    } else {
-      std::cerr << "rimp-sim: one scenario only (got '" << o.scenario << "' and '" << a << "')\n";
-      return 2;
-    }
-  }
-  if (o.scenario.empty()) {
-    usage(std::cerr);
-    return 2;
-  }
-  return 0;
-}
+// Where the lockstep loop's wall time goes, for deploy/bench_system.sh (summary.json "timing"):
+// computing (sensors and the step itself), handing samples to DDS, and waiting for the
+// controller's command (the controller's work plus both DDS hops).
+struct StepTiming {
+  std::uint64_t steps{0};
+  double compute{0.0};
+  double publish{0.0};
+  double wait{0.0};
+};
+
+double secondsBetween(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 // The DDS edge of the simulator: converts library results to messages.
 class SimProcess {
@@ -124,13 +87,50 @@ class SimProcess {
     objects_ = node_.createWriter(rd::topics::kObjects);
     obstacles_ = node_.createWriter(rd::topics::kObstacles);
     gripper_result_ = node_.createWriter(rd::topics::kGripperResult);
-    cmd_reader_ = node_.subscribe(rd::topics::kCmdVel, std::function<void(const msg::VelocityCommand&)>(
-                                             [this](const msg::VelocityCommand& c) { onCommand(c); }));
-    node_.subscribe(rd::topics::kGripper, std::function<void(const msg::GripperCommand&)>(
-                                              [this](const msg::GripperCommand& c) { onGripper(c); }));
+    // Object ids in commands must name objects of this scenario (ids 1..N).
+    node_.setValidation(rd::ValidationContext{static_cast<int>(sim_.knowledge().objects.size())});
+    node_.subscribeWithInfo(
+        rd::topics::kCmdVel,
+        std::function<void(const msg::VelocityCommand&, const fdds::SampleInfo&)>(
+            [this](const msg::VelocityCommand& c, const fdds::SampleInfo& info) {
+              if (fromController(info, rd::topics::kCmdVel.name)) onCommand(c);
+            }),
+        std::function<void(const msg::VelocityCommand&, const rd::Rejection&)>(
+            [this](const msg::VelocityCommand& c, const rd::Rejection&) { onBadCommand(c); }));
+    node_.subscribeWithInfo(
+        rd::topics::kGripper,
+        std::function<void(const msg::GripperCommand&, const fdds::SampleInfo&)>(
+            [this](const msg::GripperCommand& c, const fdds::SampleInfo& info) {
+              if (fromController(info, rd::topics::kGripper.name)) onGripper(c);
+            }),
+        std::function<void(const msg::GripperCommand&, const rd::Rejection&)>(
+            [this](const msg::GripperCommand& c, const rd::Rejection& why) {
+              // Answer a command we can correlate, so the controller does not wait for a grasp
+              // that will never happen; the command itself is not executed.
+              if (c.command_id() == 0 || !handled_.insert(c.command_id()).second) return;
+              reply(c.command_id(), false, "rejected: " + why.message);
+            }));
+    // The task's releases, for the summary's placement check (placement.hpp).
+    node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>([this](const msg::SymbolicAction& a) {
+      placement_.onAction(a.action_id(), a.kind() == msg::ACTION_RELEASE_OBJECT, a.object_id(), a.region());
+    }));
+    node_.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>([this](const msg::ActionResult& r) {
+      placement_.onResult(r.action_id(), r.outcome() == msg::OUTCOME_SUCCEEDED, sim_.robotState().time);
+    }));
   }
 
+  const rimp::sim::PlacementLog& placement() const { return placement_; }
+
+  StepTiming timing;
+
   void publishSensors() {
+    const auto t0 = Clock::now();
+    double in_dds = 0.0;
+    const auto publish = [&](auto& writer, auto& message) {
+      const auto p0 = Clock::now();
+      writer->publish(message);
+      in_dds += secondsBetween(p0, Clock::now());
+    };
     const auto s = sim_.robotState();
     node_.setSimTime(s.time);
 
@@ -139,7 +139,7 @@ class SimProcess {
     clock.time(s.time);
     clock.dt(sim_.knowledge().sim.dt);
     clock.mode(node_.settings().lockstep ? msg::CLOCK_MODE_LOCKSTEP : msg::CLOCK_MODE_REALTIME);
-    clock_->publish(clock);
+    publish(clock_, clock);
 
     msg::RobotState state;
     state.step(s.step);
@@ -149,7 +149,7 @@ class SimProcess {
     state.gripper(s.gripper == rimp::sim::GripperState::Holding ? msg::GRIPPER_CLOSED : msg::GRIPPER_OPEN);
     state.held_object(s.held_object);
     state.collisions(static_cast<uint32_t>(sim_.collisionCount()));
-    state_->publish(state);
+    publish(state_, state);
 
     const auto scan = sim_.scan();
     msg::LaserScan m;
@@ -159,7 +159,7 @@ class SimProcess {
     m.angle_increment(static_cast<float>(scan.angle_increment));
     m.range_max(static_cast<float>(scan.range_max));
     m.ranges().assign(scan.ranges.begin(), scan.ranges.end());
-    scan_->publish(m);
+    publish(scan_, m);
 
     msg::ObjectMeasurements objects;
     objects.step(s.step);
@@ -171,16 +171,28 @@ class SimProcess {
       om.covariance(rd::toRowMajor(y.covariance));
       objects.measurements().push_back(om);
     }
-    objects_->publish(objects);
+    publish(objects_, objects);
 
     msg::ObstacleDetections obstacles;
     obstacles.step(s.step);
     for (const auto& p : sim_.recognizedPolygons()) obstacles.polygons().push_back(rd::toMsg(p.vertices, p.name));
-    obstacles_->publish(obstacles);
+    publish(obstacles_, obstacles);
+    timing.publish += in_dds;
+    timing.compute += secondsBetween(t0, Clock::now()) - in_dds;
   }
 
-  /// A controller is up when someone writes cmd_vel (matched writer on our reader).
-  bool controllerPresent() const { return rd::Node::matchedWriters(cmd_reader_) > 0; }
+  /// A controller is up when the run's controller (or, before it is chosen, a candidate)
+  /// has a cmd_vel writer on the domain.
+  bool controllerPresent() {
+    updateController();
+    for (const auto& w : node_.remoteWriters(rd::topics::kCmdVel.name)) {
+      if (controller_ ? w.guid.guidPrefix == *controller_ : w.participant == kController) return true;
+    }
+    return false;
+  }
+
+  /// Samples refused because they came from another writer than the run's controller.
+  std::uint64_t foreign_commands{0};
 
   std::optional<msg::VelocityCommand> takeCommandFor(std::uint64_t step) {
     if (pending_ && pending_->step() == step) {
@@ -194,8 +206,82 @@ class SimProcess {
   const std::optional<msg::VelocityCommand>& latest() const { return latest_; }
   Clock::time_point latestAt() const { return latest_at_; }
   std::uint64_t missed{0};
+  std::uint64_t rejected_commands{0};  ///< cmd_vel samples rejected by validate()
 
  private:
+  // The run's controller: the participant named rimp-reactive whose cmd_vel or gripper writer
+  // was discovered first. Without a rimp-reactive on the domain (a person driving with `rimp
+  // pub`, a test's own controller), the first participant whose command arrives; a
+  // rimp-reactive that turns up later takes over, and so does a second rimp-reactive once the
+  // controller has been silent for the lockstep timeout (a restart). Samples of every other writer are dropped
+  // and logged: without DDS Security anyone on the domain can write these topics.
+  void updateController() {
+    std::vector<rd::RemoteWriter> writers = node_.remoteWriters(rd::topics::kCmdVel.name);
+    const auto gripper = node_.remoteWriters(rd::topics::kGripper.name);
+    writers.insert(writers.end(), gripper.begin(), gripper.end());
+    std::sort(writers.begin(), writers.end(),
+              [](const rd::RemoteWriter& a, const rd::RemoteWriter& b) { return a.order < b.order; });
+    if (controller_) {
+      const bool alive = std::any_of(writers.begin(), writers.end(), [&](const rd::RemoteWriter& w) {
+        return w.guid.guidPrefix == *controller_;
+      });
+      if (!alive) {
+        spdlog::info("rimp-sim: the controller ({}) left; the next one to write commands takes over",
+                     controller_name_);
+        controller_.reset();
+      }
+    }
+    if (controller_ && controller_name_ == kController) return;
+    for (const auto& w : writers) {
+      if (w.participant != kController) continue;
+      if (controller_) {
+        spdlog::warn("rimp-sim: {} takes over the commands from '{}'", kController, controller_name_);
+      }
+      choose(w.guid.guidPrefix, w.participant);
+      return;
+    }
+  }
+
+  void choose(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix, const std::string& name) {
+    controller_ = prefix;
+    last_controller_sample_ = Clock::now();
+    controller_name_ = name;
+    std::ostringstream id;
+    id << prefix;
+    spdlog::info("rimp-sim: commands are taken from participant {} ('{}') only", id.str(), name);
+  }
+
+  bool fromController(const fdds::SampleInfo& info, const char* topic) {
+    const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
+    updateController();
+    if (!controller_) choose(guid.guidPrefix, node_.participantName(guid.guidPrefix));
+    const auto now = Clock::now();
+    // A restarted rimp-reactive writes while its crashed predecessor still counts as alive
+    // (until its lease ends): once the controller has been silent for the lockstep timeout, the
+    // new rimp-reactive takes over rather than wait out the lease.
+    if (guid.guidPrefix != *controller_ && node_.participantName(guid.guidPrefix) == kController &&
+        now - last_controller_sample_ > std::chrono::duration<double>(sim_.knowledge().sim.lockstep_timeout)) {
+      spdlog::warn("rimp-sim: the controller ('{}') has been silent for {} s; another {} takes over",
+                   controller_name_, sim_.knowledge().sim.lockstep_timeout, kController);
+      choose(guid.guidPrefix, kController);
+    }
+    if (guid.guidPrefix == *controller_) {
+      last_controller_sample_ = now;
+      return true;
+    }
+    ++foreign_commands;
+    // Rate-limited: the first sample of each foreign writer, then at most one line a second.
+    if (foreign_writers_.insert(guid).second || now - last_foreign_log_ > std::chrono::seconds(1)) {
+      last_foreign_log_ = now;
+      std::ostringstream id;
+      id << guid;
+      spdlog::error("rimp-sim: ignored a {} sample from writer {} ('{}'): not this run's controller ('{}'); "
+                    "{} ignored so far",
+                    topic, id.str(), node_.participantName(guid.guidPrefix), controller_name_, foreign_commands);
+    }
+    return false;
+  }
+
   void onCommand(const msg::VelocityCommand& c) {
     latest_ = c;
     latest_at_ = Clock::now();
@@ -203,11 +289,21 @@ class SimProcess {
     // Commands for other steps are late or early answers: lockstep ignores them.
   }
 
+  // A command with NaN or infinity (rejected by validate()) answers its step with zero
+  // velocity, as Simulator::setCommand refuses non-finite commands: the robot stops at once
+  // instead of the lockstep waiting its timeout for a command that will not come.
+  void onBadCommand(const msg::VelocityCommand& c) {
+    ++rejected_commands;
+    if (c.step() != sim_.robotState().step) return;
+    msg::VelocityCommand zero;
+    zero.header(c.header());
+    zero.step(c.step());
+    pending_ = zero;
+  }
+
   void onGripper(const msg::GripperCommand& c) {
-    if (c.command_id() == 0) {
-      reply(c.command_id(), false, "command_id 0 is invalid");
-      return;
-    }
+    // validate() has rejected command_id 0, unknown actions and object ids (rejected samples
+    // never get here).
     if (!handled_.insert(c.command_id()).second) return;  // a transient-local resend
     rimp::sim::GripperRequest request;
     request.action = c.action() == msg::GRIPPER_GRASP ? rimp::sim::GripperAction::Grasp
@@ -234,19 +330,32 @@ class SimProcess {
   std::shared_ptr<rd::Writer<msg::ObjectMeasurements>> objects_;
   std::shared_ptr<rd::Writer<msg::ObstacleDetections>> obstacles_;
   std::shared_ptr<rd::Writer<msg::GripperResult>> gripper_result_;
-  eprosima::fastdds::dds::DataReader* cmd_reader_{nullptr};
+  static constexpr const char* kController = "rimp-reactive";
+  std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> controller_;
+  std::string controller_name_;
+  std::set<eprosima::fastrtps::rtps::GUID_t> foreign_writers_;
+  Clock::time_point last_foreign_log_{};
+  Clock::time_point last_controller_sample_{};
   std::optional<msg::VelocityCommand> pending_;
   std::optional<msg::VelocityCommand> latest_;
   Clock::time_point latest_at_{};
   std::set<std::uint64_t> handled_;
+  rimp::sim::PlacementLog placement_;
 };
+
+// Clamped (and, from in-process callers, refused) commands are counted in the summary; the log
+// says so too, rate-limited, since a controller that oversteers does it every step.
+void logCommand(rd::Node& node, std::uint64_t step, const rimp::sim::CommandResult& result) {
+  if (result.refused) node.warnLimited("cmd_vel refused", "step " + std::to_string(step) + ": " + result.reason);
+  if (result.clamped) node.warnLimited("cmd_vel clamped", "step " + std::to_string(step) + ": " + result.reason);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
   Options options;
-  if (const int rc = parse(argc, argv, options); rc != 0) return rc < 0 ? 0 : rc;
+  if (const int rc = parse(argc, argv, options); rc >= 0) return rc;
 
   rimp::scenario::ScenarioWithTruth scenario;
   try {
@@ -301,6 +410,7 @@ int main(int argc, char** argv) {
         // Wait for the command of this step; without a controller, hold time still.
         const auto k = sim.robotState().step;
         auto start = Clock::now();
+        const auto wait_start = start;
         auto last_publish = start;
         std::optional<msg::VelocityCommand> command;
         while (!node.stopRequested()) {
@@ -329,12 +439,15 @@ int main(int argc, char** argv) {
         if (!active) {
           node.setState(msg::NODE_ACTIVE, "stepping");
           active = true;
+        } else {
+          process.timing.wait += secondsBetween(wait_start, Clock::now());  // not the start-up wait
         }
-        sim.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0);
+        logCommand(node, k, sim.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0));
       } else {
         const auto& latest = process.latest();
         const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand);
-        sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0);
+        logCommand(node, sim.robotState().step,
+                   sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0));
         next_tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
         while (!node.stopRequested() && Clock::now() < next_tick) {
           node.spinOnce(std::chrono::duration_cast<std::chrono::nanoseconds>(next_tick - Clock::now()));
@@ -344,21 +457,40 @@ int main(int argc, char** argv) {
           active = true;
         }
       }
+      const auto step_start = Clock::now();
       const auto report = sim.step();
+      process.timing.compute += secondsBetween(step_start, Clock::now());
+      ++process.timing.steps;
       if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
     }
 
     auto summary = sim.summaryJson();
     summary["scenario"] = scenario.knowledge.name;
     summary["missed_commands"] = process.missed;
+    summary["foreign_commands"] = process.foreign_commands;
+    summary["rejected_commands"] = process.rejected_commands;
     summary["mode"] = settings.lockstep ? "lockstep" : "realtime";
+    // Wall time, not part of the deterministic record (it differs run to run).
+    summary["timing"] = {{"steps", process.timing.steps},
+                         {"compute_seconds", process.timing.compute},
+                         {"publish_seconds", process.timing.publish},
+                         {"wait_seconds", process.timing.wait}};
     if (options.randomize) summary["randomized_truth_seed"] = *options.randomize;
+    // Each object's final true position against the task's last release of it; a run with a
+    // mismatch (or a collision) is not accomplished (deploy/judge.py).
+    summary["placement"] = process.placement().check(sim.knowledge(), [&sim](int id) { return sim.objectTruePosition(id); });
+    nlohmann::json releases = nlohmann::json::array();
+    for (const auto& r : process.placement().releases())
+      releases.push_back({{"time", r.time}, {"object", r.object}, {"region", r.region}});
+    summary["task_releases"] = releases;
+    // Scenario and obstacle names are the user's bytes: a name that is not UTF-8 is written
+    // with U+FFFD in place of the bad bytes, never an exception (nlohmann type_error.316).
     if (!options.summary_path.empty()) {
       std::ofstream out(options.summary_path);
-      out << summary.dump(2) << "\n";
+      out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
       if (!out) spdlog::error("rimp-sim: cannot write summary to {}", options.summary_path);
     }
-    std::cout << summary.dump() << std::endl;
+    std::cout << summary.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << std::endl;
   } catch (const rd::DdsError& e) {
     std::cerr << "rimp-sim: " << e.what() << "\n";
     return 2;

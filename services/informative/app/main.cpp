@@ -3,6 +3,7 @@
 // Planning runs on a worker thread so the DDS loop stays responsive: a request that arrives
 // while planning interrupts the old one (which is answered PLAN_INTERRUPTED), and SIGTERM
 // interrupts too. No planning happens on Fast DDS threads.
+#include "rimp/app/cli.hpp"
 #include "convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/informative/informative_planner.hpp"
@@ -10,6 +11,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+#include <chrono>
 #include <condition_variable>
 #include <fstream>
 #include <iostream>
@@ -39,6 +42,26 @@ class PlannerWorker {
     thread_.join();
   }
 
+  /// Answers a request that failed validation at the DDS edge without planning it.
+  void refuse(const msg::PlanRequest& request, const std::string& reason) {
+    rimp::informative::PlanResult result;
+    result.outcome = rimp::informative::PlanOutcome::invalid_request;
+    result.reason = reason;
+    auto bundle = rimp::informative_app::toMsg(request.request_id(), request.object_id(), result);
+    std::lock_guard<std::mutex> lock(publish_mutex_);
+    writer_->publish(bundle);
+  }
+
+  /// A map update: the planner's kept collision map is brought up to date between requests, so
+  /// the next request's set-up finds it built.
+  void submitMap(const msg::MapUpdate& update) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending_map_ = rimp::informative_app::fromMsg(update.world_map());
+    }
+    cv_.notify_all();
+  }
+
   void submit(const msg::PlanRequest& request) {
     std::optional<msg::PlanRequest> dropped;
     {
@@ -65,23 +88,45 @@ class PlannerWorker {
     rimp::informative::InformativePlanner planner;
     for (;;) {
       msg::PlanRequest request;
+      std::optional<rimp::informative::PlanningMap> map;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return closing_ || pending_.has_value(); });
+        cv_.wait(lock, [this] { return closing_ || pending_.has_value() || pending_map_.has_value(); });
         if (closing_) return;
-        request = *pending_;
-        pending_.reset();
-        interrupt_.store(false);
+        if (!pending_) {
+          map = std::move(pending_map_);
+          pending_map_.reset();
+        } else {
+          request = *pending_;
+          pending_.reset();
+          interrupt_.store(false);
+        }
+      }
+      if (map) {
+        // Idle: bring the kept collision map up to date (its clearance tiles follow lazily).
+        const auto start = std::chrono::steady_clock::now();
+        if (!planner.updateMap(*map)) {
+          spdlog::warn("rimp-informative: ignoring a map update with a malformed map (non-finite numbers, a polygon "
+                       "of fewer than 3 vertices or a non-positive disk radius)");
+          continue;
+        }
+        spdlog::debug("rimp-informative: map update ({} polygons, {} disks) in {:.2f} ms", map->polygons.size(),
+                      map->disks.size(),
+                      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        continue;
       }
       const auto converted = rimp::informative_app::fromMsg(request, knowledge_);
       spdlog::info("rimp-informative: request {} for object {} ({} objects, {} polygons, {} disks)",
                    request.request_id(), request.object_id(), converted.objects.size(),
                    converted.map.polygons.size(), converted.map.disks.size());
       const auto result = planner.plan(converted, &interrupt_);
-      auto bundle = rimp::informative_app::toMsg(request.request_id(), request.object_id(), result);
-      spdlog::info("rimp-informative: request {}: {} ({} waypoints, cost {:.4g}, {} iterations, {:.1f} ms){}{}",
+      auto bundle =
+          rimp::informative_app::toMsg(request.request_id(), request.object_id(), result, planner.lastSetupSeconds());
+      spdlog::info("rimp-informative: request {}: {} ({} waypoints, cost {:.4g}, {} iterations, {:.1f} ms: "
+                   "set-up {:.2f} ms, search {:.1f} ms){}{}",
                    request.request_id(), rimp::informative::toString(result.outcome), bundle.waypoints().size(),
                    result.stats.cost, result.stats.iterations, 1e3 * result.stats.elapsed,
+                   1e3 * planner.lastSetupSeconds(), 1e3 * planner.lastSearchSeconds(),
                    result.reason.empty() ? "" : ": ", result.reason);
       exportTree(planner, request.request_id());  // before the answer: it is complete when heard
       std::lock_guard<std::mutex> lock(publish_mutex_);
@@ -108,6 +153,7 @@ class PlannerWorker {
   std::mutex publish_mutex_;
   std::condition_variable cv_;
   std::optional<msg::PlanRequest> pending_;
+  std::optional<rimp::informative::PlanningMap> pending_map_;
   std::atomic<bool> interrupt_{false};
   bool closing_{false};
   std::thread thread_;
@@ -118,24 +164,13 @@ class PlannerWorker {
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
   std::string scenario_path, export_dir;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << "usage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
-      return 0;
-    } else if (a == "--export-tree" && i + 1 < argc) {
-      export_dir = argv[++i];
-    } else if (a.rfind("-", 0) != 0 && scenario_path.empty()) {
-      scenario_path = a;
-    } else {
-      std::cerr << "rimp-informative: unexpected argument '" << a
-                << "'\nusage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
-      return 2;
-    }
-  }
-  if (scenario_path.empty()) {
-    std::cerr << "usage: rimp-informative SCENARIO.yaml [--export-tree DIR]\n";
-    return 2;
+  {
+    CLI::App app("rimp-informative: the informative planner (answers PlanRequests with waypoints)", "rimp-informative");
+    rimp::app::setup(app);
+    app.add_option("SCENARIO", scenario_path, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
+    app.add_option("--export-tree", export_dir, "write each request's information tree into this folder")
+        ->option_text("DIR");
+    if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
   }
   rimp::scenario::Knowledge knowledge;
   try {
@@ -151,18 +186,27 @@ int main(int argc, char** argv) {
     auto writer = node.createWriter(rd::topics::kWaypoints);
     PlannerWorker worker(knowledge, writer, export_dir);
     std::set<std::uint64_t> handled;
-    node.subscribe(rd::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>(
-                                                 [&](const msg::PlanRequest& request) {
-      if (request.request_id() == 0) {
-        spdlog::warn("rimp-informative: ignoring a PlanRequest with request_id 0 (invalid)");
-        return;
-      }
-      // Transient-local history is replayed to a restarted planner: answer each id once.
-      if (!handled.insert(request.request_id()).second) return;
-      // The planner has no clock of its own: its answers carry the sim time of the request.
-      node.setSimTime(request.header().stamp());
-      worker.submit(request);
-    }));
+    // Requests are validated at the DDS edge (rimp/dds/validate.hpp: request_id 0, NaN,
+    // non-PSD covariances, unknown object ids, oversized maps); a rejected request with an id
+    // is answered PLAN_INVALID_REQUEST with the reason, never planned.
+    node.setValidation(rd::ValidationContext{static_cast<int>(knowledge.objects.size())});
+    node.subscribe(
+        rd::topics::kPlanRequest,
+        std::function<void(const msg::PlanRequest&)>([&](const msg::PlanRequest& request) {
+          // Transient-local history is replayed to a restarted planner: answer each id once.
+          if (!handled.insert(request.request_id()).second) return;
+          // The planner has no clock of its own: its answers carry the sim time of the request.
+          node.setSimTime(request.header().stamp());
+          worker.submit(request);
+        }),
+        std::function<void(const msg::PlanRequest&, const rd::Rejection&)>(
+            [&](const msg::PlanRequest& request, const rd::Rejection& why) {
+              if (request.request_id() == 0 || !handled.insert(request.request_id()).second) return;
+              if (std::isfinite(request.header().stamp())) node.setSimTime(request.header().stamp());
+              worker.refuse(request, why.message);
+            }));
+    node.subscribe(rd::topics::kMap, std::function<void(const msg::MapUpdate&)>(
+                                         [&](const msg::MapUpdate& update) { worker.submitMap(update); }));
     const auto& p = knowledge.planner;
     spdlog::info("rimp-informative: parameters step={} p_v={} p_u={} group_cap={} allow_stay={} check_segments={} "
                  "time_budget={} max_iterations={} first_solution={} seed={} eps={}",

@@ -4,6 +4,7 @@
 // Lockstep: the step for sim step k runs once RobotState, LaserScan, ObjectMeasurements and
 // ObstacleDetections of step k are all in; its VelocityCommand is stamped k. Real time: a step
 // per RobotState with the latest sensors, and zero velocity whenever the state goes stale.
+#include "rimp/app/cli.hpp"
 #include "convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
@@ -36,8 +37,19 @@ class ReactiveProcess {
     belief_ = node_.createWriter(rd::topics::kBelief);
     map_ = node_.createWriter(rd::topics::kMap);
     result_ = node_.createWriter(rd::topics::kResult);
-    node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
-                                             [this](const msg::SymbolicAction& a) { onAction(a); }));
+    // Every input is validated at the DDS edge (rimp/dds/validate.hpp) against this scenario's
+    // object ids; a rejected action is still answered, so the symbolic controller moves on.
+    node_.setValidation(rd::ValidationContext{static_cast<int>(knowledge_.objects.size())});
+    node_.subscribe(
+        rd::topics::kAction,
+        std::function<void(const msg::SymbolicAction&)>([this](const msg::SymbolicAction& a) { onAction(a); }),
+        std::function<void(const msg::SymbolicAction&, const rd::Rejection&)>(
+            [this](const msg::SymbolicAction& a, const rd::Rejection& why) {
+              if (a.action_id() == 0) return;  // nothing to answer
+              engage();
+              if (!handled_actions_.insert(a.action_id()).second) return;
+              refuseAction(a.action_id(), why.message);
+            }));
     // The velocity writer appears only with the first action (onAction): until then rimp-sim
     // sees no controller and, in lockstep, holds time still, so no sim time passes while the
     // processes start, however long discovery takes (the symbolic controller's first action can
@@ -106,17 +118,21 @@ class ReactiveProcess {
     if (!handled_actions_.insert(a.action_id()).second) return;  // transient-local replay
     const std::string problem = rimp::reactive_app::checkAction(a, knowledge_);
     if (!problem.empty()) {
-      spdlog::error("rimp-reactive: rejecting action {}: {}", a.action_id(), problem);
-      msg::ActionResult r;
-      r.action_id(a.action_id());
-      r.outcome(msg::OUTCOME_FAILED);
-      r.reason(msg::FAILURE_INVALID_ACTION);
-      r.message(problem);
-      result_->publish(r);
+      refuseAction(a.action_id(), problem);
       return;
     }
     executor_.startAction(rimp::reactive_app::fromMsg(a));
     releaseHold();
+  }
+
+  void refuseAction(std::uint64_t action_id, const std::string& problem) {
+    spdlog::error("rimp-reactive: rejecting action {}: {}", action_id, problem);
+    msg::ActionResult r;
+    r.action_id(action_id);
+    r.outcome(msg::OUTCOME_FAILED);
+    r.reason(msg::FAILURE_INVALID_ACTION);
+    r.message(problem);
+    result_->publish(r);
   }
 
   // Lockstep: the command of the held step goes out once the peer answered (see runStep).
@@ -269,44 +285,20 @@ class ReactiveProcess {
 
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
-  const char* usage =
-      "usage: rimp-reactive SCENARIO.yaml [--no-replan] [--no-informative] [--guide grid|none]\n"
-      "  --no-replan       baseline: never ask for a new plan (conditions (i)-(iii) are only logged)\n"
-      "  --no-informative  baseline: no informative plan; grasp at the object's prior mean\n"
-      "  --guide KIND      global guide of the law: grid (a grid path) or none (the paper's law\n"
-      "                    alone); default: the scenario's executor.guide, else grid\n";
   std::string scenario_file;
   bool no_replan = false, no_informative = false;
-  std::optional<std::string> guide;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << usage;
-      return 0;
-    } else if (a == "--no-replan") {
-      no_replan = true;
-    } else if (a == "--no-informative") {
-      no_informative = true;
-    } else if (a == "--guide") {
-      if (i + 1 >= argc || (std::string(argv[i + 1]) != "grid" && std::string(argv[i + 1]) != "none")) {
-        std::cerr << "rimp-reactive: --guide needs grid or none\n" << usage;
-        return 2;
-      }
-      guide = argv[++i];
-    } else if (a.rfind("-", 0) == 0) {
-      std::cerr << "rimp-reactive: unknown option '" << a << "'\n" << usage;
-      return 2;
-    } else if (scenario_file.empty()) {
-      scenario_file = a;
-    } else {
-      std::cerr << "rimp-reactive: more than one scenario given ('" << scenario_file << "', '" << a << "')\n"
-                << usage;
-      return 2;
-    }
-  }
-  if (scenario_file.empty()) {
-    std::cerr << usage;
-    return 2;
+  std::string guide;
+  {
+    CLI::App app("rimp-reactive: the reactive controller and action executor", "rimp-reactive");
+    rimp::app::setup(app);
+    app.add_option("SCENARIO", scenario_file, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
+    app.add_flag("--no-replan", no_replan, "baseline: never ask for a new plan (conditions (i)-(iii) are only logged)");
+    app.add_flag("--no-informative", no_informative, "baseline: no informative plan; grasp at the object's prior mean");
+    app.add_option("--guide", guide,
+                   "global guide of the law: grid (a grid path) or none (the paper's law alone); "
+                   "default: the scenario's executor.guide, else grid")
+        ->check(CLI::IsMember({"grid", "none"}));
+    if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
   }
   rimp::scenario::Knowledge knowledge;
   try {
@@ -319,7 +311,7 @@ int main(int argc, char** argv) {
   rimp::reactive::ExecutorParams params = rimp::reactive::ExecutorParams::fromScenario(knowledge);
   params.replan = !no_replan;
   params.informative = !no_informative;
-  if (guide) params.guide = *guide;
+  if (!guide.empty()) params.guide = guide;
   try {
     rd::Node node("rimp-reactive", rd::DdsSettings::fromEnvironment());
     signals.onSignal([&node](int) { node.requestStop(); });
