@@ -94,7 +94,9 @@ const char* toString(msg::PlanOutcome v) {
   return "?";
 }
 
-json toJson(const msg::Header& m) { return {{"stamp", number(m.stamp())}, {"seq", m.seq()}}; }
+json toJson(const msg::Header& m) {
+  return {{"stamp", number(m.stamp())}, {"seq", m.seq()}, {"incarnation", m.incarnation()}};
+}
 json toJson(const msg::Point2& m) { return {{"x", number(m.x())}, {"y", number(m.y())}}; }
 json toJson(const msg::Pose2& m) {
   return {{"x", number(m.x())}, {"y", number(m.y())}, {"psi", number(m.psi())}};
@@ -122,7 +124,7 @@ json toJson(const msg::GripperCommand& m) {
 }
 json toJson(const msg::GripperResult& m) {
   return {{"header", toJson(m.header())}, {"command_id", m.command_id()},
-          {"accepted", m.accepted()}, {"reason", m.reason()}};
+          {"command_incarnation", m.command_incarnation()}, {"accepted", m.accepted()}, {"reason", m.reason()}};
 }
 json toJson(const msg::LaserScan& m) {
   json ranges = json::array();
@@ -144,7 +146,8 @@ json toJson(const msg::ObstacleDetections& m) {
 }
 json toJson(const msg::SimClock& m) {
   return {{"header", toJson(m.header())}, {"step", m.step()}, {"time", number(m.time())},
-          {"dt", number(m.dt())}, {"mode", toString(m.mode())}};
+          {"dt", number(m.dt())}, {"mode", toString(m.mode())},
+          {"world", m.world()}};
 }
 json toJson(const msg::SymbolicAction& m) {
   return {{"header", toJson(m.header())}, {"action_id", m.action_id()}, {"kind", toString(m.kind())},
@@ -153,7 +156,7 @@ json toJson(const msg::SymbolicAction& m) {
 }
 json toJson(const msg::ActionResult& m) {
   return {{"header", toJson(m.header())}, {"action_id", m.action_id()},
-          {"outcome", toString(m.outcome())}, {"reason", toString(m.reason())}, {"message", m.message()}};
+          {"action_incarnation", m.action_incarnation()}, {"outcome", toString(m.outcome())}, {"reason", toString(m.reason())}, {"message", m.message()}};
 }
 json toJson(const msg::TaskStatus& m) {
   return {{"header", toJson(m.header())}, {"automaton_state", m.automaton_state()},
@@ -180,8 +183,8 @@ json toJson(const msg::WaypointBundle& m) {
                          {"det_sigma_offline", number(w.det_sigma_offline())}});
   }
   const auto& s = m.statistics();
-  return {{"header", toJson(m.header())}, {"request_id", m.request_id()}, {"object_id", m.object_id()},
-          {"outcome", toString(m.outcome())}, {"reason", m.reason()}, {"waypoints", waypoints},
+  return {{"header", toJson(m.header())}, {"request_id", m.request_id()},
+          {"request_incarnation", m.request_incarnation()}, {"object_id", m.object_id()}, {"outcome", toString(m.outcome())}, {"reason", m.reason()}, {"waypoints", waypoints},
           {"grasp_point", toJson(m.grasp_point())},
           {"statistics", {{"iterations", s.iterations()}, {"nodes", s.nodes()},
                           {"time_to_first_solution", number(s.time_to_first_solution())},

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <random>
 #include <thread>
 
 #ifndef RIMP_DEFAULT_DDS_DIR
@@ -95,6 +96,21 @@ DdsSettings DdsSettings::fromEnvironment() {
   return s;
 }
 
+std::uint64_t newIncarnation() {
+  auto mix = [](std::uint64_t x) {  // splitmix64 finalizer
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  };
+  std::random_device device;
+  std::uint64_t x = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  x = mix(x ^ static_cast<std::uint64_t>(::getpid()));
+  x = mix(x ^ static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count()));
+  x = mix(x ^ static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()));
+  return x == 0 ? 1 : x;
+}
+
 Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListener* listener)
     : name_(std::move(name)), settings_(std::move(settings)) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
@@ -140,8 +156,9 @@ Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListen
     throw DdsError("cannot create publisher/subscriber for '" + name_ + "'");
   }
   waitset_.attach_condition(stop_guard_);
-  spdlog::info("{}: DDS participant on domain {} (profile {}, {} state QoS)", name_,
-               settings_.domain_id, settings_.profile, settings_.lockstep ? "lockstep" : "realtime");
+  spdlog::info("{}: DDS participant on domain {} (profile {}, {} state QoS), incarnation {:016x}", name_,
+               settings_.domain_id, settings_.profile, settings_.lockstep ? "lockstep" : "realtime",
+               incarnation_);
 }
 
 Node::~Node() {

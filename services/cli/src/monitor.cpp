@@ -74,12 +74,22 @@ int monitor(const Args& args) {
   std::string action = "-";
   long distance = -1;
   int exit_code = -1;
-  std::set<std::uint64_t> replans;
+  std::set<std::pair<std::uint64_t, std::uint64_t>> replans;  // (incarnation, request id)
+  std::uint64_t world = 0;
   std::map<int, double> det;
   int target = 0;
   std::string last_message;
   node.subscribe(dds::topics::kClock, std::function<void(const msg::SimClock&)>([&](const msg::SimClock& c) {
     sim_time = c.time();
+    // Another world id: a simulator that restarted without --resume. Its world is reset (the
+    // robot back at the start, objects where the scenario puts them): the run cannot go on.
+    if (world == 0) world = c.world();
+    if (c.world() != world && exit_code < 0) {
+      exit_code = 6;
+      last_message = "world reset: rimp-sim restarted without --resume (world " + std::to_string(c.world()) +
+                     ", was " + std::to_string(world) + ")";
+      node.requestStop();
+    }
     // >=: a simulator whose own limit is the same holds at exactly that time.
     if (time_limit > 0 && sim_time >= time_limit - 1e-9) {
       exit_code = 3;
@@ -106,7 +116,7 @@ int monitor(const Args& args) {
                                            [&](const msg::ObjectBelief& b) { det[b.object_id()] = b.det_covariance(); }));
   node.subscribe(dds::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>([&](const msg::PlanRequest& r) {
     // Replans are the paper's conditions (i)-(iii) and stalls; initial and Fix-mode plans are not.
-    if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert(r.request_id());
+    if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert({r.header().incarnation(), r.request_id()});
   }));
   auto last_print = std::chrono::steady_clock::now();
   const bool tty = isatty(fileno(stdout));

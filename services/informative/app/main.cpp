@@ -55,6 +55,7 @@ class PlannerWorker {
       result.outcome = rimp::informative::PlanOutcome::interrupted;
       result.reason = "superseded by request " + std::to_string(request.request_id()) + " before planning started";
       auto bundle = rimp::informative_app::toMsg(dropped->request_id(), dropped->object_id(), result);
+      bundle.request_incarnation(dropped->header().incarnation());
       std::lock_guard<std::mutex> lock(publish_mutex_);
       writer_->publish(bundle);
     }
@@ -79,6 +80,7 @@ class PlannerWorker {
                    converted.map.polygons.size(), converted.map.disks.size());
       const auto result = planner.plan(converted, &interrupt_);
       auto bundle = rimp::informative_app::toMsg(request.request_id(), request.object_id(), result);
+      bundle.request_incarnation(request.header().incarnation());  // the reply names its request
       spdlog::info("rimp-informative: request {}: {} ({} waypoints, cost {:.4g}, {} iterations, {:.1f} ms){}{}",
                    request.request_id(), rimp::informative::toString(result.outcome), bundle.waypoints().size(),
                    result.stats.cost, result.stats.iterations, 1e3 * result.stats.elapsed,
@@ -150,15 +152,21 @@ int main(int argc, char** argv) {
     signals.onSignal([&node](int) { node.requestStop(); });
     auto writer = node.createWriter(rd::topics::kWaypoints);
     PlannerWorker worker(knowledge, writer, export_dir);
-    std::set<std::uint64_t> handled;
+    std::set<std::pair<std::uint64_t, std::uint64_t>> handled;  // (incarnation, request id)
     node.subscribe(rd::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>(
                                                  [&](const msg::PlanRequest& request) {
       if (request.request_id() == 0) {
         spdlog::warn("rimp-informative: ignoring a PlanRequest with request_id 0 (invalid)");
         return;
       }
-      // Transient-local history is replayed to a restarted planner: answer each id once.
-      if (!handled.insert(request.request_id()).second) return;
+      // Transient-local history is replayed to a restarted planner: answer each request once.
+      // A request is (incarnation, id): a restarted rimp-reactive numbers from 1 again.
+      if (!handled.insert({request.header().incarnation(), request.request_id()}).second) {
+        spdlog::info("rimp-informative: dropping PlanRequest {} of incarnation {:016x}: already answered "
+                     "(a transient-local replay)",
+                     request.request_id(), request.header().incarnation());
+        return;
+      }
       // The planner has no clock of its own: its answers carry the sim time of the request.
       node.setSimTime(request.header().stamp());
       worker.submit(request);

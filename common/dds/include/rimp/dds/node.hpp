@@ -61,9 +61,16 @@ struct DdsSettings {
   static DdsSettings fromEnvironment();
 };
 
+/// A fresh incarnation: 64 bits unique to this process start, never 0. Mixes std::random_device
+/// with the pid and the wall and steady clocks, so even a random_device that repeats itself
+/// (some containers) gives two starts of one program different values. Identity, not a
+/// simulated random choice: it does not come from a run's seed.
+std::uint64_t newIncarnation();
+
 class Node;
 
-/// Typed writer. publish() fills the header (sequence number, sim-time stamp).
+/// Typed writer. publish() fills the header (sequence number, sim-time stamp, the node's
+/// incarnation).
 template <class T>
 class Writer {
  public:
@@ -93,6 +100,8 @@ class Node {
   const std::string& name() const { return name_; }
   const DdsSettings& settings() const { return settings_; }
   fdds::DomainParticipant* participant() const { return participant_; }
+  /// This process start's identity (newIncarnation()), written into every header.
+  std::uint64_t incarnation() const { return incarnation_; }
 
   template <class T>
   std::shared_ptr<Writer<T>> createWriter(const Topic<T>& topic);
@@ -154,6 +163,7 @@ class Node {
   std::vector<Timer> timers_;
   std::atomic<bool> stop_{false};
   std::atomic<double> sim_time_{0.0};
+  std::uint64_t incarnation_{newIncarnation()};
   std::shared_ptr<Writer<msg::NodeStatus>> status_writer_;
   msg::NodeState state_{msg::NODE_STARTING};
   std::string state_message_;
@@ -187,6 +197,7 @@ template <class T>
 bool Writer<T>::publish(T& message) {
   message.header().seq(++seq_);
   message.header().stamp(node_.simTime());
+  message.header().incarnation(node_.incarnation());
   if (!writer_->write(&message)) {
     return false;
   }
