@@ -2,6 +2,7 @@
 # No DDS here; rimp-sim wraps it.
 add_library(rimp_sim
   src/simulator.cpp
+  src/checkpoint.cpp
   src/triangulation.cpp
   src/unicycle.cpp
   src/world.cpp

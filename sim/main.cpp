@@ -6,6 +6,13 @@
 // matched on cmd_vel, time does not advance: the run starts when the controller is there.
 // Real time (--realtime): step every dt of wall time with the latest command; a command older
 // than kStaleCommand is replaced by zero velocity.
+//
+// Restart (issue 11): with --checkpoint FILE the simulator writes its whole state (the library's
+// checkpoint plus the gripper commands handled and their answers, and the world's identity)
+// every sim second and at each gripper event, atomically (write, then rename). --resume FILE
+// continues from such a file under a new incarnation but the same world id (sim/clock), so the
+// other processes follow its step counter. A simulator started without --resume is a new world:
+// the others see another world id and treat it as a reset.
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
@@ -18,6 +25,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <string>
@@ -39,11 +48,15 @@ struct Options {
   std::string summary_path;
   std::optional<double> time_limit;
   std::optional<std::uint64_t> randomize;
+  std::string checkpoint_path;  // --checkpoint FILE (written)
+  std::string resume_path;      // --resume FILE (read, then written on unless --checkpoint says otherwise)
 };
 
 void usage(std::ostream& out) {
   out << "usage: rimp-sim SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--summary FILE]\n"
-         "                [--randomize-truth SEED]   objects drawn from their priors, unknown obstacles jittered\n";
+         "                [--randomize-truth SEED]   objects drawn from their priors, unknown obstacles jittered\n"
+         "                [--checkpoint FILE]        write the state every sim second and at each gripper event\n"
+         "                [--resume FILE]            continue from such a checkpoint (a restart, same world)\n";
 }
 
 // Returns 0 to go on, or the exit code.
@@ -80,6 +93,10 @@ int parse(int argc, char** argv, Options& o) {
         return 2;
       }
       o.randomize = s;
+    } else if (a == "--checkpoint" || a == "--resume") {
+      const char* v = value(a.c_str());
+      if (v == nullptr) return 2;
+      (a == "--checkpoint" ? o.checkpoint_path : o.resume_path) = v;
     } else if (a == "--realtime") {
       o.realtime = true;
     } else if (a == "--summary") {
@@ -117,7 +134,8 @@ int parse(int argc, char** argv, Options& o) {
 // The DDS edge of the simulator: converts library results to messages.
 class SimProcess {
  public:
-  SimProcess(rimp::sim::Simulator& sim, rd::Node& node) : sim_(sim), node_(node) {
+  SimProcess(rimp::sim::Simulator& sim, rd::Node& node, std::string checkpoint_path)
+      : sim_(sim), node_(node), checkpoint_path_(std::move(checkpoint_path)), world_(node.incarnation()) {
     state_ = node_.createWriter(rd::topics::kRobotState);
     clock_ = node_.createWriter(rd::topics::kClock);
     scan_ = node_.createWriter(rd::topics::kScan);
@@ -139,6 +157,7 @@ class SimProcess {
     clock.time(s.time);
     clock.dt(sim_.knowledge().sim.dt);
     clock.mode(node_.settings().lockstep ? msg::CLOCK_MODE_LOCKSTEP : msg::CLOCK_MODE_REALTIME);
+    clock.world(world_);
     clock_->publish(clock);
 
     msg::RobotState state;
@@ -191,6 +210,39 @@ class SimProcess {
     return std::nullopt;
   }
 
+  /// The simulator's state plus ours (handled gripper commands, missed steps, world id), written
+  /// atomically: a reader never sees half a file.
+  void writeCheckpoint() {
+    if (checkpoint_path_.empty()) return;
+    auto j = sim_.checkpoint();
+    nlohmann::json handled = nlohmann::json::array();
+    for (const auto& [key, answer] : handled_)
+      handled.push_back({{"incarnation", key.first}, {"id", key.second}, {"accepted", answer.first},
+                         {"reason", answer.second}});
+    j["process"] = {{"world", world_}, {"missed_commands", missed}, {"handled_gripper_commands", handled}};
+    const std::string tmp = checkpoint_path_ + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << j.dump() << "\n";
+      if (!out) {
+        spdlog::error("rimp-sim: cannot write checkpoint {}", tmp);
+        return;
+      }
+    }
+    if (std::rename(tmp.c_str(), checkpoint_path_.c_str()) != 0)
+      spdlog::error("rimp-sim: cannot rename {} to {}", tmp, checkpoint_path_);
+  }
+
+  /// Takes over a checkpoint written by writeCheckpoint() (the library part is restored first).
+  void resume(const nlohmann::json& j) {
+    const auto& p = j.at("process");
+    world_ = p.at("world").get<std::uint64_t>();
+    missed = p.at("missed_commands").get<std::uint64_t>();
+    for (const auto& h : p.at("handled_gripper_commands"))
+      handled_[{h.at("incarnation").get<std::uint64_t>(), h.at("id").get<std::uint64_t>()}] = {
+          h.at("accepted").get<bool>(), h.at("reason").get<std::string>()};
+  }
+
   const std::optional<msg::VelocityCommand>& latest() const { return latest_; }
   Clock::time_point latestAt() const { return latest_at_; }
   std::uint64_t missed{0};
@@ -204,23 +256,40 @@ class SimProcess {
   }
 
   void onGripper(const msg::GripperCommand& c) {
+    const std::uint64_t incarnation = c.header().incarnation();
     if (c.command_id() == 0) {
-      reply(c.command_id(), false, "command_id 0 is invalid");
+      reply(c, false, "command_id 0 is invalid");
       return;
     }
-    if (!handled_.insert(c.command_id()).second) return;  // a transient-local resend
+    // (incarnation, id): a restarted controller numbers its commands from 1 again.
+    if (const auto it = handled_.find({incarnation, c.command_id()}); it != handled_.end()) {
+      // A transient-local replay: to a resumed simulator, the live controller's last commands.
+      // Not applied again; answered again, since the first answer may have died with the
+      // simulator that wrote the checkpoint.
+      spdlog::info("rimp-sim: gripper command {} of incarnation {:016x} already handled (a transient-local "
+                   "replay): not applied again, answered again ({})",
+                   c.command_id(), incarnation, it->second.first ? "accepted" : "refused");
+      reply(c, it->second.first, it->second.second);
+      return;
+    }
     rimp::sim::GripperRequest request;
     request.action = c.action() == msg::GRIPPER_GRASP ? rimp::sim::GripperAction::Grasp
                                                       : rimp::sim::GripperAction::Release;
     request.object_id = c.object_id();
     const auto result = sim_.grip(request);
+    handled_[{incarnation, c.command_id()}] = {result.success, result.reason};
+    writeCheckpoint();  // before the answer: an answered command is always in the checkpoint
     if (!result.success) spdlog::warn("rimp-sim: gripper refused: {}", result.reason);
-    reply(c.command_id(), result.success, result.reason);
+    spdlog::info("rimp-sim: gripper command {} of incarnation {:016x}: {} object {} {}", c.command_id(),
+                 incarnation, request.action == rimp::sim::GripperAction::Grasp ? "grasp" : "release",
+                 request.object_id, result.success ? "applied" : "refused");
+    reply(c, result.success, result.reason);
   }
 
-  void reply(std::uint64_t id, bool accepted, const std::string& reason) {
+  void reply(const msg::GripperCommand& c, bool accepted, const std::string& reason) {
     msg::GripperResult r;
-    r.command_id(id);
+    r.command_id(c.command_id());
+    r.command_incarnation(c.header().incarnation());
     r.accepted(accepted);
     r.reason(reason);
     gripper_result_->publish(r);
@@ -238,7 +307,10 @@ class SimProcess {
   std::optional<msg::VelocityCommand> pending_;
   std::optional<msg::VelocityCommand> latest_;
   Clock::time_point latest_at_{};
-  std::set<std::uint64_t> handled_;
+  // (incarnation, command id) -> the answer given (accepted, reason).
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::pair<bool, std::string>> handled_;
+  std::string checkpoint_path_;
+  std::uint64_t world_;
 };
 
 }  // namespace
@@ -270,11 +342,40 @@ int main(int argc, char** argv) {
 
   try {
     rimp::sim::Simulator sim(scenario, options.seed.value_or(scenario.knowledge.sim.seed));
+    std::optional<nlohmann::json> resume_from;
+    if (!options.resume_path.empty()) {
+      std::ifstream in(options.resume_path);
+      if (!in) {
+        std::cerr << "rimp-sim: --resume " << options.resume_path << ": cannot read the checkpoint\n";
+        return 2;
+      }
+      try {
+        resume_from = nlohmann::json::parse(in);
+        sim.restore(*resume_from);
+      } catch (const std::exception& e) {
+        std::cerr << "rimp-sim: --resume " << options.resume_path << ": " << e.what() << "\n";
+        return 2;
+      }
+      if (options.checkpoint_path.empty()) options.checkpoint_path = options.resume_path;
+    }
     auto settings = rd::DdsSettings::fromEnvironment();
     if (options.realtime) settings.lockstep = false;
     rd::Node node("rimp-sim", settings);
     signals.onSignal([&node](int) { node.requestStop(); });
-    SimProcess process(sim, node);
+    SimProcess process(sim, node, options.checkpoint_path);
+    if (resume_from) {
+      try {
+        process.resume(*resume_from);
+      } catch (const std::exception& e) {
+        std::cerr << "rimp-sim: --resume " << options.resume_path << ": malformed checkpoint: " << e.what() << "\n";
+        return 2;
+      }
+      spdlog::info("rimp-sim: resumed from {} at step {} (t = {:.2f} s), holding object {}", options.resume_path,
+                   sim.robotState().step, sim.robotState().time, sim.robotState().held_object);
+    }
+    process.writeCheckpoint();
+    const auto steps_per_checkpoint =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / scenario.knowledge.sim.dt)));
     node.enableStatus();
     node.setState(msg::NODE_READY, "scenario " + scenario.knowledge.name + ", " +
                                        (settings.lockstep ? "lockstep" : "real time"));
@@ -283,6 +384,7 @@ int main(int argc, char** argv) {
     const auto timeout = std::chrono::duration<double>(scenario.knowledge.sim.lockstep_timeout);
     bool active = false;
     bool limit_logged = false;
+    bool was_fresh = false;
     auto next_tick = Clock::now();
     while (!node.stopRequested()) {
       if (sim.timeLimitReached()) {
@@ -334,6 +436,13 @@ int main(int argc, char** argv) {
       } else {
         const auto& latest = process.latest();
         const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand);
+        if (!fresh && was_fresh) {
+          // deploy/chaos.sh reads this line's wall-clock stamp: how long the robot moved on after
+          // its controller died.
+          spdlog::warn("rimp-sim: no velocity command for {} s at t = {:.2f} s: the robot stops", kStaleCommand,
+                       sim.robotState().time);
+        }
+        was_fresh = fresh;
         sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0);
         next_tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
         while (!node.stopRequested() && Clock::now() < next_tick) {
@@ -346,8 +455,10 @@ int main(int argc, char** argv) {
       }
       const auto report = sim.step();
       if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
+      if (sim.robotState().step % steps_per_checkpoint == 0) process.writeCheckpoint();  // each sim second
     }
 
+    process.writeCheckpoint();
     auto summary = sim.summaryJson();
     summary["scenario"] = scenario.knowledge.name;
     summary["missed_commands"] = process.missed;

@@ -83,5 +83,51 @@ TEST(Determinism, SeedConstructorDefaultsToTheScenarioSeed) {
   EXPECT_EQ(Simulator(s).scan().ranges, Simulator(s, 99).scan().ranges);
 }
 
+// rimp-sim --resume (issue 11): a simulator restored from a checkpoint goes on exactly as the one
+// that wrote it: same sensors, same motion, same summary.
+TEST(Checkpoint, ARestoredSimulatorGoesOnAsTheOriginal) {
+  auto world = noisyWorld();
+  Simulator a(world, 7);
+  auto drive = [](Simulator& sim, int k) {
+    sim.setCommand(0.3, 0.4 * std::sin(0.1 * k));
+    sim.step();
+  };
+  for (int k = 0; k < 60; ++k) drive(a, k);
+  const nlohmann::json saved = a.checkpoint();
+  Simulator b(world, 7);
+  b.restore(nlohmann::json::parse(saved.dump()));  // through text, as the file goes
+  EXPECT_EQ(b.robotState().step, a.robotState().step);
+  for (int k = 60; k < 120; ++k) {
+    ASSERT_EQ(a.scan().ranges, b.scan().ranges) << "step " << k;
+    ASSERT_EQ(a.cameraMeasurements().size(), b.cameraMeasurements().size()) << "step " << k;
+    drive(a, k);
+    drive(b, k);
+    ASSERT_EQ(a.robotState().pose.position, b.robotState().pose.position) << "step " << k;
+  }
+  EXPECT_EQ(a.summaryJson(), b.summaryJson());
+  EXPECT_EQ(a.checkpoint(), b.checkpoint());
+}
+
+TEST(Checkpoint, ForeignOrMalformedCheckpointsAreRefusedAndChangeNothing) {
+  auto world = noisyWorld();
+  Simulator a(world, 7);
+  for (int k = 0; k < 10; ++k) {
+    a.setCommand(0.3, 0.0);
+    a.step();
+  }
+  const nlohmann::json saved = a.checkpoint();
+  Simulator other_seed(world, 8);
+  EXPECT_THROW(other_seed.restore(saved), std::invalid_argument);
+  EXPECT_EQ(other_seed.robotState().step, 0u);
+  auto broken = saved;
+  broken.erase("pose");
+  EXPECT_THROW(other_seed.restore(broken), std::invalid_argument);
+  broken = saved;
+  broken["held"] = 9;
+  Simulator c(world, 7);
+  EXPECT_THROW(c.restore(broken), std::invalid_argument);
+  EXPECT_EQ(c.robotState().step, 0u);
+}
+
 }  // namespace
 }  // namespace rimp::sim

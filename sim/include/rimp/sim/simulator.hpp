@@ -195,6 +195,13 @@ class Simulator {
   std::uint64_t collisionCount() const { return summary_.collisions; }
   nlohmann::json summaryJson() const;
 
+  /// Everything the next steps depend on (time, pose, commands, gripper, object positions,
+  /// recognized polygons, the summary's counters; the random state is (seed, step)), as JSON.
+  nlohmann::json checkpoint() const;
+  /// Continues from a checkpoint of the same scenario and seed. Throws std::invalid_argument
+  /// naming what does not fit (nothing is changed then).
+  void restore(const nlohmann::json& checkpoint);
+
   /// Ground truth, for tests and the recorder only. Throws std::out_of_range for an unknown id.
   geometry::Vec2 objectTruePosition(int id) const;
   const World& world() const { return world_; }
