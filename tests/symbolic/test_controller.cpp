@@ -266,6 +266,34 @@ TEST(SymbolicController, StateSurvivesARestart) {
   EXPECT_THROW(ControllerState::parse("rimp-symbolic-state 1\nstate x\n"), std::invalid_argument);
 }
 
+// Issue 11: the action in flight survives a restart, so a result that arrives while the process
+// is down can still be applied to the restored controller.
+TEST(SymbolicController, ThePendingActionSurvivesARestart) {
+  auto a = SymbolicController::fromTask(kRotation, kThree);
+  Decision d1 = a.next();  // a grasp, in flight
+  const std::string saved = a.state().serialize();
+  EXPECT_NE(saved.find("pending "), std::string::npos) << saved;
+  auto b = SymbolicController::fromTask(kRotation, kThree);
+  b.restore(ControllerState::parse(saved));
+  ASSERT_TRUE(b.hasPending());
+  const auto again = b.pendingDecision();
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(name(*again), name(d1));
+  b.onSuccess();  // the result that came while it was down
+  a.onSuccess();
+  EXPECT_EQ(a.state().serialize(), b.state().serialize());
+  EXPECT_EQ(name(a.next()), name(b.next()));
+  // Without an action in flight there is nothing pending after a restore.
+  auto c = SymbolicController::fromTask(kRotation, kThree);
+  c.restore(ControllerState::parse("rimp-symbolic-state 1\nstate 0\nholding 0\n"));
+  EXPECT_FALSE(c.hasPending());
+  EXPECT_FALSE(c.pendingDecision().has_value());
+  EXPECT_THROW(ControllerState::parse("rimp-symbolic-state 1\nstate 0\npending 0 0\n"), std::invalid_argument);
+  ControllerState bad = a.state();
+  bad.pending = PendingAction{0, 0, 0, 0, 0, 0, "grasp_9"};
+  EXPECT_THROW(c.restore(bad), std::invalid_argument);
+}
+
 TEST(SymbolicController, MisuseIsReportedNotIgnored) {
   auto c = SymbolicController::fromTask(kFig1, PredicateSet{{1}, {"r1"}});
   EXPECT_THROW(c.onSuccess(), std::logic_error);

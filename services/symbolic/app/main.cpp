@@ -5,8 +5,17 @@
 // only as long as its writer, so a restarted rimp-symbolic cannot get its own last TaskStatus
 // back from DDS once it died; with --state FILE it also keeps that last TaskStatus (JSON) in a
 // file and resumes from it instead of starting over. A TaskStatus still held by a live writer
-// on the domain is used too. Results are matched by action id, so duplicates and stale results
-// are ignored.
+// on the domain is used too. Results are matched by (incarnation, action id), so duplicates and
+// stale results are ignored, and logged.
+//
+// Reconciliation on restart (issue 11): the saved state holds the action in flight and the
+// incarnation that sent it. A result for it that arrived while this process was down (rimp-
+// reactive's last results stay available, transient-local) is applied as if it had come in
+// time; without one, the world decides: a grasp whose object is in the gripper, or a release
+// whose object is out of it and at the target, is done. Otherwise the same action is sent again
+// under the new incarnation (rimp-reactive carries on with it if it is the one running) and a
+// result for either identity counts. So a finished action is never sent again, nor judged
+// failed.
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/json.hpp"
 #include "rimp/dds/node.hpp"
@@ -46,10 +55,14 @@ class SymbolicProcess {
     node_.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>(
                                                  [this](const msg::RobotState& s) {
       robot_ = rd::fromMsg(s.pose()).position;
+      held_ = s.held_object();
       node_.setSimTime(s.header().stamp());
     }));
     node_.subscribe(rd::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(
-                                             [this](const msg::ObjectBelief& b) { means_[b.object_id()] = rd::fromMsg(b.mean()); }));
+                                             [this](const msg::ObjectBelief& b) {
+      means_[b.object_id()] = rd::fromMsg(b.mean());
+      held_flags_[b.object_id()] = b.held();
+    }));
     // Blocks are temporary (symbolic.md §3): a newly identified obstacle changes the world
     // model, so what failed before may work now.
     node_.subscribe(rd::topics::kMap, std::function<void(const msg::MapUpdate& m)>([this](const msg::MapUpdate& m) {
@@ -78,7 +91,7 @@ class SymbolicProcess {
       if (!previous_ && Clock::now() - started_at_ < kResumeWindow) return;
       if (previous_) resume(*previous_);
       decided_once_ = true;
-      decide();
+      if (!reconcile()) decide();
     }
   }
 
@@ -91,6 +104,7 @@ class SymbolicProcess {
       const auto j = nlohmann::json::parse(in);
       msg::TaskStatus s;
       s.header().seq(j.at("header").at("seq").get<std::uint64_t>());
+      s.header().incarnation(j.at("header").value("incarnation", std::uint64_t{0}));
       s.automaton_state(j.at("automaton_state").get<uint32_t>());
       s.current_action_id(j.at("current_action_id").get<std::uint64_t>());
       s.last_result_id(j.at("last_result_id").get<std::uint64_t>());
@@ -126,13 +140,63 @@ class SymbolicProcess {
       next_action_id_ = std::max(next_action_id_, s.current_action_id() + 1);
       last_result_id_ = s.last_result_id();
       resumed_ = true;
-      spdlog::info("rimp-symbolic: resuming from automaton state {} (last action {})", s.automaton_state(),
-                   s.current_action_id());
-      // An action still running when we stopped is sent again under a new id: its old result,
-      // if it ever comes, is stale.
+      spdlog::info("rimp-symbolic: resuming from automaton state {} (last action {} of incarnation {:016x}{})",
+                   s.automaton_state(), s.current_action_id(), s.header().incarnation(),
+                   controller_.hasPending() ? ", in flight" : "");
+      if (controller_.hasPending() && s.current_action_id() != 0) {
+        inherited_ = std::make_pair(s.header().incarnation(), s.current_action_id());
+        current_text_ = s.current_action();
+      }
     } catch (const std::invalid_argument& e) {
       spdlog::warn("rimp-symbolic: previous TaskStatus unusable ({}); starting over", e.what());
     }
+  }
+
+  // After a resume with an action in flight: its result if it came while we were down, else
+  // the world, else send it again. Returns true when it decided (or re-sent) already.
+  bool reconcile() {
+    if (!inherited_ || !controller_.hasPending()) return false;
+    const auto [incarnation, id] = *inherited_;
+    for (const auto& r : early_results_) {
+      if (r.action_incarnation() == incarnation && r.action_id() == id) {
+        spdlog::info("rimp-symbolic: action {} of incarnation {:016x} ({}) ended while this process was down: {}",
+                     id, incarnation, current_text_, r.outcome() == msg::OUTCOME_SUCCEEDED ? "succeeded" : "failed");
+        apply(r);
+        return true;
+      }
+    }
+    const auto pending = controller_.pendingDecision();
+    const auto& a = *pending->action.action;
+    std::string done;
+    if (held_) {
+      if (a.kind == sym::ActionPredicate::Kind::Grasp && *held_ == a.object) {
+        done = "object " + std::to_string(a.object) + " is in the gripper";
+      } else if (a.kind == sym::ActionPredicate::Kind::Release && *held_ != a.object) {
+        const auto* region = knowledge_.region(a.region);
+        auto it = means_.find(a.object);
+        const bool held = held_flags_.count(a.object) && held_flags_.at(a.object);
+        if (region != nullptr && it != means_.end() && !held &&
+            (it->second - region->centroid()).norm() <= 1.5 * knowledge_.controller.goal_tolerance) {
+          done = "object " + std::to_string(a.object) + " is out of the gripper, at " + a.region;
+        }
+      }
+    }
+    if (!done.empty()) {
+      spdlog::info("rimp-symbolic: action {} of incarnation {:016x} ({}) was done while this process was down ({}); "
+                   "following it",
+                   id, incarnation, current_text_, done);
+      msg::ActionResult r;
+      r.action_id(id);
+      r.action_incarnation(incarnation);
+      r.outcome(msg::OUTCOME_SUCCEEDED);
+      apply(r);
+      return true;
+    }
+    spdlog::info("rimp-symbolic: action {} of incarnation {:016x} ({}) has no result yet; sending it again under "
+                 "this incarnation (a result for either counts)",
+                 id, incarnation, current_text_);
+    send(*pending);
+    return true;
   }
 
   double cost(const sym::CandidateAction& a) const {
@@ -147,8 +211,9 @@ class SymbolicProcess {
     return region != nullptr ? (region->centroid() - *robot_).norm() : 0.0;
   }
 
-  void decide() {
-    const auto d = controller_.next([this](const sym::CandidateAction& a) { return cost(a); });
+  void decide() { send(controller_.next([this](const sym::CandidateAction& a) { return cost(a); })); }
+
+  void send(const sym::Decision& d) {
     msg::TaskStatus s;
     s.automaton_state(static_cast<uint32_t>(std::max(0, controller_.state().automaton_state)));
     s.distance(d.distance);
@@ -194,11 +259,24 @@ class SymbolicProcess {
   }
 
   void onResult(const msg::ActionResult& r) {
-    if (!decided_once_) return;
-    if (r.action_id() != current_action_id_ || current_action_id_ == 0 || !controller_.hasPending()) {
-      spdlog::debug("rimp-symbolic: ignoring result of action {} (current {})", r.action_id(), current_action_id_);
+    if (!decided_once_) {
+      early_results_.push_back(r);  // reconcile() looks for the result of the inherited action
+      return;
+    }
+    const bool ours = r.action_incarnation() == node_.incarnation() && r.action_id() == current_action_id_;
+    const bool inherited = inherited_ && r.action_incarnation() == inherited_->first && r.action_id() == inherited_->second;
+    if (current_action_id_ == 0 || !controller_.hasPending() || !(ours || inherited)) {
+      spdlog::info("rimp-symbolic: ignoring the result of action {} of incarnation {:016x}: {}", r.action_id(),
+                   r.action_incarnation(),
+                   !controller_.hasPending() ? "no action in flight"
+                                             : "not the action in flight (" + std::to_string(current_action_id_) + ")");
       return;  // duplicate or stale
     }
+    apply(r);
+  }
+
+  void apply(const msg::ActionResult& r) {
+    inherited_.reset();
     last_result_id_ = r.action_id();
     if (r.outcome() == msg::OUTCOME_SUCCEEDED) {
       spdlog::info("rimp-symbolic: action {} {} succeeded", r.action_id(), current_text_);
@@ -219,6 +297,11 @@ class SymbolicProcess {
   std::optional<Vec2> robot_;
   std::map<int, Vec2> means_;
   std::optional<msg::TaskStatus> previous_;
+  std::optional<int> held_;                // from RobotState
+  std::map<int, bool> held_flags_;         // from the beliefs
+  std::vector<msg::ActionResult> early_results_;  // heard before the first decision
+  // The action in flight when an earlier incarnation stopped: (its incarnation, id).
+  std::optional<std::pair<std::uint64_t, std::uint64_t>> inherited_;
   bool resumed_{false};
   bool decided_once_{false};
   int own_statuses_{0};

@@ -323,7 +323,25 @@ ControllerState SymbolicController::state() const {
   s.automaton_state = current_ / slots_;
   s.holding = slot_object_[static_cast<std::size_t>(current_ % slots_)];
   s.blocks = blocks_;
+  if (pending_) {
+    auto held = [&](int product) { return slot_object_[static_cast<std::size_t>(product % slots_)]; };
+    s.pending = PendingAction{pending_->from / slots_, held(pending_->from), pending_->via / slots_,
+                              held(pending_->via), pending_->to / slots_, held(pending_->to),
+                              letters_[static_cast<std::size_t>(pending_->letter)].predicate};
+  }
   return s;
+}
+
+std::optional<Decision> SymbolicController::pendingDecision() const {
+  if (!pending_) return std::nullopt;
+  Decision d;
+  d.kind = DecisionKind::Command;
+  d.action = candidate(pending_->letter, pending_->to);
+  d.distance = dist_[static_cast<std::size_t>(pending_->from)];
+  d.next_distance = dist_[static_cast<std::size_t>(pending_->to)];
+  d.automaton_from = pending_->via / slots_;
+  d.automaton_to = pending_->to / slots_;
+  return d;
 }
 
 void SymbolicController::restore(const ControllerState& s) {
@@ -350,10 +368,26 @@ void SymbolicController::restore(const ControllerState& s) {
     if (letter < 0) throw std::invalid_argument("controller state: unknown action '" + b.predicate + "'");
     bl.insert({from, to, letter});
   }
+  std::optional<Pending> pending;
+  if (s.pending) {
+    const auto& p = *s.pending;
+    int letter = -1;
+    for (std::size_t l = 1; l < letters_.size(); ++l)
+      if (letters_[l].predicate == p.predicate) letter = static_cast<int>(l);
+    if (letter < 0) throw std::invalid_argument("controller state: unknown pending action '" + p.predicate + "'");
+    const int from = productId(stateOk(p.from_state), slotOf(p.from_holding));
+    const int via = productId(stateOk(p.via_state), slotOf(p.via_holding));
+    const int to = productId(stateOk(p.to_state), slotOf(p.to_holding));
+    if (from != cur) throw std::invalid_argument("controller state: the pending action does not start from the state");
+    bool edge = false;
+    for (const auto& e : out_[static_cast<std::size_t>(via)]) edge = edge || (e.dst == to && e.letter == letter);
+    if (!edge) throw std::invalid_argument("controller state: the pending action is not an edge of the automaton");
+    pending = Pending{from, via, to, letter};
+  }
   current_ = cur;
   blocked_ = std::move(bl);
   blocks_ = s.blocks;
-  pending_.reset();
+  pending_ = pending;
   last_failure_.reset();
   computeDistances();
 }
@@ -364,6 +398,10 @@ std::string ControllerState::serialize() const {
   for (const auto& b : blocks)
     o << "block " << b.from_state << " " << b.from_holding << " " << b.to_state << " " << b.to_holding << " "
       << b.predicate << "\n";
+  if (pending)
+    o << "pending " << pending->from_state << " " << pending->from_holding << " " << pending->via_state << " "
+      << pending->via_holding << " " << pending->to_state << " " << pending->to_holding << " " << pending->predicate
+      << "\n";
   return o.str();
 }
 
@@ -395,6 +433,12 @@ ControllerState ControllerState::parse(const std::string& text) {
       if (!(ls >> b.from_state >> b.from_holding >> b.to_state >> b.to_holding >> b.predicate))
         bad("expected 'block FROM HOLDING TO HOLDING PREDICATE'");
       s.blocks.push_back(b);
+    } else if (word == "pending") {
+      PendingAction p;
+      if (!(ls >> p.from_state >> p.from_holding >> p.via_state >> p.via_holding >> p.to_state >> p.to_holding >>
+            p.predicate))
+        bad("expected 'pending FROM HOLDING VIA HOLDING TO HOLDING PREDICATE'");
+      s.pending = p;
     } else {
       bad("unknown item");
     }

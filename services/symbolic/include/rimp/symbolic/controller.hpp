@@ -63,11 +63,20 @@ struct BlockedAction {
   bool operator==(const BlockedAction& o) const { return !(*this < o) && !(o < *this); }
 };
 
-/// What survives a restart: the automaton state, the held object and the blocks.
+/// The command sent and not yet answered, in restart-stable ids: the product states it starts
+/// from, leaves by (after idle moves) and reaches, and its predicate.
+struct PendingAction {
+  int from_state{0}, from_holding{0}, via_state{0}, via_holding{0}, to_state{0}, to_holding{0};
+  std::string predicate;
+};
+
+/// What survives a restart: the automaton state, the held object, the blocks and the command
+/// in flight (so a result that arrives while the controller is down can still be applied).
 struct ControllerState {
   int automaton_state{0};
   int holding{0};  ///< object id in the gripper, 0 = empty
   std::vector<BlockedAction> blocks;
+  std::optional<PendingAction> pending;
   std::string serialize() const;                          ///< one line per item, text
   static ControllerState parse(const std::string& text);  ///< throws std::invalid_argument
 };
@@ -114,6 +123,8 @@ class SymbolicController {
   const BuchiAutomaton& automaton() const { return ba_; }
   const std::vector<BlockedAction>& blocks() const { return blocks_; }
   bool hasPending() const { return pending_.has_value(); }
+  /// The pending command as a Decision (to send it again after a restart); nullopt when none.
+  std::optional<Decision> pendingDecision() const;
 
  private:
   struct Letter {
