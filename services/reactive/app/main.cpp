@@ -4,15 +4,33 @@
 // Lockstep: the step for sim step k runs once RobotState, LaserScan, ObjectMeasurements and
 // ObstacleDetections of step k are all in; its VelocityCommand is stamped k. Real time: a step
 // per RobotState with the latest sensors, and zero velocity whenever the state goes stale.
+//
+// Restart-safe (issue 11): actions are identified by (the symbolic controller's incarnation,
+// action_id) and each result names the action it answers that way. With --state FILE the online
+// beliefs are kept in a file (transient-local history dies with its writer), so a restarted
+// controller resumes from them. Each action is reconciled with the world before it runs: a
+// release whose object already stands at the target is reported done at once; a release of an
+// object not in the gripper first grasps it again (after putting down whatever else is held);
+// a grasp of the object already held is done. A re-sent action equal to the one running (a
+// restarted rimp-symbolic sends its pending action again) is adopted, not restarted. A
+// restarted rimp-sim (a new incarnation on robot/state) resets the lockstep bookkeeping, so
+// the controller follows the new incarnation's step counter; one that did not resume (another
+// world id on sim/clock) is a reset world: the controller stops and says so.
 #include "convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 
 namespace {
 
@@ -28,8 +46,9 @@ constexpr std::uint64_t kMapEvery = 20;                       // steps between m
 class ReactiveProcess {
  public:
   ReactiveProcess(const rimp::scenario::Knowledge& knowledge, rd::Node& node,
-                  const rimp::reactive::ExecutorParams& params)
-      : knowledge_(knowledge), node_(node), executor_(knowledge, params) {
+                  const rimp::reactive::ExecutorParams& params, std::string state_file)
+      : knowledge_(knowledge), node_(node), executor_(knowledge, params), state_file_(std::move(state_file)) {
+    loadStateFile();
     gripper_ = node_.createWriter(rd::topics::kGripper);
     plan_ = node_.createWriter(rd::topics::kPlanRequest);
     belief_ = node_.createWriter(rd::topics::kBelief);
@@ -44,30 +63,57 @@ class ReactiveProcess {
     // the simulator's lockstep timeout step on without us, and the same seed gave another run).
     node_.subscribe(rd::topics::kWaypoints, std::function<void(const msg::WaypointBundle&)>(
                                                 [this](const msg::WaypointBundle& b) {
+      // Only answers to this incarnation's requests: a predecessor's (replayed by a live
+      // planner) would carry the same small ids.
+      if (b.request_incarnation() != node_.incarnation()) {
+        spdlog::debug("rimp-reactive: ignoring plan {} for incarnation {:016x} (not ours)", b.request_id(),
+                      b.request_incarnation());
+        return;
+      }
       executor_.onPlan(b.request_id(), rimp::reactive_app::fromMsg(b));
       releaseHold();
     }));
     node_.subscribe(rd::topics::kGripperResult, std::function<void(const msg::GripperResult&)>(
                                                     [this](const msg::GripperResult& r) {
+      if (r.command_incarnation() != node_.incarnation()) {
+        spdlog::debug("rimp-reactive: ignoring gripper result {} for incarnation {:016x} (not ours)",
+                      r.command_id(), r.command_incarnation());
+        return;
+      }
       executor_.onGripperResult(r.command_id(), r.accepted(), r.reason());
       releaseHold();
     }));
+    node_.subscribe(rd::topics::kClock, std::function<void(const msg::SimClock&)>([this](const msg::SimClock& c) {
+      if (world_ == 0) world_ = c.world();
+      if (c.world() != world_ && !world_reset_) {
+        world_reset_ = true;
+        spdlog::error("rimp-reactive: the simulator restarted without resuming (world {:016x}, was {:016x}): "
+                      "a reset world; this controller stops (zero velocity) and takes no more actions",
+                      c.world(), world_);
+        node_.setState(msg::NODE_ERROR, "world reset: the simulator restarted without --resume");
+      }
+    }));
     node_.subscribe(rd::topics::kScan, std::function<void(const msg::LaserScan&)>([this](const msg::LaserScan& m) {
+      if (!fromCurrentSim(m.header().incarnation())) return;
       scans_[m.step()] = m;
       tryStep();
     }));
     node_.subscribe(rd::topics::kObjects, std::function<void(const msg::ObjectMeasurements&)>(
                                               [this](const msg::ObjectMeasurements& m) {
+      if (!fromCurrentSim(m.header().incarnation())) return;
       objects_[m.step()] = m;
       tryStep();
     }));
     node_.subscribe(rd::topics::kObstacles, std::function<void(const msg::ObstacleDetections&)>(
                                                 [this](const msg::ObstacleDetections& m) {
+      if (!fromCurrentSim(m.header().incarnation())) return;
       obstacles_[m.step()] = m;
       tryStep();
     }));
     node_.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>(
                                                  [this](const msg::RobotState& s) {
+      followSimulator(s.header().incarnation(), s.step());
+      latest_state_ = s;
       states_[s.step()] = s;
       last_state_at_ = Clock::now();
       tryStep();
@@ -100,22 +146,228 @@ class ReactiveProcess {
     if (!cmd_) cmd_ = node_.createWriter(rd::topics::kCmdVel);
   }
 
+  // --- actions: identity, reconciliation with the world, sub-steps ---------------------------
+
+  static bool sameContent(const msg::SymbolicAction& a, const msg::SymbolicAction& b) {
+    return a.kind() == b.kind() && a.object_id() == b.object_id() && a.region() == b.region();
+  }
+
+  void publishResult(const msg::SymbolicAction& a, bool ok, msg::FailureReason reason, const std::string& message) {
+    msg::ActionResult r;
+    r.action_id(a.action_id());
+    r.action_incarnation(a.header().incarnation());
+    r.outcome(ok ? msg::OUTCOME_SUCCEEDED : msg::OUTCOME_FAILED);
+    r.reason(reason);
+    r.message(message);
+    result_->publish(r);
+  }
+
   void onAction(const msg::SymbolicAction& a) {
     engage();
-    if (!handled_actions_.insert(a.action_id()).second) return;  // transient-local replay
+    const std::uint64_t incarnation = a.header().incarnation();
+    if (!handled_actions_.insert({incarnation, a.action_id()}).second) {
+      spdlog::info("rimp-reactive: dropping action {} of incarnation {:016x}: already handled (a transient-local "
+                   "replay)",
+                   a.action_id(), incarnation);
+      return;
+    }
+    if (world_reset_) {
+      spdlog::error("rimp-reactive: dropping action {}: the world was reset", a.action_id());
+      return;
+    }
     const std::string problem = rimp::reactive_app::checkAction(a, knowledge_);
     if (!problem.empty()) {
       spdlog::error("rimp-reactive: rejecting action {}: {}", a.action_id(), problem);
-      msg::ActionResult r;
-      r.action_id(a.action_id());
-      r.outcome(msg::OUTCOME_FAILED);
-      r.reason(msg::FAILURE_INVALID_ACTION);
-      r.message(problem);
-      result_->publish(r);
+      publishResult(a, false, msg::FAILURE_INVALID_ACTION, problem);
       return;
     }
-    executor_.startAction(rimp::reactive_app::fromMsg(a));
+    if (served_ && sameContent(served_->action, a)) {
+      // A restarted rimp-symbolic sends its pending action again: carry on with the running one,
+      // answering under the new identity.
+      spdlog::info("rimp-reactive: action {} of incarnation {:016x} is the one running (action {} of {:016x}); "
+                   "carrying on and answering the new one",
+                   a.action_id(), incarnation, served_->action.action_id(), served_->action.header().incarnation());
+      served_->action = a;
+      return;
+    }
+    if (served_) {
+      spdlog::info("rimp-reactive: action {} preempts action {}", a.action_id(), served_->action.action_id());
+      publishResult(served_->action, false, msg::FAILURE_ABORTED,
+                    "preempted by action " + std::to_string(a.action_id()));
+      served_.reset();
+    }
+    if (queued_) {
+      // Before the first RobotState (a restart): the replayed history of actions; only the
+      // newest counts.
+      spdlog::info("rimp-reactive: action {} superseded by action {} before it started", queued_->action_id(),
+                   a.action_id());
+    }
+    queued_ = a;
+    if (latest_state_) reconcile();
     releaseHold();
+  }
+
+  // Starts the queued action from the world as it is (the latest RobotState and the beliefs).
+  void reconcile() {
+    if (!queued_ || !latest_state_) return;
+    const msg::SymbolicAction a = *queued_;
+    queued_.reset();
+    const int held = latest_state_->held_object();
+    const int object = a.object_id();
+    Served s;
+    s.action = a;
+    auto step = [this](rimp::reactive::ActionKind kind, int object, const std::string& region,
+                       const rimp::geometry::Vec2& target) {
+      rimp::reactive::Action x;
+      x.id = next_exec_id_++;
+      x.kind = kind;
+      x.object = object;
+      x.region = region;
+      x.target = target;
+      return x;
+    };
+    auto main = rimp::reactive_app::fromMsg(a);
+    main.id = next_exec_id_++;
+    if (a.kind() == msg::ACTION_RELEASE_OBJECT && held != object) {
+      const auto* b = executor_.belief(object);
+      const double tolerance = 1.5 * knowledge_.controller.goal_tolerance;
+      if (held == 0 && b != nullptr && (b->placed || !b->held) &&
+          (b->mean - main.target).norm() <= tolerance) {
+        spdlog::info("rimp-reactive: action {} ReleaseObject({}, {}): object {} already stands at the target "
+                     "({}, {:.3f} m from it); reporting it done",
+                     a.action_id(), object, a.region(), object, rimp::geometry::toString(b->mean),
+                     (b->mean - main.target).norm());
+        publishResult(a, true, msg::FAILURE_NONE, "already at " + a.region() + " (reconciled with the world)");
+        return;
+      }
+      // Not in the gripper (a restart in the middle of a release or of Fix mode): put down
+      // what is held where it is, grasp the object again, then release it.
+      if (held != 0) {
+        const auto& p = latest_state_->pose();
+        const double r = knowledge_.robot.radius;
+        const auto* h = knowledge_.object(held);
+        const double rho = h != nullptr ? h->radius : 0.0;
+        const rimp::geometry::Vec2 here(p.x() + (r + rho) * std::cos(p.psi()), p.y() + (r + rho) * std::sin(p.psi()));
+        s.steps.push_back(step(rimp::reactive::ActionKind::Release, held, "", here));
+      }
+      s.steps.push_back(step(rimp::reactive::ActionKind::Grasp, object, "", {0.0, 0.0}));
+      spdlog::info("rimp-reactive: action {} ReleaseObject({}, {}) while holding {}: re-planned as{} "
+                   "GraspObject({}), then the release",
+                   a.action_id(), object, a.region(), held == 0 ? std::string("nothing") : std::to_string(held),
+                   held != 0 ? " ReleaseObject(" + std::to_string(held) + ", here)," : std::string(""), object);
+    } else if (a.kind() == msg::ACTION_GRASP_OBJECT && held != 0 && held != object) {
+      const auto& p = latest_state_->pose();
+      const auto* h = knowledge_.object(held);
+      const double reach = knowledge_.robot.radius + (h != nullptr ? h->radius : 0.0);
+      s.steps.push_back(step(rimp::reactive::ActionKind::Release, held, "",
+                             {p.x() + reach * std::cos(p.psi()), p.y() + reach * std::sin(p.psi())}));
+      spdlog::info("rimp-reactive: action {} GraspObject({}) while holding {}: putting {} down first",
+                   a.action_id(), object, held, held);
+    }
+    s.steps.push_back(main);
+    served_ = std::move(s);
+    startNext();
+  }
+
+  void startNext() {
+    served_->running = served_->steps.front().id;
+    executor_.startAction(served_->steps.front());
+  }
+
+  // An outcome of the executor: a sub-step's moves on to the next, the action's goes out.
+  void onOutcome(const rimp::reactive::ActionOutcome& o) {
+    if (!served_ || o.action_id != served_->running) {
+      spdlog::debug("rimp-reactive: outcome of superseded step {}: {}", o.action_id, o.message);
+      return;
+    }
+    const bool last = served_->steps.size() == 1;
+    if (o.succeeded && !last) {
+      served_->steps.pop_front();
+      startNext();
+      return;
+    }
+    auto m = rimp::reactive_app::toMsg(o);
+    m.action_id(served_->action.action_id());
+    m.action_incarnation(served_->action.header().incarnation());
+    if (!last) m.message("while re-planning after a restart: " + m.message());
+    result_->publish(m);
+    served_.reset();
+  }
+
+  // --- following the simulator -------------------------------------------------------------
+
+  // A new rimp-sim incarnation on robot/state: it resumed from a checkpoint (or the world was
+  // reset, see sim/clock), so its steps start again below ours. Forget the old bookkeeping.
+  void followSimulator(std::uint64_t incarnation, std::uint64_t step) {
+    if (sim_incarnation_ == incarnation) return;
+    if (sim_incarnation_ != 0) {
+      spdlog::warn("rimp-reactive: rimp-sim restarted (incarnation {:016x}, was {:016x}); following its step "
+                   "counter from step {} (we were at {})",
+                   incarnation, sim_incarnation_, step, last_step_);
+      states_.clear();
+      scans_.clear();
+      objects_.clear();
+      obstacles_.clear();
+      last_step_ = 0;
+      answered_ = false;
+      holding_ = false;
+    }
+    sim_incarnation_ = incarnation;
+  }
+  bool fromCurrentSim(std::uint64_t incarnation) const {
+    return sim_incarnation_ == 0 || incarnation == sim_incarnation_;
+  }
+
+  // --- the state file ----------------------------------------------------------------------
+
+  void loadStateFile() {
+    if (state_file_.empty()) return;
+    std::ifstream in(state_file_);
+    if (!in) return;  // first start
+    try {
+      const auto j = nlohmann::json::parse(in);
+      std::vector<rimp::reactive::ObjectBeliefState> saved;
+      for (const auto& e : j.at("beliefs")) {
+        rimp::reactive::ObjectBeliefState b;
+        b.id = e.at("id").get<int>();
+        b.mean = {e.at("mean").at(0).get<double>(), e.at("mean").at(1).get<double>()};
+        const auto& c = e.at("covariance");
+        b.covariance << c.at(0).get<double>(), c.at(1).get<double>(), c.at(2).get<double>(), c.at(3).get<double>();
+        b.localized = e.at("localized").get<bool>();
+        b.held = e.at("held").get<bool>();
+        b.placed = e.at("placed").get<bool>();
+        if (!b.mean.allFinite() || !b.covariance.allFinite()) throw std::invalid_argument("non-finite belief");
+        saved.push_back(b);
+      }
+      executor_.restoreBeliefs(saved);
+      spdlog::info("rimp-reactive: resuming with the {} beliefs kept in {}", saved.size(), state_file_);
+    } catch (const std::exception& e) {
+      spdlog::warn("rimp-reactive: ignoring unreadable state file {}: {}", state_file_, e.what());
+    }
+  }
+
+  void saveStateFile() {
+    if (state_file_.empty()) return;
+    nlohmann::json beliefs = nlohmann::json::array();
+    for (const auto& b : executor_.beliefs()) {
+      const auto& c = b.covariance;
+      beliefs.push_back({{"id", b.id},
+                         {"mean", {b.mean.x(), b.mean.y()}},
+                         {"covariance", {c(0, 0), c(0, 1), c(1, 0), c(1, 1)}},
+                         {"localized", b.localized},
+                         {"held", b.held},
+                         {"placed", b.placed}});
+    }
+    const std::string tmp = state_file_ + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << nlohmann::json{{"beliefs", beliefs}}.dump() << "\n";
+      if (!out) {
+        spdlog::error("rimp-reactive: cannot write {}", tmp);
+        return;
+      }
+    }
+    std::rename(tmp.c_str(), state_file_.c_str());  // atomic: never a half-written state
   }
 
   // Lockstep: the command of the held step goes out once the peer answered (see runStep).
@@ -155,6 +407,7 @@ class ReactiveProcess {
   void runStep(const msg::RobotState& state, const msg::LaserScan* scan, const msg::ObjectMeasurements* objects,
                const msg::ObstacleDetections* obstacles) {
     node_.setSimTime(state.header().stamp());
+    if (queued_) reconcile();
     const auto in = rimp::reactive_app::stepInput(state, scan, objects, obstacles);
     rimp::reactive::StepOutput out;
     try {
@@ -164,6 +417,11 @@ class ReactiveProcess {
       spdlog::error("rimp-reactive: step {} failed: {}", state.step(), e.what());
       out = rimp::reactive::StepOutput{};
     }
+    if (world_reset_) {
+      out.v = 0.0;
+      out.omega = 0.0;
+    }
+    if (out.outcome) onOutcome(*out.outcome);
     // Lockstep: while the executor waits for another process (the next action, a plan, a
     // gripper answer) this step's command is held back, so sim time stands still during the
     // exchange and a run's sim time does not depend on message latency (same seed, same run).
@@ -186,10 +444,14 @@ class ReactiveProcess {
       auto m = rimp::reactive_app::toMsg(*out.gripper);
       gripper_->publish(m);
     }
-    if (out.outcome) {
-      auto m = rimp::reactive_app::toMsg(*out.outcome);
-      result_->publish(m);
-      publishBeliefs();
+    if (out.outcome) publishBeliefs();
+    // A change of what is held is written at once: a restart right after a grasp or a release
+    // must find it in the state file.
+    std::string held;
+    for (const auto& b : executor_.beliefs()) held += b.held ? 'h' : (b.placed ? 'p' : '-');
+    if (held != held_flags_) {
+      held_flags_ = held;
+      saveStateFile();
     }
     beliefs_dirty_ = beliefs_dirty_ || out.beliefs_changed;
     map_dirty_ = map_dirty_ || out.map_changed;
@@ -216,6 +478,7 @@ class ReactiveProcess {
     }
     beliefs_dirty_ = false;
     last_belief_step_ = last_step_;
+    saveStateFile();
   }
 
   void publishCommand(std::uint64_t step, double v, double omega) {
@@ -251,7 +514,22 @@ class ReactiveProcess {
   std::map<std::uint64_t, msg::LaserScan> scans_;
   std::map<std::uint64_t, msg::ObjectMeasurements> objects_;
   std::map<std::uint64_t, msg::ObstacleDetections> obstacles_;
-  std::set<std::uint64_t> handled_actions_;
+  std::set<std::pair<std::uint64_t, std::uint64_t>> handled_actions_;  // (incarnation, action id)
+  // The SymbolicAction being served and the executor actions it takes, the last one itself.
+  struct Served {
+    msg::SymbolicAction action;
+    std::deque<rimp::reactive::Action> steps;
+    std::uint64_t running{0};  // executor id of steps.front()
+  };
+  std::optional<Served> served_;
+  std::optional<msg::SymbolicAction> queued_;  // waits for the first RobotState
+  std::optional<msg::RobotState> latest_state_;
+  std::uint64_t next_exec_id_{1};
+  std::uint64_t sim_incarnation_{0};
+  std::uint64_t world_{0};
+  bool world_reset_{false};
+  std::string state_file_;
+  std::string held_flags_;
   Clock::time_point last_state_at_{Clock::now()};
   std::uint64_t last_step_{0};
   bool answered_{false};
@@ -269,10 +547,11 @@ class ReactiveProcess {
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
   const char* usage =
-      "usage: rimp-reactive SCENARIO.yaml [--no-replan] [--no-informative]\n"
+      "usage: rimp-reactive SCENARIO.yaml [--no-replan] [--no-informative] [--state FILE]\n"
+      "  --state FILE      keep the online beliefs in FILE and resume from it after a restart\n"
       "  --no-replan       baseline: never ask for a new plan (conditions (i)-(iii) are only logged)\n"
       "  --no-informative  baseline: no informative plan; grasp at the object's prior mean\n";
-  std::string scenario_file;
+  std::string scenario_file, state_file;
   rimp::reactive::ExecutorParams params;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -283,6 +562,12 @@ int main(int argc, char** argv) {
       params.replan = false;
     } else if (a == "--no-informative") {
       params.informative = false;
+    } else if (a == "--state") {
+      if (i + 1 >= argc) {
+        std::cerr << "rimp-reactive: --state needs a file\n" << usage;
+        return 2;
+      }
+      state_file = argv[++i];
     } else if (a.rfind("-", 0) == 0) {
       std::cerr << "rimp-reactive: unknown option '" << a << "'\n" << usage;
       return 2;
@@ -312,7 +597,7 @@ int main(int argc, char** argv) {
       spdlog::info("rimp-reactive: baseline mode:{}{}", params.replan ? "" : " no replanning",
                    params.informative ? "" : " no informative planning");
     }
-    ReactiveProcess process(knowledge, node, params);
+    ReactiveProcess process(knowledge, node, params, state_file);
     node.enableStatus();
     node.setState(msg::NODE_READY, "controller for scenario " + knowledge.name);
     node.spin();

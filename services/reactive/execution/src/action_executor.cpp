@@ -146,6 +146,17 @@ const ObjectBeliefState* ActionExecutor::belief(int id) const {
   return nullptr;
 }
 
+void ActionExecutor::restoreBeliefs(const std::vector<ObjectBeliefState>& saved) {
+  for (const auto& s : saved) {
+    for (auto& b : beliefs_) {
+      if (b.id != s.id) continue;
+      const double radius = b.radius;  // the scenario's, not the file's
+      b = s;
+      b.radius = radius;
+    }
+  }
+}
+
 const std::vector<informative::PlannedWaypoint>& ActionExecutor::waypoints() const {
   static const std::vector<informative::PlannedWaypoint> kNone;
   if (!current_ || current_->agenda.empty()) return kNone;

@@ -164,6 +164,9 @@ class ActionExecutor {
   StepOutput step(const StepInput& input);
 
   const std::vector<ObjectBeliefState>& beliefs() const { return beliefs_; }
+  /// Beliefs a previous incarnation of the controller kept (rimp-reactive --state): mean,
+  /// covariance and flags of every known id are taken over; unknown ids are ignored.
+  void restoreBeliefs(const std::vector<ObjectBeliefState>& saved);
   const ObjectBeliefState* belief(int id) const;
   /// The map as the planner should see it: known + recognized polygons, sensed obstacles
   /// (disks) and the movable objects other than `except_object` (disks at their means).
