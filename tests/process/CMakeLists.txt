@@ -37,3 +37,12 @@ if(TARGET rimp-symbolic AND TARGET rimp-informative AND TARGET rimp-reactive)
   endif()
   gtest_discover_tests(test_scenarios DISCOVERY_TIMEOUT 60 PROPERTIES LABELS scenario TIMEOUT ${rimp_scenario_timeout})
 endif()
+
+# Issue 11: each process killed once with SIGKILL mid-run of single_object and respawned by
+# deploy/run.sh --respawn (the short variant of deploy/chaos.sh; lockstep).
+if(TARGET rimp-symbolic AND TARGET rimp-informative AND TARGET rimp-reactive)
+  add_test(NAME chaos_short COMMAND bash -c "rm -rf \"$1\" && \"$0\" --short --out \"$1\""
+           ${CMAKE_SOURCE_DIR}/deploy/chaos.sh ${CMAKE_BINARY_DIR}/chaos-short)
+  set_tests_properties(chaos_short PROPERTIES LABELS scenario TIMEOUT 1200
+                       ENVIRONMENT "RIMP_BUILD_DIR=${CMAKE_BINARY_DIR}")
+endif()

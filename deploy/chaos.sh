@@ -1,0 +1,157 @@
+#!/usr/bin/env bash
+# Chaos test (issue 11): any process can die and come back mid-task. For each clock mode,
+# scenario and process, deploy/run.sh --respawn runs the scenario while this script kills that
+# process with SIGKILL at a random (seeded) sim time; run.sh starts it again (rimp-sim with
+# --resume of its checkpoint).
+#
+# A run passes when: the task is accomplished; the simulator applied exactly the grasps and
+# releases of the undisturbed run of the same scenario (none lost, none doubled, none refused);
+# no collision; and it ended within its wall-time bound (no hang). In real time, it also
+# measures how long the robot moved on after its controller (rimp-reactive) was killed
+# (target: at most 1 s of wall time).
+#
+# usage: deploy/chaos.sh [--short] [--kills K] [--seed N] [--scenarios "single_object rotation"]
+#                        [--processes "rimp-sim rimp-informative rimp-reactive rimp-symbolic"]
+#                        [--modes "lockstep realtime"] [--out DIR]
+#   --short   one kill per process, single_object, lockstep (what ctest runs)
+# Prints, per mode and process: runs, accomplished, passed, the extra sim time against the
+# undisturbed run. Exit 0 when every run passed, 1 otherwise, 2 bad usage.
+set -uo pipefail
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${RIMP_BUILD_DIR:-$top/build}
+
+usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+kills=5; seed=1; scenarios="single_object rotation"; modes="lockstep realtime"; out=""
+processes="rimp-sim rimp-informative rimp-reactive rimp-symbolic"
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --short) kills=1; scenarios=single_object; modes=lockstep; shift ;;
+    --kills) [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] || { echo "chaos: --kills needs a positive integer" >&2; exit 2; }; kills=$2; shift 2 ;;
+    --seed) [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]] || { echo "chaos: --seed needs a non-negative integer" >&2; exit 2; }; seed=$2; shift 2 ;;
+    --scenarios) [[ $# -ge 2 ]] || usage; scenarios=$2; shift 2 ;;
+    --processes) [[ $# -ge 2 ]] || usage; processes=$2; shift 2 ;;
+    --modes) [[ $# -ge 2 ]] || usage; modes=$2; shift 2 ;;
+    --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
+    -h|--help) usage ;;
+    *) echo "chaos: unknown argument '$1'" >&2; usage ;;
+  esac
+done
+for s in $scenarios; do [[ -f "$top/deploy/scenarios/$s.yaml" ]] || { echo "chaos: no scenario deploy/scenarios/$s.yaml" >&2; exit 2; }; done
+for p in $processes; do
+  case "$p" in rimp-sim|rimp-informative|rimp-reactive|rimp-symbolic) ;; *) echo "chaos: unknown process '$p'" >&2; exit 2 ;; esac
+done
+for m in $modes; do [[ "$m" == lockstep || "$m" == realtime ]] || { echo "chaos: unknown mode '$m'" >&2; exit 2; }; done
+out=${out:-$top/runs/chaos-$(date +%Y%m%d-%H%M%S)}
+mkdir -p "$out"
+export RIMP_BUILD_DIR=$build
+
+# A JSON field of a small file, without jq or python (not installed by deploy/setup.sh).
+json_number() {  # json_number FILE KEY: first "KEY": number
+  grep -o "\"$2\": *-\?[0-9.e+-]*" "$1" 2>/dev/null | head -1 | sed 's/.*: *//'
+}
+# The successful gripper events of a summary.json, one "action object" per line, in order.
+gripper_events() {
+  tr -d ' \n' <"$1" | grep -o '"action":"[a-z]*","object":[0-9]*,"reason":"[^"]*","step":[0-9]*,"success":[a-z]*' |
+    sed 's/"action":"\([a-z]*\)","object":\([0-9]*\),.*"success":\([a-z]*\)/\1 \2 \3/'
+}
+# The sim step of the latest checkpoint (keys are written sorted: "seed" then "step").
+checkpoint_step() {
+  grep -o '"seed":[0-9]*,"step":[0-9]*' "$1" 2>/dev/null | sed 's/.*"step"://'
+}
+# Wall time [s since the epoch] of a spdlog line "[YYYY-mm-dd HH:MM:SS.mmm] ...".
+log_time() { date -d "$(sed 's/^\[\([^]]*\)\].*/\1/' <<<"$1")" +%s.%N 2>/dev/null; }
+
+declare -A base_time base_wall base_events
+failures=0
+report=""
+for mode in $modes; do
+  rt=""; [[ "$mode" == realtime ]] && rt=--realtime
+  for scenario in $scenarios; do
+    dir="$out/$mode-$scenario-undisturbed"
+    echo "chaos: $mode $scenario: undisturbed run"
+    t0=$(date +%s)
+    "$top/deploy/run.sh" "$top/deploy/scenarios/$scenario.yaml" $rt --out "$dir" >"$dir.log" 2>&1
+    rc=$?
+    if [[ $rc -ne 0 ]]; then
+      echo "chaos: the undisturbed $mode run of $scenario did not succeed (exit $rc, see $dir.log); skipping it" >&2
+      failures=$((failures + 1)); continue
+    fi
+    base_time[$mode-$scenario]=$(json_number "$dir/summary.json" sim_time)
+    base_wall[$mode-$scenario]=$(( $(date +%s) - t0 ))
+    base_events[$mode-$scenario]=$(gripper_events "$dir/summary.json")
+    steps=$(json_number "$dir/summary.json" steps)
+    echo "chaos: $mode $scenario: undisturbed: ${base_time[$mode-$scenario]} s sim time, ${base_wall[$mode-$scenario]} s wall," \
+         "$(wc -l <<<"${base_events[$mode-$scenario]}") gripper events"
+    # Kill times: seeded, uniform over 5%..90% of the undisturbed run (in sim steps).
+    mapfile -t kill_steps < <(awk -v s="$seed" -v n="$kills" -v steps="$steps" -v salt="${#scenario}${#mode}" \
+      'BEGIN { srand(s * 1000 + salt); for (i = 0; i < n; i++) printf "%d\n", steps * (0.05 + 0.85 * rand()) }')
+    dt=$(awk -v t="${base_time[$mode-$scenario]}" -v k="$steps" 'BEGIN { printf "%.6f", t / k }')
+    for proc in $processes; do
+      for ks in "${kill_steps[@]}"; do
+        kt=$(awk -v k="$ks" -v dt="$dt" 'BEGIN { printf "%.1f", k * dt }')
+        dir="$out/$mode-$scenario-$proc-t$kt"
+        bound=$(( 4 * ${base_wall[$mode-$scenario]} + 120 ))  # wall seconds: past it, a hang
+        "$top/deploy/run.sh" "$top/deploy/scenarios/$scenario.yaml" $rt --respawn 1 --out "$dir" >"$dir.log" 2>&1 &
+        runpid=$!
+        start=$(date +%s); killed=""; kill_ns=""
+        while kill -0 "$runpid" 2>/dev/null; do
+          if [[ -z "$killed" ]]; then
+            k=$(checkpoint_step "$dir/sim_checkpoint.json")
+            if [[ -n "$k" && "$k" -ge "$ks" && -f "$dir/pids/$proc" ]]; then
+              kill_ns=$(date +%s.%N); kill -KILL "$(cat "$dir/pids/$proc")" 2>/dev/null && killed=yes
+            fi
+          fi
+          if (( $(date +%s) - start > bound )); then
+            echo "chaos: $dir: no end within $bound s of wall time: a hang; stopping it" >&2
+            kill -TERM "$runpid" 2>/dev/null; break
+          fi
+          sleep 0.05
+        done
+        rc=0; wait "$runpid" || rc=$?
+        why=""
+        [[ -n "$killed" ]] || why="never killed (the run ended before sim step $ks)"
+        (( $(date +%s) - start > bound )) && why="${why:+$why; }hang"
+        [[ $rc -eq 0 ]] || why="${why:+$why; }exit $rc ($(tail -1 "$dir.log"))"
+        collisions=$(tr -d ' \n' <"$dir/summary.json" 2>/dev/null | grep -o '"collisions":{"count":[0-9]*' | sed 's/.*://')
+        [[ "${collisions:-x}" == 0 ]] || why="${why:+$why; }collisions ${collisions:-unknown}"
+        events=$(gripper_events "$dir/summary.json" 2>/dev/null)
+        [[ "$events" == "${base_events[$mode-$scenario]}" ]] ||
+          why="${why:+$why; }gripper events [$(tr '\n' ',' <<<"$events")] differ from the undisturbed [$(tr '\n' ',' <<<"${base_events[$mode-$scenario]}")]"
+        sim_time=$(json_number "$dir/summary.json" sim_time)
+        extra=$(awk -v a="${sim_time:-0}" -v b="${base_time[$mode-$scenario]}" 'BEGIN { printf "%.1f", a - b }')
+        moved=""
+        if [[ "$mode" == realtime && "$proc" == rimp-reactive && -n "$kill_ns" ]]; then
+          # The first "the robot stops" of rimp-sim after the kill.
+          while IFS= read -r line; do
+            t=$(log_time "$line") || continue
+            if awk -v t="$t" -v k="$kill_ns" 'BEGIN { exit !(t >= k) }'; then
+              moved=$(awk -v t="$t" -v k="$kill_ns" 'BEGIN { printf "%.2f", t - k }'); break
+            fi
+          done < <(grep 'the robot stops' "$dir/rimp-sim.log")
+          [[ -n "$moved" ]] || why="${why:+$why; }no stop of the robot logged after the kill"
+          [[ -z "$moved" ]] || awk -v m="$moved" 'BEGIN { exit !(m <= 1.0) }' || why="${why:+$why; }the robot moved on for $moved s"
+        fi
+        accomplished=0; [[ $rc -eq 0 ]] && accomplished=1
+        passed=0; [[ -z "$why" ]] && passed=1
+        [[ $passed -eq 1 ]] || failures=$((failures + 1))
+        echo "chaos: $mode $scenario $proc killed at t=$kt s: $([[ $passed -eq 1 ]] && echo pass || echo "FAIL: $why")," \
+             "sim time ${sim_time:-?} s (+$extra)${moved:+, robot stopped $moved s after the kill}"
+        report+="$mode $proc $accomplished $passed $extra ${moved:--}"$'\n'
+      done
+    done
+  done
+done
+
+echo
+printf '%-9s %-17s %5s %13s %7s %22s %18s\n' mode process runs accomplished passed "extra sim time [s]" "robot moved [s]"
+printf '%-9s %-17s %5s %13s %7s %22s %18s\n' "" "" "" "" "" "mean / max" "max (target 1)"
+for mode in $modes; do
+  for proc in $processes; do
+    awk -v m="$mode" -v p="$proc" '$1 == m && $2 == p {
+        n++; a += $3; ok += $4; e += $5; if (n == 1 || $5 > emax) emax = $5
+        if ($6 != "-" && (mv == "" || $6 > mv)) mv = $6 }
+      END { if (n) printf "%-9s %-17s %5d %13d %7d %15.1f / %5.1f %18s\n", m, p, n, a, ok, e / n, emax, mv == "" ? "-" : mv }' <<<"$report"
+  done
+done
+echo "chaos: runs in $out; $failures failed"
+[[ $failures -eq 0 ]]
