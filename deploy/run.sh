@@ -152,7 +152,7 @@ while [[ -z "$code" ]]; do
       extra=""
       [[ "$n" == rimp-sim ]] && extra="--resume $(printf '%q' "$out/sim_checkpoint.json")"
       echo "run: $n died ($how); respawning it (${respawned[$n]} of $respawn)" | tee -a "$out/respawns.txt" >&2
-      eval "${cmds[$i]} $extra" >>"$out/$n.log" 2>&1 &
+      eval "exec ${cmds[$i]} $extra" >>"$out/$n.log" 2>&1 &  # exec: the pid is the process's
       pids[$i]=$!; echo $! >"$out/pids/$n"
     else
       if (( respawn > 0 )); then echo "run: $n died ($how) after $respawn respawns; the run failed" >&2

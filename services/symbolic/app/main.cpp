@@ -39,6 +39,8 @@ namespace sym = rimp::symbolic;
 using Clock = std::chrono::steady_clock;
 
 constexpr auto kResumeWindow = std::chrono::milliseconds(1500);  // wait for a previous TaskStatus
+constexpr auto kInFlightWindow = std::chrono::seconds(5);       // ... and results, for an action in flight
+constexpr auto kHistoryGrace = std::chrono::milliseconds(300);   // after a match: its history arrives
 
 class SymbolicProcess {
  public:
@@ -50,7 +52,7 @@ class SymbolicProcess {
     status_ = node_.createWriter(rd::topics::kTaskStatus);
     node_.subscribe(rd::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>(
                                                  [this](const msg::TaskStatus& s) { onPreviousStatus(s); }));
-    node_.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>(
+    result_reader_ = node_.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>(
                                              [this](const msg::ActionResult& r) { onResult(r); }));
     node_.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>(
                                                  [this](const msg::RobotState& s) {
@@ -89,6 +91,23 @@ class SymbolicProcess {
   void tick() {
     if (!decided_once_) {
       if (!previous_ && Clock::now() - started_at_ < kResumeWindow) return;
+      // An action in flight: before deciding about it, the results rimp-reactive kept
+      // (transient-local, they come once its writer matched) and the world (RobotState).
+      const bool in_flight = previous_ && previous_->controller_state().find("\npending ") != std::string::npos;
+      if (in_flight && Clock::now() - started_at_ >= kInFlightWindow && !window_logged_) {
+        spdlog::warn("rimp-symbolic: no rimp-reactive results or robot state within {} s of starting; deciding "
+                     "about the action in flight without them",
+                     std::chrono::duration_cast<std::chrono::seconds>(kInFlightWindow).count());
+        window_logged_ = true;
+      }
+      if (in_flight && Clock::now() - started_at_ < kInFlightWindow) {
+        if (rd::Node::matchedWriters(result_reader_) == 0 || !held_) {
+          matched_at_.reset();
+          return;
+        }
+        if (!matched_at_) matched_at_ = Clock::now();
+        if (Clock::now() - *matched_at_ < kHistoryGrace) return;
+      }
       if (previous_) resume(*previous_);
       decided_once_ = true;
       if (!reconcile()) decide();
@@ -109,6 +128,7 @@ class SymbolicProcess {
       s.current_action_id(j.at("current_action_id").get<std::uint64_t>());
       s.last_result_id(j.at("last_result_id").get<std::uint64_t>());
       s.controller_state(j.at("controller_state").get<std::string>());
+      s.current_action(j.value("current_action", std::string()));
       const std::string phase = j.at("phase").get<std::string>();
       if (phase == "TASK_ACCOMPLISHED" || phase == "TASK_INFEASIBLE") {
         spdlog::info("rimp-symbolic: {} records a finished task ({}); starting over", state_file_, phase);
@@ -298,6 +318,9 @@ class SymbolicProcess {
   std::map<int, Vec2> means_;
   std::optional<msg::TaskStatus> previous_;
   std::optional<int> held_;                // from RobotState
+  eprosima::fastdds::dds::DataReader* result_reader_{nullptr};
+  std::optional<Clock::time_point> matched_at_;
+  bool window_logged_{false};
   std::map<int, bool> held_flags_;         // from the beliefs
   std::vector<msg::ActionResult> early_results_;  // heard before the first decision
   // The action in flight when an earlier incarnation stopped: (its incarnation, id).
