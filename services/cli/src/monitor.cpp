@@ -86,8 +86,10 @@ int monitor(const Args& args) {
     if (world == 0) world = c.world();
     if (c.world() != world && exit_code < 0) {
       exit_code = 6;
-      last_message = "world reset: rimp-sim restarted without --resume (world " + std::to_string(c.world()) +
-                     ", was " + std::to_string(world) + ")";
+      char ids[64];
+      std::snprintf(ids, sizeof ids, "world %016llx, was %016llx", static_cast<unsigned long long>(c.world()),
+                    static_cast<unsigned long long>(world));
+      last_message = std::string("world reset: rimp-sim restarted without --resume (") + ids + ")";
       node.requestStop();
     }
     // >=: a simulator whose own limit is the same holds at exactly that time.

@@ -67,6 +67,26 @@ class SymbolicProcess {
     }));
     // Blocks are temporary (symbolic.md §3): a newly identified obstacle changes the world
     // model, so what failed before may work now.
+    // A simulator that restarted without resuming is another world (SimClock.world): the
+    // automaton state no longer describes it. Say so and stop, instead of waiting for results.
+    node_.subscribe(rd::topics::kClock, std::function<void(const msg::SimClock&)>([this](const msg::SimClock& c) {
+      if (world_ == 0) world_ = c.world();
+      if (c.world() == world_ || stopped_) return;
+      stopped_ = true;
+      spdlog::error("rimp-symbolic: the simulator restarted without resuming (world {:016x}, was {:016x}): the "
+                    "task stops here",
+                    c.world(), world_);
+      msg::TaskStatus s;
+      s.automaton_state(static_cast<uint32_t>(std::max(0, controller_.state().automaton_state)));
+      s.distance(controller_.distance());
+      s.phase(msg::TASK_STOPPED);
+      s.current_action_id(current_action_id_);
+      s.last_result_id(last_result_id_);
+      s.message("world reset: the simulator restarted without --resume");
+      s.controller_state(controller_.state().serialize());
+      status_->publish(s);
+      node_.setState(msg::NODE_ERROR, s.message());
+    }));
     node_.subscribe(rd::topics::kMap, std::function<void(const msg::MapUpdate& m)>([this](const msg::MapUpdate& m) {
       const std::size_t polygons = m.world_map().polygons().size();
       if (polygons > known_polygons_ && !controller_.blocks().empty()) {
@@ -89,7 +109,7 @@ class SymbolicProcess {
   }
 
   void tick() {
-    if (!decided_once_) {
+    if (!decided_once_ && !stopped_) {
       if (!previous_ && Clock::now() - started_at_ < kResumeWindow) return;
       // An action in flight: before deciding about it, the results rimp-reactive kept
       // (transient-local, they come once its writer matched) and the world (RobotState).
@@ -279,6 +299,7 @@ class SymbolicProcess {
   }
 
   void onResult(const msg::ActionResult& r) {
+    if (stopped_) return;
     if (!decided_once_) {
       early_results_.push_back(r);  // reconcile() looks for the result of the inherited action
       return;
@@ -321,6 +342,8 @@ class SymbolicProcess {
   eprosima::fastdds::dds::DataReader* result_reader_{nullptr};
   std::optional<Clock::time_point> matched_at_;
   bool window_logged_{false};
+  std::uint64_t world_{0};
+  bool stopped_{false};
   std::map<int, bool> held_flags_;         // from the beliefs
   std::vector<msg::ActionResult> early_results_;  // heard before the first decision
   // The action in flight when an earlier incarnation stopped: (its incarnation, id).
