@@ -54,9 +54,13 @@ gripper_events() {
   tr -d ' \n' <"$1" | grep -o '"action":"[a-z]*","object":[0-9]*,"reason":"[^"]*","step":[0-9]*,"success":[a-z]*' |
     sed 's/"action":"\([a-z]*\)","object":\([0-9]*\),.*"success":\([a-z]*\)/\1 \2 \3/'
 }
-# The sim step of the latest checkpoint (keys are written sorted: "seed" then "step").
+# The sim step of the latest checkpoint (keys are written sorted: "seed" then "step"), into
+# $step; bash only (no process per poll: lockstep runs at many times real time).
 checkpoint_step() {
-  grep -o '"seed":[0-9]*,"step":[0-9]*' "$1" 2>/dev/null | sed 's/.*"step"://'
+  local line=""
+  step=""
+  { IFS= read -r line <"$1"; } 2>/dev/null || return 0
+  [[ "$line" =~ \"seed\":[0-9]+,\"step\":([0-9]+) ]] && step=${BASH_REMATCH[1]}
 }
 # Wall time [s since the epoch] of a spdlog line "[YYYY-mm-dd HH:MM:SS.mmm] ...".
 log_time() { date -d "$(sed 's/^\[\([^]]*\)\].*/\1/' <<<"$1")" +%s.%N 2>/dev/null; }
@@ -96,16 +100,16 @@ for mode in $modes; do
         start=$(date +%s); killed=""; kill_ns=""
         while kill -0 "$runpid" 2>/dev/null; do
           if [[ -z "$killed" ]]; then
-            k=$(checkpoint_step "$dir/sim_checkpoint.json")
-            if [[ -n "$k" && "$k" -ge "$ks" && -f "$dir/pids/$proc" ]]; then
-              kill_ns=$(date +%s.%N); kill -KILL "$(cat "$dir/pids/$proc")" 2>/dev/null && killed=yes
+            checkpoint_step "$dir/sim_checkpoint.json"
+            if [[ -n "$step" && "$step" -ge "$ks" && -f "$dir/pids/$proc" ]]; then
+              kill_ns=$(date +%s.%N); kill -KILL "$(<"$dir/pids/$proc")" 2>/dev/null && killed=$step
             fi
           fi
           if (( $(date +%s) - start > bound )); then
             echo "chaos: $dir: no end within $bound s of wall time: a hang; stopping it" >&2
             kill -TERM "$runpid" 2>/dev/null; break
           fi
-          sleep 0.05
+          sleep 0.02
         done
         rc=0; wait "$runpid" || rc=$?
         why=""
@@ -134,7 +138,8 @@ for mode in $modes; do
         accomplished=0; [[ $rc -eq 0 ]] && accomplished=1
         passed=0; [[ -z "$why" ]] && passed=1
         [[ $passed -eq 1 ]] || failures=$((failures + 1))
-        echo "chaos: $mode $scenario $proc killed at t=$kt s: $([[ $passed -eq 1 ]] && echo pass || echo "FAIL: $why")," \
+        at=$(awk -v k="${killed:-0}" -v dt="$dt" 'BEGIN { printf "%.1f", k * dt }')
+        echo "chaos: $mode $scenario $proc killed at t=$at s (drawn $kt s): $([[ $passed -eq 1 ]] && echo pass || echo "FAIL: $why")," \
              "sim time ${sim_time:-?} s (+$extra)${moved:+, robot stopped $moved s after the kill}"
         report+="$mode $proc $accomplished $passed $extra ${moved:--}"$'\n'
       done

@@ -30,9 +30,11 @@ bool spinUntil(rd::Node& node, Pred pred, std::chrono::milliseconds timeout = 20
   return false;
 }
 
-msg::ActionResult result(std::uint64_t id, bool ok) {
+// The answer to `a`: a result names the action by (its sender's incarnation, action_id).
+msg::ActionResult result(const msg::SymbolicAction& a, bool ok) {
   msg::ActionResult r;
-  r.action_id(id);
+  r.action_id(a.action_id());
+  r.action_incarnation(a.header().incarnation());
   r.outcome(ok ? msg::OUTCOME_SUCCEEDED : msg::OUTCOME_FAILED);
   r.reason(ok ? msg::FAILURE_NONE : msg::FAILURE_UNREACHABLE);
   return r;
@@ -71,21 +73,22 @@ TEST(SymbolicProcess, CommandsFigureOneTaskIgnoresStaleResultsAndResumesAfterRes
     ASSERT_TRUE(spinUntil(peer, [&] { return actions.size() == 1; })) << "no first action";
     EXPECT_EQ(actions[0].kind(), msg::ACTION_GRASP_OBJECT);
     EXPECT_EQ(actions[0].object_id(), 1);
-    auto ok = result(actions[0].action_id(), true);
+    auto ok = result(actions[0], true);
     results->publish(ok);
     ASSERT_TRUE(spinUntil(peer, [&] { return actions.size() == 2; })) << "no second action";
     EXPECT_EQ(actions[1].kind(), msg::ACTION_RELEASE_OBJECT);
     EXPECT_EQ(actions[1].region(), "r1");
     EXPECT_NEAR(actions[1].target().x(), 8.5, 1e-9);  // r1's centroid
     // A duplicate of the first result changes nothing.
-    auto dup = result(actions[0].action_id(), true);
+    auto dup = result(actions[0], true);
     results->publish(dup);
     spinUntil(peer, [] { return false; }, 500ms);
     EXPECT_EQ(actions.size(), 2u);
     symbolic.signal(SIGTERM);
     ASSERT_EQ(symbolic.waitExit(2s).value_or(-1), 0);
   }
-  // Restarted, it resumes from its last TaskStatus: the release is due, not the grasp again.
+  // Restarted, it resumes from its last TaskStatus: the release in flight had no result and
+  // nothing shows it done (no RobotState here), so it is sent again, not the grasp.
   actions.clear();
   rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle, "--state", state}, envFor(domain));
   ASSERT_TRUE(spinUntil(peer, [&] {
@@ -95,10 +98,43 @@ TEST(SymbolicProcess, CommandsFigureOneTaskIgnoresStaleResultsAndResumesAfterRes
   })) << "no action after the restart";
   const auto& resumed = actions.back();
   EXPECT_EQ(resumed.kind(), msg::ACTION_RELEASE_OBJECT);
-  EXPECT_GT(resumed.action_id(), 2u);  // a new id: a late result of the old action is stale
-  auto done = result(resumed.action_id(), true);
+  EXPECT_GT(resumed.action_id(), 2u);  // sent again by the new incarnation
+  auto done = result(resumed, true);
   results->publish(done);
   ASSERT_TRUE(spinUntil(peer, [&] { return !statuses.empty() && statuses.back().phase() == msg::TASK_ACCOMPLISHED; }));
+  symbolic.signal(SIGTERM);
+  EXPECT_EQ(symbolic.waitExit(2s).value_or(-1), 0);
+}
+
+// Issue 11: killed while the release is in flight, and the release succeeds while it is down;
+// the restarted process applies that result (kept by the result writer, transient-local) and
+// never sends the release again.
+TEST(SymbolicProcess, AResultThatArrivedWhileItWasDownCounts) {
+  const int domain = 53;
+  ReactivePeer fake(domain);
+  auto& peer = fake.node;
+  auto& actions = fake.actions;
+  auto& statuses = fake.statuses;
+  const std::string state = ::testing::TempDir() + "/symbolic_state_down.json";
+  std::remove(state.c_str());
+  {
+    rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle, "--state", state}, envFor(domain));
+    ASSERT_TRUE(spinUntil(peer, [&] { return actions.size() == 1; })) << "no first action";
+    auto ok = result(actions[0], true);
+    fake.results->publish(ok);
+    ASSERT_TRUE(spinUntil(peer, [&] { return actions.size() == 2; })) << "no second action";
+    ASSERT_EQ(actions[1].kind(), msg::ACTION_RELEASE_OBJECT);
+    symbolic.signal(SIGKILL);
+    symbolic.waitExit(2s);
+  }
+  auto done = result(actions[1], true);  // the release ends while rimp-symbolic is down
+  fake.results->publish(done);
+  actions.clear();
+  statuses.clear();
+  rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {kSingle, "--state", state}, envFor(domain));
+  ASSERT_TRUE(spinUntil(peer, [&] { return !statuses.empty() && statuses.back().phase() == msg::TASK_ACCOMPLISHED; }))
+      << "the result of the release sent by the earlier incarnation did not count";
+  EXPECT_TRUE(actions.empty()) << "sent again: " << actions.size() << " actions, the first " << actions[0].action_id();
   symbolic.signal(SIGTERM);
   EXPECT_EQ(symbolic.waitExit(2s).value_or(-1), 0);
 }
@@ -115,7 +151,7 @@ TEST(SymbolicProcess, AReleaseThatAlwaysFailsEndsInfeasibleNamingIt) {
   ASSERT_TRUE(spinUntil(peer, [&] {
     while (answered < actions.size()) {
       const auto& a = actions[answered++];
-      auto r = result(a.action_id(), a.kind() == msg::ACTION_GRASP_OBJECT);
+      auto r = result(a, a.kind() == msg::ACTION_GRASP_OBJECT);
       results->publish(r);
     }
     return !statuses.empty() && statuses.back().phase() == msg::TASK_INFEASIBLE;

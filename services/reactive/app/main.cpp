@@ -398,6 +398,14 @@ class ReactiveProcess {
       const msg::ObjectMeasurements* objects = objects_.empty() ? nullptr : &objects_.rbegin()->second;
       const msg::ObstacleDetections* obstacles = obstacles_.empty() ? nullptr : &obstacles_.rbegin()->second;
       if (scan != nullptr && scan->step() + 2 < state.step()) scan = nullptr;  // stale scan: stop
+      if (scan == nullptr) {
+        // No scan yet (just restarted) or a stale one: stand still without stepping the executor.
+        // Its control law needs a scan (ActionExecutor::lawStep reads *in.scan), and a step
+        // without one must not count towards its stall timers.
+        publishCommand(state.step(), 0.0, 0.0);
+        states_.clear();
+        return;
+      }
       runStep(state, scan, objects, obstacles);
       states_.clear();
     }
