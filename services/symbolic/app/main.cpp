@@ -258,6 +258,7 @@ class SymbolicProcess {
     s.automaton_state(static_cast<uint32_t>(std::max(0, controller_.state().automaton_state)));
     s.distance(d.distance);
     s.last_result_id(last_result_id_);
+    std::optional<msg::SymbolicAction> command;
     if (d.kind == sym::DecisionKind::Command && d.action.action) {
       const auto& a = *d.action.action;
       msg::SymbolicAction m;
@@ -270,7 +271,7 @@ class SymbolicProcess {
       m.next_state(static_cast<uint32_t>(std::max(0, d.automaton_to)));
       current_action_id_ = m.action_id();
       current_text_ = a.toString();
-      action_->publish(m);
+      command = m;
       spdlog::info("rimp-symbolic: action {} {} (d_F {} -> {}{})", m.action_id(), current_text_, d.distance,
                    d.next_distance, d.fallback_level > 0 ? ", fallback level " + std::to_string(d.fallback_level) : "");
       s.phase(msg::TASK_RUNNING);
@@ -293,8 +294,12 @@ class SymbolicProcess {
     s.blocked_actions(blocked);
     s.controller_state(controller_.state().serialize());
     ++own_statuses_;
-    status_->publish(s);
+    // Write-ahead: the state file names the action before it goes out, so a restart right
+    // after sending still knows which (incarnation, id) a result it finds answers.
+    s.header().incarnation(node_.incarnation());
     saveStateFile(s);
+    if (command) action_->publish(*command);
+    status_->publish(s);
     node_.setState(msg::NODE_ACTIVE, s.message());
   }
 
