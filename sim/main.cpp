@@ -278,6 +278,10 @@ class SimProcess {
     request.object_id = c.object_id();
     const auto result = sim_.grip(request);
     handled_[{incarnation, c.command_id()}] = {result.success, result.reason};
+    // Real time: this tick's step was set up with the command latest at its start, which may
+    // be the approach or carry velocity the controller sent before it stopped to grip; the base
+    // holds still while the gripper acts (else it drives into an object it just released).
+    if (result.success && !node_.settings().lockstep) sim_.setCommand(0.0, 0.0);
     writeCheckpoint();  // before the answer: an answered command is always in the checkpoint
     if (!result.success) spdlog::warn("rimp-sim: gripper refused: {}", result.reason);
     spdlog::info("rimp-sim: gripper command {} of incarnation {:016x}: {} object {} {}", c.command_id(),
