@@ -1,5 +1,5 @@
 add_executable(test_viz test_viz.cpp)
-target_link_libraries(test_viz PRIVATE rimp::viz rimp::mcap nlohmann_json::nlohmann_json GTest::gtest_main rimp_warnings)
+target_link_libraries(test_viz PRIVATE rimp::viz rimp::dds rimp::mcap nlohmann_json::nlohmann_json GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_viz PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 if(TARGET rimp)
   # The command-line behaviour (exit 2 on a missing recording) is tested on the real binary.
@@ -22,4 +22,12 @@ if(TARGET rimp)
                              RIMP_NODE="${RIMP_NODE}" RIMP_MCAP_CHECK="${CMAKE_SOURCE_DIR}/tools/mcap-check/check.mjs")
   add_dependencies(test_record rimp)
   gtest_discover_tests(test_record DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "viz;process" TIMEOUT 60)
+endif()
+
+# Peak memory of `rimp render` on a long (6000 s) CDR recording, against the 100 MB target.
+if(RIMP_BUILD_BENCHMARKS AND TARGET rimp)
+  add_executable(bench_render_memory bench_render_memory.cpp)
+  target_link_libraries(bench_render_memory PRIVATE rimp::dds rimp::mcap rimp_warnings)
+  target_compile_definitions(bench_render_memory PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RIMP_CLI_EXE="$<TARGET_FILE:rimp>")
+  add_dependencies(bench_render_memory rimp)
 endif()

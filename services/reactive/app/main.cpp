@@ -16,6 +16,7 @@
 // restarted rimp-sim (a new incarnation on robot/state) resets the lockstep bookkeeping, so
 // the controller follows the new incarnation's step counter; one that did not resume (another
 // world id on sim/clock) is a reset world: the controller stops and says so.
+#include "rimp/app/cli.hpp"
 #include "convert.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
@@ -54,8 +55,19 @@ class ReactiveProcess {
     belief_ = node_.createWriter(rd::topics::kBelief);
     map_ = node_.createWriter(rd::topics::kMap);
     result_ = node_.createWriter(rd::topics::kResult);
-    node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
-                                             [this](const msg::SymbolicAction& a) { onAction(a); }));
+    // Every input is validated at the DDS edge (rimp/dds/validate.hpp) against this scenario's
+    // object ids; a rejected action is still answered, so the symbolic controller moves on.
+    node_.setValidation(rd::ValidationContext{static_cast<int>(knowledge_.objects.size())});
+    node_.subscribe(
+        rd::topics::kAction,
+        std::function<void(const msg::SymbolicAction&)>([this](const msg::SymbolicAction& a) { onAction(a); }),
+        std::function<void(const msg::SymbolicAction&, const rd::Rejection&)>(
+            [this](const msg::SymbolicAction& a, const rd::Rejection& why) {
+              if (a.action_id() == 0) return;  // nothing to answer
+              engage();
+              if (!handled_actions_.insert({a.header().incarnation(), a.action_id()}).second) return;
+              refuseAction(a, why.message);
+            }));
     // The velocity writer appears only with the first action (onAction): until then rimp-sim
     // sees no controller and, in lockstep, holds time still, so no sim time passes while the
     // processes start, however long discovery takes (the symbolic controller's first action can
@@ -177,8 +189,7 @@ class ReactiveProcess {
     }
     const std::string problem = rimp::reactive_app::checkAction(a, knowledge_);
     if (!problem.empty()) {
-      spdlog::error("rimp-reactive: rejecting action {}: {}", a.action_id(), problem);
-      publishResult(a, false, msg::FAILURE_INVALID_ACTION, problem);
+      refuseAction(a, problem);
       return;
     }
     if (served_ && sameContent(served_->action, a)) {
@@ -368,6 +379,9 @@ class ReactiveProcess {
       }
     }
     std::rename(tmp.c_str(), state_file_.c_str());  // atomic: never a half-written state
+  void refuseAction(const msg::SymbolicAction& a, const std::string& problem) {
+    spdlog::error("rimp-reactive: rejecting action {}: {}", a.action_id(), problem);
+    publishResult(a, false, msg::FAILURE_INVALID_ACTION, problem);
   }
 
   // Lockstep: the command of the held step goes out once the peer answered (see runStep).
@@ -554,42 +568,20 @@ class ReactiveProcess {
 
 int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
-  const char* usage =
-      "usage: rimp-reactive SCENARIO.yaml [--no-replan] [--no-informative] [--state FILE]\n"
-      "  --state FILE      keep the online beliefs in FILE and resume from it after a restart\n"
-      "  --no-replan       baseline: never ask for a new plan (conditions (i)-(iii) are only logged)\n"
-      "  --no-informative  baseline: no informative plan; grasp at the object's prior mean\n";
   std::string scenario_file, state_file;
   rimp::reactive::ExecutorParams params;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << usage;
-      return 0;
-    } else if (a == "--no-replan") {
-      params.replan = false;
-    } else if (a == "--no-informative") {
-      params.informative = false;
-    } else if (a == "--state") {
-      if (i + 1 >= argc) {
-        std::cerr << "rimp-reactive: --state needs a file\n" << usage;
-        return 2;
-      }
-      state_file = argv[++i];
-    } else if (a.rfind("-", 0) == 0) {
-      std::cerr << "rimp-reactive: unknown option '" << a << "'\n" << usage;
-      return 2;
-    } else if (scenario_file.empty()) {
-      scenario_file = a;
-    } else {
-      std::cerr << "rimp-reactive: more than one scenario given ('" << scenario_file << "', '" << a << "')\n"
-                << usage;
-      return 2;
-    }
-  }
-  if (scenario_file.empty()) {
-    std::cerr << usage;
-    return 2;
+  {
+    CLI::App app("rimp-reactive: the reactive controller and action executor", "rimp-reactive");
+    rimp::app::setup(app);
+    app.add_option("SCENARIO", scenario_file, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
+    bool no_replan = false, no_informative = false;
+    app.add_option("--state", state_file, "keep the online beliefs in FILE and resume from it after a restart")
+        ->option_text("FILE");
+    app.add_flag("--no-replan", no_replan, "baseline: never ask for a new plan (conditions (i)-(iii) are only logged)");
+    app.add_flag("--no-informative", no_informative, "baseline: no informative plan; grasp at the object's prior mean");
+    if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
+    if (no_replan) params.replan = false;
+    if (no_informative) params.informative = false;
   }
   rimp::scenario::Knowledge knowledge;
   try {
