@@ -122,8 +122,12 @@ class SimProcess {
             [this](const msg::GripperCommand& c, const rd::Rejection& why) {
               // Answer a command we can correlate, so the controller does not wait for a grasp
               // that will never happen; the command itself is not executed.
-              if (c.command_id() == 0 || !handled_.insert(c.command_id()).second) return;
-              reply(c.command_id(), false, "rejected: " + why.message);
+              if (c.command_id() == 0 ||
+                  !handled_.emplace(std::make_pair(c.header().incarnation(), c.command_id()),
+                                    std::make_pair(false, "rejected: " + why.message))
+                       .second)
+                return;
+              reply(c, false, "rejected: " + why.message);
             }));
     // The task's releases, for the summary's placement check (placement.hpp).
     node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>([this](const msg::SymbolicAction& a) {
