@@ -22,7 +22,7 @@ import sys
 
 def judge(run_dir, code):
     # 7: the monitor saw the task reported done with collisions; the summary below says why.
-    outcome = {0: "accomplished", 1: "infeasible", 3: "time_limit", 7: "accomplished"}.get(code, "stopped")
+    outcome = {0: "accomplished", 1: "infeasible", 3: "time_limit", 7: "accomplished", 8: "world_reset"}.get(code, "stopped")
     reasons = []
     result = {}
     try:

@@ -18,20 +18,23 @@
 #   6 no free DDS domain found
 #   7 violation: the task was reported done with a collision or an object not where the task last
 #     released it (deploy/judge.py): never "accomplished"
+#   8 world reset: rimp-sim restarted without resuming its checkpoint (rimp monitor's 8)
+#   --respawn [N]    restart a process that dies, at most N times (default 1), with its arguments
+#                    (rimp-sim with --resume of its checkpoint); past N, exit 5
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
-readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6 EXIT_VIOLATION=7
+readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6 EXIT_VIOLATION=7 EXIT_WORLD_RESET=8
 
-help() { sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+help() { sed -n '2,23p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 usage() { help >&2; exit $EXIT_USAGE; }
 refuse() { echo "run: $*" >&2; exit $EXIT_USAGE; }  # bad input: one line, exit 2
 [[ $# -ge 1 ]] || usage
 [[ "$1" == -h || "$1" == --help ]] && { help; exit 0; }
 scenario=$1; shift
 [[ -f "$scenario" ]] || refuse "no scenario file '$scenario'"
-secure=""; seed=""; randomize=""; realtime=""; time_limit=""; out=""; profile=loopback; server=""; baseline=()
+secure=""; seed=""; randomize=""; realtime=""; time_limit=""; out=""; profile=loopback; server=""; baseline=(); respawn=0
 valid_server() {  # IPv4:PORT with octets 0..255 and a port 1..65535
   [[ "$1" =~ ^([0-9]{1,3})[.]([0-9]{1,3})[.]([0-9]{1,3})[.]([0-9]{1,3}):([0-9]{1,5})$ ]] || return 1
   local i; for i in 1 2 3 4; do (( 10#${BASH_REMATCH[$i]} <= 255 )) || return 1; done
@@ -49,6 +52,7 @@ while [[ $# -gt 0 ]]; do
       time_limit=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || refuse "--out needs a folder"; out=$2; shift 2 ;;
     --no-replan|--no-informative) baseline+=("$1"); shift ;;
+    --respawn) if [[ $# -ge 2 && "$2" =~ ^[0-9]+$ ]]; then respawn=$2; shift 2; else respawn=1; shift; fi ;;
     --guide) [[ $# -ge 2 && "$2" =~ ^[a-z_]+$ ]] || { echo "run: --guide needs a mode (e.g. none)" >&2; exit 2; }; baseline+=(--guide "$2"); shift 2 ;;
     --lan) profile=lan; shift ;;
     --secure) secure=1; shift ;;
@@ -108,7 +112,7 @@ fi
 cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the run folder
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 
-pids=(); names=()
+pids=(); names=(); cmds=()
 exit_codes=""; cpu_seconds=""; failed=""
 ticks=$(getconf CLK_TCK)
 cpu_of() {  # user + system CPU seconds of a live process, from /proc
@@ -120,6 +124,7 @@ cpu_of() {  # user + system CPU seconds of a live process, from /proc
 stop_all() {
   # Reverse order; each process's exit code and CPU time are kept for outcome.json.
   for (( i=${#pids[@]}-1; i>=0; i-- )); do
+    [[ -n "${pids[$i]}" ]] || continue  # died and already accounted for
     cpu_seconds+="${cpu_seconds:+, }\"${names[$i]}\": $(cpu_of "${pids[$i]}")"
     kill -INT "${pids[$i]}" 2>/dev/null || true
     # Bounded: a process that ignores SIGINT for 10 s is killed, and counts as failed.
@@ -153,20 +158,22 @@ if [[ "${RIMP_STOP_WITH_PARENT:-}" == 1 ]]; then
 fi
 export RIMP_STOP_WITH_PARENT=1
 
+mkdir -p "$out/pids"  # one file per process with its pid (deploy/chaos.sh kills by it)
 start() {  # start NAME EXE ARGS...: start it, wait until it reports ready
   local name=$1; shift
   "$@" >"$out/$name.log" 2>&1 &
-  pids+=($!); names+=("$name")
+  pids+=($!); names+=("$name"); cmds+=("$(printf '%q ' "$@")")
+  echo $! >"$out/pids/$name"
   if ! "$rimp" wait "$name" --timeout 30 2>>"$out/$name.log"; then
     echo "run: $name did not become ready (see $out/$name.log)" >&2; tail -5 "$out/$name.log" >&2; stop_all; exit $EXIT_PROCESS_FAILED
   fi
 }
 echo "run: $name on DDS domain $RIMP_DOMAIN_ID ($profile, $RIMP_CLOCK_MODE); output in $out"
-start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" ${time_limit:+--time-limit "$time_limit"} ${seed:+--seed "$seed"} ${randomize:+--randomize-truth "$randomize"} $realtime
+start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" ${time_limit:+--time-limit "$time_limit"} ${seed:+--seed "$seed"} ${randomize:+--randomize-truth "$randomize"} $realtime --checkpoint "$out/sim_checkpoint.json"
 start rimp-record "$rimp" record --out "$out/recording.mcap"
-pids=("${pids[1]}" "${pids[0]}"); names=("${names[1]}" "${names[0]}")  # the recorder stops last, after rimp-sim
+pids=("${pids[1]}" "${pids[0]}"); names=("${names[1]}" "${names[0]}"); cmds=("${cmds[1]}" "${cmds[0]}")  # the recorder stops last, after rimp-sim
 start rimp-informative "$build/services/informative/app/rimp-informative" "$scenario"
-start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario" "${baseline[@]}"
+start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario" "${baseline[@]}" --state "$out/reactive_state.json"
 start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario" --state "$out/symbolic_state.json"
 
 started_ms=$(( $(date +%s%N) / 1000000 ))  # wall time of the run itself, after start-up
@@ -178,16 +185,29 @@ monitor=$!
 # Until the monitor ends or any process dies: a crashed simulator would otherwise leave the
 # monitor waiting for a clock that never comes. Polled (a dead child is reaped by bash at once,
 # so kill -0 fails; `wait -n` would miss one that died before it was called), and the short
-# sleep lets the INT/TERM trap run promptly.
+# sleep lets the INT/TERM trap run promptly. With --respawn, a dead process is started again
+# with its arguments (rimp-sim with --resume of its checkpoint), at most N times per process,
+# as ROS 2 launch's respawn does.
+declare -A respawned=()
 code=0; died=""
 while kill -0 "$monitor" 2>/dev/null && [[ -z "$died" ]]; do
   for (( i=0; i<${#pids[@]}; i++ )); do
     kill -0 "${pids[$i]}" 2>/dev/null && continue
     rc=0; wait "${pids[$i]}" 2>/dev/null || rc=$?
-    died="${names[$i]} (exit $rc)"
-    exit_codes+="${exit_codes:+, }\"${names[$i]}\": $rc"
-    echo "run: ${names[$i]} died during the run with exit $rc (see $out/${names[$i]}.log)" >&2
-    unset 'pids[i]' 'names[i]'; pids=("${pids[@]}"); names=("${names[@]}")
+    n=${names[$i]}
+    if (( ${respawned[$n]:-0} < respawn )); then
+      respawned[$n]=$(( ${respawned[$n]:-0} + 1 ))
+      extra=""
+      [[ "$n" == rimp-sim ]] && extra="--resume $(printf '%q' "$out/sim_checkpoint.json")"
+      echo "run: $n died during the run with exit $rc; respawning it (${respawned[$n]} of $respawn)" | tee -a "$out/respawns.txt" >&2
+      eval "exec ${cmds[$i]} $extra" >>"$out/$n.log" 2>&1 &  # exec: the pid is the process's
+      pids[$i]=$!; echo $! >"$out/pids/$n"
+      continue
+    fi
+    died="$n (exit $rc)"
+    exit_codes+="${exit_codes:+, }\"$n\": $rc"
+    echo "run: $n died during the run with exit $rc$( (( respawn > 0 )) && echo " after $respawn respawns") (see $out/$n.log)" >&2
+    unset 'pids[i]' 'names[i]' 'cmds[i]'; pids=("${pids[@]}"); names=("${names[@]}"); cmds=("${cmds[@]}")
     kill -INT "$monitor" 2>/dev/null
     break
   done
@@ -204,7 +224,7 @@ trap - INT TERM
 # time limit with its cycles done is accomplished.
 judged=$(python3 "$top/deploy/judge.py" "$out" "$code") || judged='{"outcome": "stopped", "reasons": ["deploy/judge.py failed"]}'
 outcome=$(python3 -c 'import json, sys; j = json.loads(sys.argv[1]); print(j["outcome"]); [print("run: " + r, file=sys.stderr) for r in j["reasons"]]' "$judged")
-case $outcome in accomplished) code=$EXIT_ACCOMPLISHED ;; violation) code=$EXIT_VIOLATION ;; esac
+case $outcome in accomplished) code=$EXIT_ACCOMPLISHED ;; violation) code=$EXIT_VIOLATION ;; world_reset) code=$EXIT_WORLD_RESET ;; esac
 # Any failed process decides the outcome: its run is never "accomplished".
 if [[ -n "$failed" ]]; then
   echo "run: failed processes: $failed" >&2

@@ -6,6 +6,13 @@
 // matched on cmd_vel, time does not advance: the run starts when the controller is there.
 // Real time (--realtime): step every dt of wall time with the latest command; a command older
 // than kStaleCommand is replaced by zero velocity.
+//
+// Restart (issue 11): with --checkpoint FILE the simulator writes its whole state (the library's
+// checkpoint plus the gripper commands handled and their answers, and the world's identity)
+// every sim second and at each gripper event, atomically (write, then rename). --resume FILE
+// continues from such a file under a new incarnation but the same world id (sim/clock), so the
+// other processes follow its step counter. A simulator started without --resume is a new world:
+// the others see another world id and treat it as a reset.
 #include "rimp/app/cli.hpp"
 #include "rimp/dds/convert.hpp"
 #include "rimp/dds/node.hpp"
@@ -21,6 +28,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -44,6 +53,8 @@ struct Options {
   std::string summary_path;
   std::optional<double> time_limit;
   std::optional<std::uint64_t> randomize;
+  std::string checkpoint_path;  // --checkpoint FILE (written)
+  std::string resume_path;      // --resume FILE (read, then written on unless --checkpoint says otherwise)
 };
 
 // Returns -1 to go on, or the exit code (0 after --help/--version, 2 with one line on bad input).
@@ -62,6 +73,9 @@ int parse(int argc, char** argv, Options& o) {
   app.add_option("--randomize-truth", o.randomize, "objects drawn from their priors, unknown obstacles jittered")
       ->check(rimp::app::integer<std::uint64_t>())
       ->option_text("SEED");
+  app.add_option("--checkpoint", o.checkpoint_path, "write the state every sim second and at each gripper event")
+      ->option_text("FILE");
+  app.add_option("--resume", o.resume_path, "continue from such a checkpoint (a restart, same world)")->option_text("FILE");
   return rimp::app::parse(app, argc, argv);
 }
 
@@ -80,7 +94,8 @@ double secondsBetween(Clock::time_point a, Clock::time_point b) { return std::ch
 // The DDS edge of the simulator: converts library results to messages.
 class SimProcess {
  public:
-  SimProcess(rimp::sim::Simulator& sim, rd::Node& node) : sim_(sim), node_(node) {
+  SimProcess(rimp::sim::Simulator& sim, rd::Node& node, std::string checkpoint_path)
+      : sim_(sim), node_(node), checkpoint_path_(std::move(checkpoint_path)), world_(node.incarnation()) {
     state_ = node_.createWriter(rd::topics::kRobotState);
     clock_ = node_.createWriter(rd::topics::kClock);
     scan_ = node_.createWriter(rd::topics::kScan);
@@ -107,8 +122,12 @@ class SimProcess {
             [this](const msg::GripperCommand& c, const rd::Rejection& why) {
               // Answer a command we can correlate, so the controller does not wait for a grasp
               // that will never happen; the command itself is not executed.
-              if (c.command_id() == 0 || !handled_.insert(c.command_id()).second) return;
-              reply(c.command_id(), false, "rejected: " + why.message);
+              if (c.command_id() == 0 ||
+                  !handled_.emplace(std::make_pair(c.header().incarnation(), c.command_id()),
+                                    std::make_pair(false, "rejected: " + why.message))
+                       .second)
+                return;
+              reply(c, false, "rejected: " + why.message);
             }));
     // The task's releases, for the summary's placement check (placement.hpp).
     node_.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>([this](const msg::SymbolicAction& a) {
@@ -139,6 +158,7 @@ class SimProcess {
     clock.time(s.time);
     clock.dt(sim_.knowledge().sim.dt);
     clock.mode(node_.settings().lockstep ? msg::CLOCK_MODE_LOCKSTEP : msg::CLOCK_MODE_REALTIME);
+    clock.world(world_);
     publish(clock_, clock);
 
     msg::RobotState state;
@@ -201,6 +221,39 @@ class SimProcess {
       return c;
     }
     return std::nullopt;
+  }
+
+  /// The simulator's state plus ours (handled gripper commands, missed steps, world id), written
+  /// atomically: a reader never sees half a file.
+  void writeCheckpoint() {
+    if (checkpoint_path_.empty()) return;
+    auto j = sim_.checkpoint();
+    nlohmann::json handled = nlohmann::json::array();
+    for (const auto& [key, answer] : handled_)
+      handled.push_back({{"incarnation", key.first}, {"id", key.second}, {"accepted", answer.first},
+                         {"reason", answer.second}});
+    j["process"] = {{"world", world_}, {"missed_commands", missed}, {"handled_gripper_commands", handled}};
+    const std::string tmp = checkpoint_path_ + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << j.dump() << "\n";
+      if (!out) {
+        spdlog::error("rimp-sim: cannot write checkpoint {}", tmp);
+        return;
+      }
+    }
+    if (std::rename(tmp.c_str(), checkpoint_path_.c_str()) != 0)
+      spdlog::error("rimp-sim: cannot rename {} to {}", tmp, checkpoint_path_);
+  }
+
+  /// Takes over a checkpoint written by writeCheckpoint() (the library part is restored first).
+  void resume(const nlohmann::json& j) {
+    const auto& p = j.at("process");
+    world_ = p.at("world").get<std::uint64_t>();
+    missed = p.at("missed_commands").get<std::uint64_t>();
+    for (const auto& h : p.at("handled_gripper_commands"))
+      handled_[{h.at("incarnation").get<std::uint64_t>(), h.at("id").get<std::uint64_t>()}] = {
+          h.at("accepted").get<bool>(), h.at("reason").get<std::string>()};
   }
 
   const std::optional<msg::VelocityCommand>& latest() const { return latest_; }
@@ -302,21 +355,44 @@ class SimProcess {
   }
 
   void onGripper(const msg::GripperCommand& c) {
-    // validate() has rejected command_id 0, unknown actions and object ids (rejected samples
-    // never get here).
-    if (!handled_.insert(c.command_id()).second) return;  // a transient-local resend
+    const std::uint64_t incarnation = c.header().incarnation();
+    if (c.command_id() == 0) {
+      reply(c, false, "command_id 0 is invalid");
+      return;
+    }
+    // (incarnation, id): a restarted controller numbers its commands from 1 again.
+    if (const auto it = handled_.find({incarnation, c.command_id()}); it != handled_.end()) {
+      // A transient-local replay: to a resumed simulator, the live controller's last commands.
+      // Not applied again; answered again, since the first answer may have died with the
+      // simulator that wrote the checkpoint.
+      spdlog::info("rimp-sim: gripper command {} of incarnation {:016x} already handled (a transient-local "
+                   "replay): not applied again, answered again ({})",
+                   c.command_id(), incarnation, it->second.first ? "accepted" : "refused");
+      reply(c, it->second.first, it->second.second);
+      return;
+    }
     rimp::sim::GripperRequest request;
     request.action = c.action() == msg::GRIPPER_GRASP ? rimp::sim::GripperAction::Grasp
                                                       : rimp::sim::GripperAction::Release;
     request.object_id = c.object_id();
     const auto result = sim_.grip(request);
+    handled_[{incarnation, c.command_id()}] = {result.success, result.reason};
+    // Real time: this tick's step was set up with the command latest at its start, which may
+    // be the approach or carry velocity the controller sent before it stopped to grip; the base
+    // holds still while the gripper acts (else it drives into an object it just released).
+    if (result.success && !node_.settings().lockstep) sim_.setCommand(0.0, 0.0);
+    writeCheckpoint();  // before the answer: an answered command is always in the checkpoint
     if (!result.success) spdlog::warn("rimp-sim: gripper refused: {}", result.reason);
-    reply(c.command_id(), result.success, result.reason);
+    spdlog::info("rimp-sim: gripper command {} of incarnation {:016x}: {} object {} {}", c.command_id(),
+                 incarnation, request.action == rimp::sim::GripperAction::Grasp ? "grasp" : "release",
+                 request.object_id, result.success ? "applied" : "refused");
+    reply(c, result.success, result.reason);
   }
 
-  void reply(std::uint64_t id, bool accepted, const std::string& reason) {
+  void reply(const msg::GripperCommand& c, bool accepted, const std::string& reason) {
     msg::GripperResult r;
-    r.command_id(id);
+    r.command_id(c.command_id());
+    r.command_incarnation(c.header().incarnation());
     r.accepted(accepted);
     r.reason(reason);
     gripper_result_->publish(r);
@@ -339,7 +415,10 @@ class SimProcess {
   std::optional<msg::VelocityCommand> pending_;
   std::optional<msg::VelocityCommand> latest_;
   Clock::time_point latest_at_{};
-  std::set<std::uint64_t> handled_;
+  // (incarnation, command id) -> the answer given (accepted, reason).
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::pair<bool, std::string>> handled_;
+  std::string checkpoint_path_;
+  std::uint64_t world_;
   rimp::sim::PlacementLog placement_;
 };
 
@@ -379,11 +458,40 @@ int main(int argc, char** argv) {
 
   try {
     rimp::sim::Simulator sim(scenario, options.seed.value_or(scenario.knowledge.sim.seed));
+    std::optional<nlohmann::json> resume_from;
+    if (!options.resume_path.empty()) {
+      std::ifstream in(options.resume_path);
+      if (!in) {
+        std::cerr << "rimp-sim: --resume " << options.resume_path << ": cannot read the checkpoint\n";
+        return 2;
+      }
+      try {
+        resume_from = nlohmann::json::parse(in);
+        sim.restore(*resume_from);
+      } catch (const std::exception& e) {
+        std::cerr << "rimp-sim: --resume " << options.resume_path << ": " << e.what() << "\n";
+        return 2;
+      }
+      if (options.checkpoint_path.empty()) options.checkpoint_path = options.resume_path;
+    }
     auto settings = rd::DdsSettings::fromEnvironment();
     if (options.realtime) settings.lockstep = false;
     rd::Node node("rimp-sim", settings);
     signals.onSignal([&node](int) { node.requestStop(); });
-    SimProcess process(sim, node);
+    SimProcess process(sim, node, options.checkpoint_path);
+    if (resume_from) {
+      try {
+        process.resume(*resume_from);
+      } catch (const std::exception& e) {
+        std::cerr << "rimp-sim: --resume " << options.resume_path << ": malformed checkpoint: " << e.what() << "\n";
+        return 2;
+      }
+      spdlog::info("rimp-sim: resumed from {} at step {} (t = {:.2f} s), holding object {}", options.resume_path,
+                   sim.robotState().step, sim.robotState().time, sim.robotState().held_object);
+    }
+    process.writeCheckpoint();
+    const auto steps_per_checkpoint =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / scenario.knowledge.sim.dt)));
     node.enableStatus();
     node.setState(msg::NODE_READY, "scenario " + scenario.knowledge.name + ", " +
                                        (settings.lockstep ? "lockstep" : "real time"));
@@ -392,6 +500,7 @@ int main(int argc, char** argv) {
     const auto timeout = std::chrono::duration<double>(scenario.knowledge.sim.lockstep_timeout);
     bool active = false;
     bool limit_logged = false;
+    bool was_fresh = false;
     auto next_tick = Clock::now();
     while (!node.stopRequested()) {
       if (sim.timeLimitReached()) {
@@ -446,6 +555,13 @@ int main(int argc, char** argv) {
       } else {
         const auto& latest = process.latest();
         const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand);
+        if (!fresh && was_fresh) {
+          // deploy/chaos.sh reads this line's wall-clock stamp: how long the robot moved on after
+          // its controller died.
+          spdlog::warn("rimp-sim: no velocity command for {} s at t = {:.2f} s: the robot stops", kStaleCommand,
+                       sim.robotState().time);
+        }
+        was_fresh = fresh;
         logCommand(node, sim.robotState().step,
                    sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0));
         next_tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
@@ -462,8 +578,10 @@ int main(int argc, char** argv) {
       process.timing.compute += secondsBetween(step_start, Clock::now());
       ++process.timing.steps;
       if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
+      if (sim.robotState().step % steps_per_checkpoint == 0) process.writeCheckpoint();  // each sim second
     }
 
+    process.writeCheckpoint();
     auto summary = sim.summaryJson();
     summary["scenario"] = scenario.knowledge.name;
     summary["missed_commands"] = process.missed;

@@ -57,11 +57,23 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
   ProgressState progress;
   double& sim_time = progress.sim_time;
   int exit_code = -1;
-  std::set<std::uint64_t> replans;
+  std::set<std::pair<std::uint64_t, std::uint64_t>> replans;  // (incarnation, request id)
+  std::uint64_t world = 0;
   std::string last_message;
   std::uint32_t collisions = 0;  // the simulator's count, from RobotState
   node.subscribe(dds::topics::kClock, std::function<void(const msg::SimClock&)>([&](const msg::SimClock& c) {
     sim_time = c.time();
+    // Another world id: a simulator that restarted without --resume. Its world is reset (the
+    // robot back at the start, objects where the scenario puts them): the run cannot go on.
+    if (world == 0) world = c.world();
+    if (c.world() != world && exit_code < 0) {
+      exit_code = 8;
+      char ids[64];
+      std::snprintf(ids, sizeof ids, "world %016llx, was %016llx", static_cast<unsigned long long>(c.world()),
+                    static_cast<unsigned long long>(world));
+      last_message = std::string("world reset: rimp-sim restarted without --resume (") + ids + ")";
+      node.requestStop();
+    }
     // >=: a simulator whose own limit is the same holds at exactly that time.
     if (time_limit > 0 && sim_time >= time_limit - 1e-9) {
       exit_code = 3;
@@ -95,7 +107,7 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
   }));
   node.subscribe(dds::topics::kPlanRequest, std::function<void(const msg::PlanRequest&)>([&](const msg::PlanRequest& r) {
     // Replans are the paper's conditions (i)-(iii) and stalls; initial and Fix-mode plans are not.
-    if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert(r.request_id());
+    if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert({r.header().incarnation(), r.request_id()});
     progress.replans = replans.size();
   }));
   // Its own NodeStatus, so what it rejected (malformed statuses, clocks, beliefs) is counted
@@ -144,7 +156,8 @@ void addWait(CLI::App& rimp, int& exit_code) {
 
 void addMonitor(CLI::App& rimp, int& exit_code) {
   auto* sub = rimp.add_subcommand(
-      "monitor", "live progress line until the task ends; exit 0 accomplished, 1 infeasible, 3 time limit, 4 stopped");
+      "monitor", "live progress line until the task ends; exit 0 accomplished, 1 infeasible, 3 time limit, 4 stopped, "
+      "8 world reset (rimp-sim restarted without --resume)");
   struct MonitorArgs {
     double time_limit{-1.0};
     bool quiet{false};

@@ -36,8 +36,12 @@ const ObjectBeliefState* BeliefTracker::belief(int id) const {
 
 void BeliefTracker::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs) {
   for (const auto& r : beliefs)
-    for (auto& b : beliefs_)
-      if (b.id == r.id) b = r;
+    for (auto& b : beliefs_) {
+      if (b.id != r.id) continue;
+      const double radius = b.radius;  // the scenario's, not the state file's
+      b = r;
+      b.radius = radius;
+    }
 }
 
 bool BeliefTracker::update(const geometry::Pose2& pose, int held_object, const std::vector<CameraReading>& camera) {

@@ -78,6 +78,12 @@ struct DdsSettings {
   std::string transportProfile() const { return profile == "secure" ? "loopback" : profile; }
 };
 
+/// A fresh incarnation: 64 bits unique to this process start, never 0. Mixes std::random_device
+/// with the pid and the wall and steady clocks, so even a random_device that repeats itself
+/// (some containers) gives two starts of one program different values. Identity, not a
+/// simulated random choice: it does not come from a run's seed.
+std::uint64_t newIncarnation();
+
 class Node;
 
 /// A remote writer as discovery announced it.
@@ -103,7 +109,8 @@ class CheckedPubSubType : public MessageTraits<T>::PubSubType {
   }
 };
 
-/// Typed writer. publish() fills the header (sequence number, sim-time stamp).
+/// Typed writer. publish() fills the header (sequence number, sim-time stamp, the node's
+/// incarnation).
 template <class T>
 class Writer {
  public:
@@ -133,6 +140,8 @@ class Node {
   const std::string& name() const { return name_; }
   const DdsSettings& settings() const { return settings_; }
   fdds::DomainParticipant* participant() const { return participant_; }
+  /// This process start's identity (newIncarnation()), written into every header.
+  std::uint64_t incarnation() const { return incarnation_; }
 
   template <class T>
   std::shared_ptr<Writer<T>> createWriter(const Topic<T>& topic);
@@ -245,6 +254,7 @@ class Node {
   std::chrono::steady_clock::time_point next_writer_check_{};
   std::atomic<bool> stop_{false};
   std::atomic<double> sim_time_{0.0};
+  std::uint64_t incarnation_{newIncarnation()};
   std::shared_ptr<Writer<msg::NodeStatus>> status_writer_;
   fdds::DataWriter* raw_status_writer_{nullptr};  // when NodeStatus is registered raw
   std::uint64_t raw_status_seq_{0};
@@ -285,6 +295,7 @@ template <class T>
 bool Writer<T>::publish(T& message) {
   message.header().seq(++seq_);
   message.header().stamp(node_.simTime());
+  message.header().incarnation(node_.incarnation());
   if (!writer_->write(&message)) {
     return false;
   }
