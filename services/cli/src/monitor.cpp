@@ -1,5 +1,6 @@
 // rimp wait NODE... : blocks until every named process reports NODE_READY or NODE_ACTIVE.
 // rimp monitor      : one live progress line until the task ends; the exit code says how.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -67,6 +68,16 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
       last_message = "time limit of " + std::to_string(time_limit) + " s sim time reached";
       node.requestStop();
     }
+  }));
+  // The simulator holds at its own limit and says so in its status, which is reliable and
+  // transient-local: a monitor that joined after the last clock sample (best-effort, volatile; in
+  // lockstep the simulator can run its whole limit before the monitor has matched) learns it too.
+  node.subscribe(dds::topics::kNodeStatus, std::function<void(const msg::NodeStatus&)>([&](const msg::NodeStatus& s) {
+    if (exit_code >= 0 || s.node() != "rimp-sim" || s.message() != "time limit reached") return;
+    sim_time = std::max(sim_time, s.header().stamp());
+    exit_code = 3;
+    last_message = "the simulator's time limit reached";
+    node.requestStop();
   }));
   node.subscribe(dds::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>([&](const msg::TaskStatus& s) {
     progress.action = s.current_action().empty() ? "-" : s.current_action();
