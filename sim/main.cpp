@@ -48,15 +48,15 @@ int parse(int argc, char** argv, Options& o) {
   rimp::app::setup(app);
   app.add_option("SCENARIO", o.scenario, "scenario file (YAML)")->required()->option_text("SCENARIO.yaml");
   app.add_option("--seed", o.seed, "seed of the sensor noise (default: the scenario's sim.seed)")
-      ->check(rimp::app::integer<std::uint64_t>())
+      ->transform(rimp::app::integer<std::uint64_t>())
       ->option_text("N");
   app.add_flag("--realtime", o.realtime, "step every dt of wall time instead of lockstep");
   app.add_option("--time-limit", o.time_limit, "sim seconds before the run ends (default: the scenario's sim.time_limit)")
-      ->check(rimp::app::seconds())
+      ->transform(rimp::app::seconds())
       ->option_text("S");
   app.add_option("--summary", o.summary_path, "write the run's JSON summary here at the end")->option_text("FILE");
   app.add_option("--randomize-truth", o.randomize, "objects drawn from their priors, unknown obstacles jittered")
-      ->check(rimp::app::integer<std::uint64_t>())
+      ->transform(rimp::app::integer<std::uint64_t>())
       ->option_text("SEED");
   return rimp::app::parse(app, argc, argv);
 }

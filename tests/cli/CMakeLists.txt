@@ -1,10 +1,11 @@
-# Tests of the `rimp` command's parts that run without DDS (the progress line), and bench_cli.
+# Tests of the `rimp` command's parts that run without DDS (the progress line, the validators of
+# common/app), and bench_cli.
 if(NOT TARGET rimp-dds)
   return()
 endif()
-add_executable(test_cli_parts test_progress.cpp ${CMAKE_SOURCE_DIR}/services/cli/src/progress.cpp)
+add_executable(test_cli_parts test_progress.cpp test_app_cli.cpp ${CMAKE_SOURCE_DIR}/services/cli/src/progress.cpp)
 target_include_directories(test_cli_parts PRIVATE ${CMAKE_SOURCE_DIR}/services/cli/src)
-target_link_libraries(test_cli_parts PRIVATE GTest::gtest_main rimp_warnings)
+target_link_libraries(test_cli_parts PRIVATE rimp::app_cli GTest::gtest_main rimp_warnings)
 gtest_discover_tests(test_cli_parts DISCOVERY_TIMEOUT 60)
 
 if(RIMP_BUILD_BENCHMARKS)

@@ -65,16 +65,16 @@ void addRun(CLI::App& rimp, int& exit_code) {
   auto* out = &a->out;
   auto* server = &a->server;
   sub->add_option("SCENARIO", *scenario, "scenario file (YAML)")->required()->option_text("SCENARIO");
-  sub->add_option("--seed", *seed, "seed of the simulator's noise")->check(app::integer<std::uint64_t>())->option_text("N");
+  sub->add_option("--seed", *seed, "seed of the simulator's noise")->transform(app::integer<std::uint64_t>())->option_text("N");
   sub->add_flag("--realtime", "step in real time instead of lockstep");
   sub->add_option("--time-limit", *time_limit, "sim seconds before the run is stopped (default: the scenario's sim.time_limit)")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S");
   sub->add_option("--out", *out, "output folder (default runs/<date>-<name>); must be empty")->option_text("DIR");
   auto* lan = sub->add_flag("--lan", "the LAN profile (multicast discovery) instead of loopback");
   sub->add_option("--discovery-server", *server, "the discovery-server profile")->option_text("IP:PORT")->excludes(lan);
   sub->add_option("--randomize-truth", *randomize, "objects drawn from their priors, unknown obstacles jittered")
-      ->check(app::integer<std::uint64_t>())
+      ->transform(app::integer<std::uint64_t>())
       ->option_text("SEED");
   sub->add_flag("--no-replan", "baseline: the first plan only (see rimp-reactive --help)");
   sub->add_flag("--no-informative", "baseline: go to the prior means (see rimp-reactive --help)");
@@ -97,10 +97,10 @@ void addBatch(CLI::App& rimp, int& exit_code) {
   auto* seed = &a->seed;
   auto* out = &a->out;
   sub->add_option("SCENARIO", *scenario, "scenario file (YAML)")->option_text("SCENARIO");
-  sub->add_option("--runs", *runs, "number of runs (default 10)")->check(app::integer<long>(1, 1'000'000))->option_text("N");
+  sub->add_option("--runs", *runs, "number of runs (default 10)")->transform(app::integer<long>(1, 1'000'000))->option_text("N");
   // batch.sh adds the run index in bash's signed 64-bit arithmetic: half of that range is left.
   sub->add_option("--seed", *seed, "first seed (default 1); run i uses seed S+i")
-      ->check(app::integer<std::uint64_t>(0, std::uint64_t{1} << 62))
+      ->transform(app::integer<std::uint64_t>(0, std::uint64_t{1} << 62))
       ->option_text("S");
   sub->add_option("--out", *out, "output folder (default runs/<date>-batch-<name>); must be empty")->option_text("DIR");
   sub->add_flag("--no-replan", "baseline: the first plan only");

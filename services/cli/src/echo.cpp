@@ -61,10 +61,10 @@ void addEcho(CLI::App& rimp, int& exit_code) {
       ->required()
       ->option_text("TOPIC");
   sub->add_option("--count", a->count, "stop after N messages (exit 1 if fewer before --timeout)")
-      ->check(app::integer<long>(1))
+      ->transform(app::integer<long>(1))
       ->option_text("N");
   sub->add_option("--timeout", a->timeout, "stop after S seconds (default: never)")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S");
   sub->callback([a, &exit_code] { exit_code = echo(a->topic, a->count, a->timeout); });
 }

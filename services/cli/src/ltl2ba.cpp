@@ -24,7 +24,7 @@ void addLtl2ba(CLI::App& rimp, int& exit_code) {
   sub->add_flag("--task", s->request.task, "task mode: no X, no negation (the paper's fragment)");
   sub->add_option("--objects", s->objects, "object ids that exist (checks grasp_<i> / release_<i>_<region>)")
       ->delimiter(',')
-      ->check(app::integer<int>(1))
+      ->transform(app::integer<int>(1))
       ->option_text("1,2,...");
   sub->add_option("--regions", s->regions, "region names that exist (with --objects)")
       ->delimiter(',')
@@ -35,7 +35,7 @@ void addLtl2ba(CLI::App& rimp, int& exit_code) {
                 "initial state, nominal actions) instead of the automaton");
   sub->add_option("--max-states", s->request.max_states,
                   "state limit of the translation (exit 1 with a message when reached)")
-      ->check(app::integer<int>(1, 10'000'000))
+      ->transform(app::integer<int>(1, 10'000'000))
       ->option_text("N")
       ->capture_default_str();
   sub->add_option("FORMULA", s->words, "the formula; unquoted words are joined by spaces")

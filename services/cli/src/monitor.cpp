@@ -137,7 +137,7 @@ void addWait(CLI::App& rimp, int& exit_code) {
   };
   auto a = std::make_shared<WaitArgs>();
   sub->add_option("NODE", a->nodes, "process names, e.g. rimp-sim")->required()->option_text("NODE");
-  sub->add_option("--timeout", a->timeout, "seconds")->check(app::seconds())->option_text("S")->capture_default_str();
+  sub->add_option("--timeout", a->timeout, "seconds")->transform(app::seconds())->option_text("S")->capture_default_str();
   sub->callback([a, &exit_code] {
     exit_code = wait(std::set<std::string>(a->nodes.begin(), a->nodes.end()), a->timeout);
   });
@@ -153,7 +153,7 @@ void addMonitor(CLI::App& rimp, int& exit_code) {
   };
   auto a = std::make_shared<MonitorArgs>();
   sub->add_option("--time-limit", a->time_limit, "sim seconds before exit 3 (default: --scenario's, else none)")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S");
   sub->add_option("--scenario", a->scenario, "take the time limit from this scenario's sim.time_limit")
       ->option_text("FILE");

@@ -90,9 +90,9 @@ void addPub(CLI::App& rimp, int& exit_code) {
   auto a = std::make_shared<PubArgs>();
   // Velocities beyond any robot's are refused here; the simulator clamps to the scenario's limits.
   auto* vel = pub->add_subcommand("cmd_vel", "answer every RobotState with (V, OMEGA) for S sim seconds");
-  vel->add_option("V", a->v, "forward speed [m/s]")->required()->check(app::number(-100, 100))->option_text("V");
-  vel->add_option("OMEGA", a->omega, "turn rate [rad/s]")->required()->check(app::number(-100, 100))->option_text("OMEGA");
-  vel->add_option("--duration", a->duration, "sim seconds")->check(app::seconds())->option_text("S")->capture_default_str();
+  vel->add_option("V", a->v, "forward speed [m/s]")->required()->transform(app::number(-100, 100))->option_text("V");
+  vel->add_option("OMEGA", a->omega, "turn rate [rad/s]")->required()->transform(app::number(-100, 100))->option_text("OMEGA");
+  vel->add_option("--duration", a->duration, "sim seconds")->transform(app::seconds())->option_text("S")->capture_default_str();
   vel->callback([a, &exit_code] { exit_code = pubCmdVel(a->v, a->omega, a->duration); });
   auto* grip = pub->add_subcommand("gripper", "one gripper command; prints the simulator's answer (exit 1 if refused)");
   grip->add_option("ACTION", a->action, "grasp or release")
@@ -101,10 +101,10 @@ void addPub(CLI::App& rimp, int& exit_code) {
       ->option_text("grasp|release");
   grip->add_option("ID", a->id, "object id (from 1)")
       ->required()
-      ->check(app::integer<std::int32_t>(1))
+      ->transform(app::integer<std::int32_t>(1))
       ->option_text("ID");
   grip->add_option("--timeout", a->timeout, "seconds to wait for the GripperResult")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S")
       ->capture_default_str();
   grip->callback([a, &exit_code] { exit_code = pubGripper(a->action == "grasp", a->id, a->timeout); });

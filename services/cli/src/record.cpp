@@ -87,7 +87,7 @@ void addRecord(CLI::App& rimp, int& exit_code) {
   auto a = std::make_shared<RecordArgs>();
   sub->add_option("--out", a->out, "the MCAP file to write")->required()->option_text("FILE.mcap");
   sub->add_option("--duration", a->duration, "stop after S seconds (default: at SIGINT/SIGTERM)")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S");
   sub->callback([a, &exit_code] { exit_code = record(a->out, a->duration); });
 }

@@ -112,11 +112,11 @@ void addRender(CLI::App& rimp, int& exit_code) {
   sub->add_option("RUN", a->run_dir, "run folder (deploy/run.sh's --out)")->required()->option_text("RUN");
   sub->add_option("--at", a->at, "snapshot sim times in seconds, comma separated")
       ->delimiter(',')
-      ->check(app::number(0.0, 1e9))
+      ->transform(app::number(0.0, 1e9))
       ->option_text("T1,T2,...");
   sub->add_flag("--panels", a->panels, "the --at snapshots as one figure (the paper's Fig. 4 strips)");
   a->per_row_option = sub->add_option("--per-row", a->per_row, "panels per row, with --panels")
-                          ->check(app::integer<int>(1, viz::kMaxPanels))
+                          ->transform(app::integer<int>(1, viz::kMaxPanels))
                           ->option_text("N");
   sub->add_option("--out", a->out_dir, "output folder (default: RUN)")->option_text("DIR");
   sub->add_option("--scenario", a->scenario_path, "scenario file (default: RUN/scenario.yaml)")->option_text("FILE");

@@ -116,7 +116,7 @@ void addTopics(CLI::App& rimp, int& exit_code) {
   auto* sub = rimp.add_subcommand("topics", "what is on the domain: topic, type, writers, readers, QoS");
   auto timeout = std::make_shared<double>(2.0);
   sub->add_option("--timeout", *timeout, "seconds of listening to discovery")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S")
       ->capture_default_str();
   sub->callback([timeout, &exit_code] { exit_code = topics(*timeout); });

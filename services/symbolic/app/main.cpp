@@ -245,7 +245,7 @@ int main(int argc, char** argv) {
     app.add_option("--state", state_file, "keep the task state here and resume from it after a restart")
         ->option_text("FILE");
     app.add_option("--max-states", max_states, "state limit of the task's translation (exit 2 with a message)")
-        ->check(rimp::app::integer<int>(1, 10'000'000))
+        ->transform(rimp::app::integer<int>(1, 10'000'000))
         ->option_text("N")
         ->capture_default_str();
     if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;

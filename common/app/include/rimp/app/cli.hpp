@@ -6,7 +6,8 @@
 // - Numbers go through the validators below, not CLI11's own conversion: CLI11 2.1 reads unsigned
 //   values with strtoull in base 0, so "-1" and "99999999999999999999999" become 2^64-1 and "010"
 //   is eight. integer() takes decimal digits only and checks the range in the target type;
-//   number() takes finite values only.
+//   number() takes finite values only. Attach them with ->transform(), not ->check(): CLI11 runs
+//   a check() on a copy, so the canonical text would not reach the conversion.
 #pragma once
 
 #include <CLI/CLI.hpp>
