@@ -84,7 +84,7 @@ void addRun(CLI::App& rimp, int& exit_code) {
 
 void addBatch(CLI::App& rimp, int& exit_code) {
   auto* sub = rimp.add_subcommand(
-      "batch", "N runs with randomized truth (deploy/batch.sh): success rate, times, replans; writes batch.json");
+      "batch", "N runs with randomized truth, or of generated worlds (deploy/batch.sh): accomplished, collisions, placement mismatches, replans; writes batch.json");
   sub->allow_extras();
   struct BatchArgs {
     std::string scenario, out;
@@ -106,6 +106,23 @@ void addBatch(CLI::App& rimp, int& exit_code) {
   sub->add_flag("--no-replan", "baseline: the first plan only");
   sub->add_flag("--no-informative", "baseline: go to the prior means");
   sub->add_flag("--compare", "the full system and both baselines on the same seeds, side by side");
+  auto generated = std::make_shared<std::string>();
+  auto jobs = std::make_shared<long>();
+  auto objects = std::make_shared<long>();
+  auto time_limit = std::make_shared<double>();
+  auto guide = std::make_shared<std::string>();
+  sub->add_option("--generated", *generated, "run N worlds of `rimp generate FAMILY` (all: every family in turn, every other round hard)")
+      ->option_text("FAMILY");
+  sub->add_flag("--hard", "with --generated: hard worlds");
+  sub->add_option("--objects", *objects, "with --generated: --objects of rimp generate")->check(app::integer<long>(1, 30))->option_text("K");
+  sub->add_option("--jobs", *jobs, "runs at once, each on its own DDS domain (default 1; same results)")
+      ->check(app::integer<long>(1, 16))
+      ->option_text("J");
+  sub->add_option("--time-limit", *time_limit, "sim seconds per run (default: each scenario's sim.time_limit)")
+      ->check(app::seconds())
+      ->option_text("S");
+  sub->add_option("--guide", *guide, "rimp-reactive's --guide (e.g. none)")->option_text("MODE");
+  sub->add_flag("--randomize-truth", "redraw the truth from the priors (always so for a scenario file)");
   sub->footer("Other options are handed to deploy/batch.sh.");
   sub->callback([a, &exit_code] { exit_code = execScript("batch.sh"); });
 }

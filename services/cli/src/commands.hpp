@@ -32,6 +32,7 @@ void addLtl2ba(CLI::App& rimp, int& exit_code);
 void addTask(CLI::App& rimp, int& exit_code);
 void addRun(CLI::App& rimp, int& exit_code);
 void addBatch(CLI::App& rimp, int& exit_code);
+void addGenerate(CLI::App& rimp, int& exit_code);
 // rimp-dds only:
 void addRender(CLI::App& rimp, int& exit_code);
 void addTopics(CLI::App& rimp, int& exit_code);
@@ -40,6 +41,8 @@ void addPub(CLI::App& rimp, int& exit_code);
 void addWait(CLI::App& rimp, int& exit_code);
 void addMonitor(CLI::App& rimp, int& exit_code);
 void addRecord(CLI::App& rimp, int& exit_code);
+void addRender(CLI::App& rimp, int& exit_code);  // decodes CDR recordings with the DDS types
+void addBridge(CLI::App& rimp, int& exit_code);
 
 /// Why the scenario's task formula would be refused by rimp-symbolic, if it would (nothing in a
 /// build without the symbolic library).

@@ -51,6 +51,7 @@ void addFrontCommands(CLI::App& app, int& exit_code) {
   rimp::cli::addTask(app, exit_code);
   rimp::cli::addRun(app, exit_code);
   rimp::cli::addBatch(app, exit_code);
+  rimp::cli::addGenerate(app, exit_code);
 }
 
 #ifndef RIMP_CLI_FRONT
@@ -61,7 +62,8 @@ void addDdsCommands(CLI::App& app, int& exit_code) {
   rimp::cli::addWait(app, exit_code);
   rimp::cli::addMonitor(app, exit_code);
   rimp::cli::addRecord(app, exit_code);
-  rimp::cli::addRender(app, exit_code);  // no DDS, but Cairo and X11 would cost the front ~10 ms
+  rimp::cli::addRender(app, exit_code);  // Cairo/X11 would cost the front ~10 ms; CDR is decoded with the DDS types
+  rimp::cli::addBridge(app, exit_code);
 }
 #endif
 

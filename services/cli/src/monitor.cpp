@@ -60,6 +60,7 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
   int exit_code = -1;
   std::set<std::uint64_t> replans;
   std::string last_message;
+  std::uint32_t collisions = 0;  // the simulator's count, from RobotState
   node.subscribe(dds::topics::kClock, std::function<void(const msg::SimClock&)>([&](const msg::SimClock& c) {
     sim_time = c.time();
     // >=: a simulator whose own limit is the same holds at exactly that time.
@@ -83,8 +84,11 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
     progress.action = s.current_action().empty() ? "-" : s.current_action();
     progress.distance = s.distance();
     if (s.phase() == msg::TASK_ACCOMPLISHED) {
-      exit_code = 0;
-      last_message = "task accomplished";
+      // A run with any collision is never accomplished, whatever the symbolic layer says.
+      exit_code = collisions > 0 ? 7 : 0;  // run.sh's "violation"
+      last_message = collisions > 0 ? "task reported accomplished, but the robot collided (" + std::to_string(collisions) +
+                                          " collision steps): not accomplished"
+                                    : "task accomplished";
       node.requestStop();
     } else if (s.phase() == msg::TASK_INFEASIBLE) {
       exit_code = 1;
@@ -92,6 +96,8 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
       node.requestStop();
     }
   }));
+  node.subscribe(dds::topics::kRobotState, std::function<void(const msg::RobotState&)>(
+                                               [&](const msg::RobotState& r) { collisions = r.collisions(); }));
   node.subscribe(dds::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
                                            [&](const msg::SymbolicAction& a) { progress.target = a.object_id(); }));
   node.subscribe(dds::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(
@@ -103,6 +109,10 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
     if (r.reason() != msg::PLAN_INITIAL && r.reason() != msg::PLAN_FIX_MODE) replans.insert(r.request_id());
     progress.replans = replans.size();
   }));
+  // Its own NodeStatus, so what it rejected (malformed statuses, clocks, beliefs) is counted
+  // where every process's rejections are.
+  node.enableStatus();
+  node.setState(msg::NODE_READY, "monitoring");
   auto last_print = std::chrono::steady_clock::now();
   ChangedLines lines;
   const bool tty = isatty(fileno(stdout));

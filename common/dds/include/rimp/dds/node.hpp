@@ -6,7 +6,9 @@
 // WaitSet (status conditions of readers and writers, plus a guard condition for stop).
 #pragma once
 
+#include "rimp/dds/raw.hpp"
 #include "rimp/dds/topics.hpp"
+#include "rimp/dds/validate.hpp"
 
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -19,7 +21,9 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastcdr/exceptions/Exception.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -43,7 +47,13 @@ class DdsError : public std::runtime_error {
 
 /// Where a process's DDS settings come from. fromEnvironment() reads:
 ///   RIMP_DOMAIN_ID        domain id, 0..232 (default 0)
-///   RIMP_DDS_PROFILE      loopback (default) | lan | discovery_server
+///   RIMP_DDS_PROFILE      loopback (default) | lan | discovery_server | secure (= loopback with
+///                         DDS Security)
+///   RIMP_DDS_SECURITY     1: DDS Security on top of the profile's transport (lan,
+///                         discovery_server); 0 or unset: off (on anyway for `secure`)
+///   RIMP_SECURITY_DIR     the PKI folder of deploy/security/make_pki.sh (needed when secure)
+///   RIMP_SECURITY_IDENTITY which identity folder of it to use (default: by node name, see
+///                         securityIdentityFor in security.hpp)
 ///   RIMP_DDS_DIR          folder with qos.xml and <profile>.xml (default: the source tree's deploy/dds)
 ///   RIMP_DISCOVERY_SERVER IP:PORT of the discovery server (discovery_server profile only)
 ///   RIMP_CLOCK_MODE       lockstep (default) | realtime: selects the "state" QoS variant
@@ -53,15 +63,45 @@ struct DdsSettings {
   std::string profile_dir;
   std::string discovery_server;  // "IP:PORT", empty = the profile's default
   bool lockstep{true};
+  /// DDS Security (authentication, encryption, access control) with the files under
+  /// security_dir; the identity is security_identity, or the node's by name.
+  bool secure{false};
+  std::string security_dir;
+  std::string security_identity;
   /// Monitoring tools (rimp echo, rimp topics, recorders): state readers become best-effort
   /// without a deadline so they match every writer in either clock mode.
   bool monitor{false};
 
   /// Throws DdsError naming the variable and the accepted values when one is malformed.
   static DdsSettings fromEnvironment();
+  /// The XML file (without .xml) of the transport: the secure profile runs on loopback's.
+  std::string transportProfile() const { return profile == "secure" ? "loopback" : profile; }
 };
 
 class Node;
+
+/// A remote writer as discovery announced it.
+struct RemoteWriter {
+  eprosima::fastrtps::rtps::GUID_t guid;
+  std::string participant;  // the name its participant announced ("" when none)
+  std::uint64_t order{0};   // discovery order: smaller was discovered first
+};
+
+/// The generated TypeSupport of T, hardened for bytes from the wire: fastddsgen's deserialize()
+/// catches only NotEnoughMemoryException, so a payload with an unknown encapsulation (its first
+/// two bytes) threw BadParamException out of take_next_sample and ended the process (found by
+/// tests/dds/fuzz_msg_*). Here every Fast CDR exception means "not a sample": false, dropped.
+template <class T>
+class CheckedPubSubType : public MessageTraits<T>::PubSubType {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return MessageTraits<T>::PubSubType::deserialize(payload, data);
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      return false;
+    }
+  }
+};
 
 /// Typed writer. publish() fills the header (sequence number, sim-time stamp).
 template <class T>
@@ -97,10 +137,56 @@ class Node {
   template <class T>
   std::shared_ptr<Writer<T>> createWriter(const Topic<T>& topic);
 
-  /// The callback runs on the spin() thread for every valid sample taken. Returns the reader
-  /// (owned by the node) for status queries such as matchedWriters().
+  /// The callback runs on the spin() thread for every valid sample taken that passes
+  /// validate(sample, validation()) and the per-writer header.seq check; a sample that fails is
+  /// counted (NodeStatus.rejections), logged (rate-limited) and never reaches `callback`.
+  /// `on_reject` (optional) hears of content rejections, so a receiver can answer a request it
+  /// will not execute (a refused GripperCommand, an invalid PlanRequest); it is not called for
+  /// seq rejections (replays and forgeries get no answer). Returns the reader (owned by the
+  /// node) for status queries such as matchedWriters().
   template <class T>
-  fdds::DataReader* subscribe(const Topic<T>& topic, std::function<void(const T&)> callback);
+  fdds::DataReader* subscribe(const Topic<T>& topic, std::function<void(const T&)> callback,
+                              std::function<void(const T&, const Rejection&)> on_reject = nullptr);
+
+  /// Every sample as it came, unvalidated: for tools whose job is to show what is on the wire
+  /// (rimp echo, rimp record). Nothing that acts on a sample uses this.
+  template <class T>
+  fdds::DataReader* subscribeUnchecked(const Topic<T>& topic, std::function<void(const T&)> callback);
+
+  /// What subscribe() validates against (the scenario's object count); set it before spinning.
+  void setValidation(const ValidationContext& context) { validation_ = context; }
+  const ValidationContext& validation() const { return validation_; }
+
+  /// Counts a rejected sample of `topic` and logs it, rate-limited per (topic, reason). Public
+  /// so a receiver's own checks (beyond validate()) are counted and logged the same way.
+  void reject(const std::string& topic, const Rejection& rejection);
+  /// Rejections so far per (topic, reason).
+  const std::map<std::pair<std::string, std::string>, std::uint64_t>& rejections() const { return rejections_; }
+
+  /// A warning that may repeat every step (a clamped command): logged the first time per key,
+  /// then at most once per second with the number of occurrences.
+  void warnLimited(const std::string& key, const std::string& message);
+
+  /// Like subscribe(), but the callback gets each sample's serialized CDR as it arrived, never
+  /// decoded (RawPubSubType<T>, registered under T's name). A participant holds one type per
+  /// name, so a node uses either the typed or the raw form of a message, never both (DdsError);
+  /// a node with raw NodeStatus publishes its own status in raw form too.
+  template <class T>
+  fdds::DataReader* subscribeRaw(const Topic<T>& topic,
+                                 std::function<void(const RawSample&, const fdds::SampleInfo&)> callback);
+
+  /// Like subscribe() (validated the same way), with each sample's SampleInfo
+  /// (publication_handle names its writer).
+  template <class T>
+  fdds::DataReader* subscribeWithInfo(const Topic<T>& topic,
+                                      std::function<void(const T&, const fdds::SampleInfo&)> callback,
+                                      std::function<void(const T&, const Rejection&)> on_reject = nullptr);
+
+  /// The name announced by the participant of a writer or participant GUID prefix, "" when
+  /// unknown (thread-safe; kept from discovery).
+  std::string participantName(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+  /// The remote writers of a topic that discovery reports alive, in discovery order.
+  std::vector<RemoteWriter> remoteWriters(const std::string& topic) const;
 
   /// A periodic callback on the spin() thread (wall-clock period).
   void addTimer(std::chrono::nanoseconds period, std::function<void()> callback);
@@ -127,17 +213,21 @@ class Node {
 
  private:
   struct Handler;
+  class Discovery;
+  void addSecurity(fdds::DomainParticipantQos& qos);
   fdds::Topic* topicFor(const std::string& name, fdds::TypeSupport type);
   fdds::TypeSupport registerType(fdds::TypeSupport type);
   fdds::DataWriter* makeWriter(const std::string& topic, QosKind kind, fdds::TypeSupport type);
   fdds::DataReader* makeReader(const std::string& topic, QosKind kind, fdds::TypeSupport type);
   std::string profileName(QosKind kind, bool writer) const;
   void attach(fdds::Entity* entity, std::function<void()> on_data, const std::string& what);
-  void handleEvents(fdds::Entity* entity, const std::string& what);
+  void handleEvents(fdds::Entity* entity, Handler& handler);
+  void checkWriters(fdds::DataReader* reader, Handler& handler);
   void publishStatus();
 
   std::string name_;
   DdsSettings settings_;
+  std::unique_ptr<Discovery> discovery_;  // outlives the participant (deleted in ~Node first)
   fdds::DomainParticipant* participant_{nullptr};
   fdds::Publisher* publisher_{nullptr};
   fdds::Subscriber* subscriber_{nullptr};
@@ -152,12 +242,19 @@ class Node {
     std::function<void()> callback;
   };
   std::vector<Timer> timers_;
+  std::chrono::steady_clock::time_point next_writer_check_{};
   std::atomic<bool> stop_{false};
   std::atomic<double> sim_time_{0.0};
   std::shared_ptr<Writer<msg::NodeStatus>> status_writer_;
+  fdds::DataWriter* raw_status_writer_{nullptr};  // when NodeStatus is registered raw
+  std::uint64_t raw_status_seq_{0};
   msg::NodeState state_{msg::NODE_STARTING};
   std::string state_message_;
   std::uint64_t heartbeat_{0};
+  std::string identity_;  // secure profile: the identity folder in use
+  ValidationContext validation_;
+  std::map<std::pair<std::string, std::string>, std::uint64_t> rejections_;
+  RateLimiter log_limiter_;
 };
 
 /// Blocks SIGINT/SIGTERM in every thread (construct it first thing in main, before any thread
@@ -181,6 +278,7 @@ class SignalGuard {
 struct Node::Handler {
   std::function<void()> on_data;
   std::string what;
+  int matched_writers{0};  // readers: the matched-publication count last seen
 };
 
 template <class T>
@@ -195,14 +293,70 @@ bool Writer<T>::publish(T& message) {
 
 template <class T>
 std::shared_ptr<Writer<T>> Node::createWriter(const Topic<T>& topic) {
-  fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
+  fdds::TypeSupport type(new CheckedPubSubType<T>());
   fdds::DataWriter* w = makeWriter(topic.name, topic.kind, type);
   return std::make_shared<Writer<T>>(*this, w);
 }
 
+namespace detail {
+inline SequenceTracker::WriterId writerOf(const fdds::SampleInfo& info) {
+  const auto& guid = info.sample_identity.writer_guid();
+  SequenceTracker::WriterId id{};
+  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), id.begin());
+  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), id.begin() + 12);
+  return id;
+}
+inline SequenceTracker::InstanceId instanceOf(const fdds::SampleInfo& info) {
+  SequenceTracker::InstanceId id{};
+  for (std::size_t i = 0; i < id.size(); ++i) id[i] = info.instance_handle.value[i];
+  return id;
+}
+}  // namespace detail
+
 template <class T>
-fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(const T&)> callback) {
-  fdds::TypeSupport type(new typename MessageTraits<T>::PubSubType());
+fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(const T&)> callback,
+                                  std::function<void(const T&, const Rejection&)> on_reject) {
+  return subscribeWithInfo(
+      topic,
+      std::function<void(const T&, const fdds::SampleInfo&)>(
+          [callback = std::move(callback)](const T& sample, const fdds::SampleInfo&) { callback(sample); }),
+      std::move(on_reject));
+}
+
+template <class T>
+fdds::DataReader* Node::subscribeWithInfo(const Topic<T>& topic,
+                                          std::function<void(const T&, const fdds::SampleInfo&)> callback,
+                                          std::function<void(const T&, const Rejection&)> on_reject) {
+  fdds::TypeSupport type(new CheckedPubSubType<T>());
+  fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
+  auto tracker = std::make_shared<SequenceTracker>();
+  const std::string name = topic.name;
+  attach(
+      reader,
+      [this, reader, name, tracker, callback = std::move(callback), on_reject = std::move(on_reject)]() {
+        T sample;
+        fdds::SampleInfo info;
+        while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          if (auto bad = tracker->check(detail::writerOf(info), sample.header().seq(), detail::instanceOf(info))) {
+            reject(name, *bad);
+            continue;
+          }
+          if (auto bad = validate(sample, validation_)) {
+            reject(name, *bad);
+            if (on_reject) on_reject(sample, *bad);
+            continue;
+          }
+          callback(sample, info);
+        }
+      },
+      topic.name);
+  return reader;
+}
+
+template <class T>
+fdds::DataReader* Node::subscribeUnchecked(const Topic<T>& topic, std::function<void(const T&)> callback) {
+  fdds::TypeSupport type(new CheckedPubSubType<T>());
   fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
   attach(
       reader,
@@ -211,6 +365,24 @@ fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(cons
         fdds::SampleInfo info;
         while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
           if (info.valid_data) callback(sample);
+        }
+      },
+      topic.name);
+  return reader;
+}
+
+template <class T>
+fdds::DataReader* Node::subscribeRaw(const Topic<T>& topic,
+                                     std::function<void(const RawSample&, const fdds::SampleInfo&)> callback) {
+  fdds::TypeSupport type(new RawPubSubType<T>());
+  fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
+  attach(
+      reader,
+      [reader, callback = std::move(callback)]() {
+        RawSample sample;
+        fdds::SampleInfo info;
+        while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+          if (info.valid_data) callback(sample, info);
         }
       },
       topic.name);
