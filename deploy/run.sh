@@ -49,7 +49,7 @@ while [[ $# -gt 0 ]]; do
       time_limit=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || refuse "--out needs a folder"; out=$2; shift 2 ;;
     --no-replan|--no-informative) baseline+=("$1"); shift ;;
-    --guide) [[ $# -ge 2 && "$2" =~ ^[a-z_]+$ ]] || { echo "run: --guide needs a mode (e.g. none)" >&2; exit 2; }; baseline+=(--guide "$2"); shift 2 ;;
+    --guide) [[ $# -ge 2 && "$2" =~ ^[a-z_]+$ ]] || refuse "--guide needs a mode (e.g. none)"; baseline+=(--guide "$2"); shift 2 ;;
     --lan) profile=lan; shift ;;
     --secure) secure=1; shift ;;
     --discovery-server)
@@ -102,7 +102,7 @@ if [[ -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
 fi
 mkdir -p "$out"
 if [[ -n "$secure" && -z "${RIMP_SECURITY_DIR:-}" ]]; then
-  "$top/deploy/security/make_pki.sh" "$out/security" >/dev/null || { echo "run: cannot make a PKI in $out/security" >&2; exit 1; }
+  "$top/deploy/security/make_pki.sh" "$out/security" >/dev/null || refuse "cannot make a PKI in $out/security (deploy/security/make_pki.sh failed)"
   export RIMP_SECURITY_DIR="$out/security"
 fi
 cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the run folder

@@ -114,12 +114,12 @@ void addBatch(CLI::App& rimp, int& exit_code) {
   sub->add_option("--generated", *generated, "run N worlds of `rimp generate FAMILY` (all: every family in turn, every other round hard)")
       ->option_text("FAMILY");
   sub->add_flag("--hard", "with --generated: hard worlds");
-  sub->add_option("--objects", *objects, "with --generated: --objects of rimp generate")->check(app::integer<long>(1, 30))->option_text("K");
+  sub->add_option("--objects", *objects, "with --generated: --objects of rimp generate")->transform(app::integer<long>(1, 30))->option_text("K");
   sub->add_option("--jobs", *jobs, "runs at once, each on its own DDS domain (default 1; same results)")
-      ->check(app::integer<long>(1, 16))
+      ->transform(app::integer<long>(1, 16))
       ->option_text("J");
   sub->add_option("--time-limit", *time_limit, "sim seconds per run (default: each scenario's sim.time_limit)")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S");
   sub->add_option("--guide", *guide, "rimp-reactive's --guide (e.g. none)")->option_text("MODE");
   sub->add_flag("--randomize-truth", "redraw the truth from the priors (always so for a scenario file)");

@@ -603,7 +603,7 @@ void addBridge(CLI::App& rimp, int& exit_code) {
       "bridge", "live view for Foxglove (Foxglove WebSocket protocol): every topic as CDR, plus the rimp/scene channel");
   auto a = std::make_shared<BridgeOptions>();
   sub->add_option("--port", a->port, "TCP port (0: any free one, printed at start; default 8765)")
-      ->check(app::integer<int>(0, 65535))
+      ->transform(app::integer<int>(0, 65535))
       ->option_text("PORT");
   sub->add_option("--address", a->address, "IP address to listen on (default 127.0.0.1, loopback only)")
       ->option_text("IP");

@@ -62,19 +62,19 @@ void addGenerate(CLI::App& rimp, int& exit_code) {
       ->option_text("FAMILY");
   sub->add_option("--seed", options->seed, "the world's seed (the same seed gives the same file)")
       ->required()
-      ->check(app::integer<std::uint64_t>())
+      ->transform(app::integer<std::uint64_t>())
       ->option_text("N");
   sub->add_option("--objects", options->objects, "task objects (clutter: all objects; default per family)")
-      ->check(app::integer<int>(1, 30))
+      ->transform(app::integer<int>(1, 30))
       ->option_text("K");
   sub->add_option("--obstacles", options->obstacles, "unknown obstacles (default per family)")
-      ->check(app::integer<int>(0, 60))
+      ->transform(app::integer<int>(0, 60))
       ->option_text("M");
   sub->add_flag("--hard", options->hard,
                 "gaps down to 2r + 0.08 m, doorways 0.8-1.1 m, 180/270 deg fields of view, correlated and "
                 "overlapping priors, truth up to 3.5 sigma away");
   sub->add_option("--time-limit", options->time_limit, "sim.time_limit (default: estimated from the world)")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S");
   sub->add_option("--out", *out, "the scenario file to write (- for standard output)")->required()->option_text("FILE.yaml");
   sub->callback([family, options, out, &exit_code] {
