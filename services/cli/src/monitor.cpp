@@ -1,5 +1,6 @@
 // rimp wait NODE... : blocks until every named process reports NODE_READY or NODE_ACTIVE.
 // rimp monitor      : one live progress line until the task ends; the exit code says how.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -81,6 +82,16 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
       node.requestStop();
     }
   }));
+  // The simulator holds at its own limit and says so in its status, which is reliable and
+  // transient-local: a monitor that joined after the last clock sample (best-effort, volatile; in
+  // lockstep the simulator can run its whole limit before the monitor has matched) learns it too.
+  node.subscribe(dds::topics::kNodeStatus, std::function<void(const msg::NodeStatus&)>([&](const msg::NodeStatus& s) {
+    if (exit_code >= 0 || s.node() != "rimp-sim" || s.message() != "time limit reached") return;
+    sim_time = std::max(sim_time, s.header().stamp());
+    exit_code = 3;
+    last_message = "the simulator's time limit reached";
+    node.requestStop();
+  }));
   node.subscribe(dds::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>([&](const msg::TaskStatus& s) {
     progress.action = s.current_action().empty() ? "-" : s.current_action();
     progress.distance = s.distance();
@@ -148,7 +159,7 @@ void addWait(CLI::App& rimp, int& exit_code) {
   };
   auto a = std::make_shared<WaitArgs>();
   sub->add_option("NODE", a->nodes, "process names, e.g. rimp-sim")->required()->option_text("NODE");
-  sub->add_option("--timeout", a->timeout, "seconds")->check(app::seconds())->option_text("S")->capture_default_str();
+  sub->add_option("--timeout", a->timeout, "seconds")->transform(app::seconds())->option_text("S")->capture_default_str();
   sub->callback([a, &exit_code] {
     exit_code = wait(std::set<std::string>(a->nodes.begin(), a->nodes.end()), a->timeout);
   });
@@ -165,7 +176,7 @@ void addMonitor(CLI::App& rimp, int& exit_code) {
   };
   auto a = std::make_shared<MonitorArgs>();
   sub->add_option("--time-limit", a->time_limit, "sim seconds before exit 3 (default: --scenario's, else none)")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S");
   sub->add_option("--scenario", a->scenario, "take the time limit from this scenario's sim.time_limit")
       ->option_text("FILE");

@@ -137,7 +137,7 @@ void addRecord(CLI::App& rimp, int& exit_code) {
   auto a = std::make_shared<RecordOptions>();
   sub->add_option("--out", a->out, "the MCAP file to write")->required()->option_text("FILE.mcap");
   sub->add_option("--duration", a->duration, "stop after S seconds (default: at SIGINT/SIGTERM)")
-      ->check(app::seconds())
+      ->transform(app::seconds())
       ->option_text("S");
   sub->add_flag("--json", a->json, "JSON messages (rimp echo's form, jsonschema schemas) instead of the wire bytes");
   sub->callback([a, &exit_code] { exit_code = runRecord(*a); });
