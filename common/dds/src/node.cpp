@@ -216,7 +216,7 @@ fdds::DataWriter* Node::makeWriter(const std::string& topic_name, QosKind kind,
 }
 
 fdds::DataReader* Node::makeReader(const std::string& topic_name, QosKind kind,
-                                   fdds::TypeSupport type) {
+                                   fdds::TypeSupport type, int min_depth) {
   fdds::Topic* topic = topicFor(topic_name, type);
   fdds::DataReaderQos qos;
   const std::string profile = profileName(kind, false);
@@ -226,6 +226,15 @@ fdds::DataReader* Node::makeReader(const std::string& topic_name, QosKind kind,
   if (settings_.monitor && kind == QosKind::State) {
     qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
     qos.deadline().period = eprosima::fastrtps::c_TimeInfinite;
+  }
+  if (min_depth > 0 && qos.history().kind == fdds::KEEP_LAST_HISTORY_QOS && qos.history().depth < min_depth) {
+    // Reader-side only (history is not part of matching): a polled reader keeps what comes in
+    // between two takes.
+    qos.history().depth = min_depth;
+    qos.resource_limits().max_samples_per_instance = std::max(qos.resource_limits().max_samples_per_instance, min_depth);
+    if (qos.resource_limits().max_samples > 0 && qos.resource_limits().max_samples < min_depth) {
+      qos.resource_limits().max_samples = 16 * min_depth;
+    }
   }
   fdds::DataReader* reader = subscriber_->create_datareader(topic, qos, nullptr, fdds::StatusMask::none());
   if (reader == nullptr) throw DdsError("cannot create reader on " + topic_name);

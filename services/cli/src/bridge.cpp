@@ -552,7 +552,7 @@ int runBridge(const BridgeOptions& options) {
         T typed;
         if (dds::decodeRaw(m.bytes.data(), m.bytes.size(), typed)) updateScene(scene, typed);
       }
-    });
+    }, std::chrono::milliseconds(20));  // batched: one wake-up per 20 ms, not one per sample
   });
   // The scene at most 10 times a second, only when something in it changed.
   node.addTimer(std::chrono::milliseconds(100), [&]() {

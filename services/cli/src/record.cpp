@@ -98,7 +98,7 @@ int runRecord(const RecordOptions& options) {
         failure = e.what();
         node.requestStop();
       }
-    });
+    }, std::chrono::milliseconds(20));  // one wake-up per 20 ms, not one per sample
   });
   if (!failure.empty()) {
     std::cerr << "rimp record: " << failure << "\n";

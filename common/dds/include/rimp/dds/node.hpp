@@ -107,9 +107,13 @@ class Node {
   /// decoded (RawPubSubType<T>, registered under T's name). A participant holds one type per
   /// name, so a node uses either the typed or the raw form of a message, never both (DdsError);
   /// a node with raw NodeStatus publishes its own status in raw form too.
+  /// poll > 0: the reader is not woken per sample; a timer of that period takes what came in
+  /// (history deepened to 1024 so nothing is overwritten unread). For tools that take every
+  /// topic (rimp record, rimp bridge): one wake-up per period instead of one per sample.
   template <class T>
   fdds::DataReader* subscribeRaw(const Topic<T>& topic,
-                                 std::function<void(const RawSample&, const fdds::SampleInfo&)> callback);
+                                 std::function<void(const RawSample&, const fdds::SampleInfo&)> callback,
+                                 std::chrono::milliseconds poll = std::chrono::milliseconds(0));
 
   /// A periodic callback on the spin() thread (wall-clock period).
   void addTimer(std::chrono::nanoseconds period, std::function<void()> callback);
@@ -139,7 +143,7 @@ class Node {
   fdds::Topic* topicFor(const std::string& name, fdds::TypeSupport type);
   fdds::TypeSupport registerType(fdds::TypeSupport type);
   fdds::DataWriter* makeWriter(const std::string& topic, QosKind kind, fdds::TypeSupport type);
-  fdds::DataReader* makeReader(const std::string& topic, QosKind kind, fdds::TypeSupport type);
+  fdds::DataReader* makeReader(const std::string& topic, QosKind kind, fdds::TypeSupport type, int min_depth = 0);
   std::string profileName(QosKind kind, bool writer) const;
   void attach(fdds::Entity* entity, std::function<void()> on_data, const std::string& what);
   void handleEvents(fdds::Entity* entity, const std::string& what);
@@ -230,19 +234,22 @@ fdds::DataReader* Node::subscribe(const Topic<T>& topic, std::function<void(cons
 
 template <class T>
 fdds::DataReader* Node::subscribeRaw(const Topic<T>& topic,
-                                     std::function<void(const RawSample&, const fdds::SampleInfo&)> callback) {
+                                     std::function<void(const RawSample&, const fdds::SampleInfo&)> callback,
+                                     std::chrono::milliseconds poll) {
   fdds::TypeSupport type(new RawPubSubType<T>());
-  fdds::DataReader* reader = makeReader(topic.name, topic.kind, type);
-  attach(
-      reader,
-      [reader, callback = std::move(callback)]() {
-        RawSample sample;
-        fdds::SampleInfo info;
-        while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-          if (info.valid_data) callback(sample, info);
-        }
-      },
-      topic.name);
+  fdds::DataReader* reader = makeReader(topic.name, topic.kind, type, poll.count() > 0 ? 1024 : 0);
+  auto take = [reader, callback = std::move(callback)]() {
+    RawSample sample;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) callback(sample, info);
+    }
+  };
+  if (poll.count() > 0) {
+    addTimer(poll, std::move(take));
+  } else {
+    attach(reader, std::move(take), topic.name);
+  }
   return reader;
 }
 
