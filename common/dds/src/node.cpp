@@ -231,9 +231,12 @@ fdds::DataReader* Node::makeReader(const std::string& topic_name, QosKind kind,
     // Reader-side only (history is not part of matching): a polled reader keeps what comes in
     // between two takes.
     qos.history().depth = min_depth;
-    qos.resource_limits().max_samples_per_instance = std::max(qos.resource_limits().max_samples_per_instance, min_depth);
-    if (qos.resource_limits().max_samples > 0 && qos.resource_limits().max_samples < min_depth) {
-      qos.resource_limits().max_samples = 16 * min_depth;
+    auto& limits = qos.resource_limits();
+    limits.max_samples_per_instance = std::max(limits.max_samples_per_instance, min_depth);
+    // Fast DDS wants max_samples >= max_instances * max_samples_per_instance (keyed topics).
+    if (limits.max_samples > 0) {
+      const int instances = limits.max_instances > 0 ? limits.max_instances : 1;
+      limits.max_samples = std::max(limits.max_samples, instances * limits.max_samples_per_instance);
     }
   }
   fdds::DataReader* reader = subscriber_->create_datareader(topic, qos, nullptr, fdds::StatusMask::none());
