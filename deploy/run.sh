@@ -4,9 +4,11 @@
 # reverse order when the task is accomplished, reported impossible, or the time limit passes.
 #
 # usage: deploy/run.sh SCENARIO.yaml [--seed N] [--realtime] [--time-limit S] [--out DIR]
-#                                    [--lan | --discovery-server IP:PORT] [--randomize-truth SEED]
-#                                    [--no-replan] [--no-informative]   (baselines, see rimp-reactive -h)
+#                                    [--lan | --discovery-server IP:PORT] [--secure] [--randomize-truth SEED]
+#                                    [--no-replan] [--no-informative] [--guide MODE]   (see rimp-reactive -h)
 #   --time-limit S   sim seconds (default: the scenario's sim.time_limit)
+#   --secure         DDS Security (authentication, encryption, per-process permissions) with the PKI
+#                    in RIMP_SECURITY_DIR, or one made by deploy/security/make_pki.sh in OUT/security
 #   RIMP_DOMAIN_ID   a DDS domain 0..232 (default: a free one); RIMP_BUILD_DIR the build (default build/)
 #
 # Exit code (outcome.json says the same):
@@ -14,20 +16,22 @@
 #   4 stopped (SIGINT/SIGTERM)      5 a process failed: it did not become ready, died during the
 #   run, or exited non-zero when stopped (a run with a failed process is never "accomplished")
 #   6 no free DDS domain found
+#   7 violation: the task was reported done with a collision or an object not where the task last
+#     released it (deploy/judge.py): never "accomplished"
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
-readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6
+readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6 EXIT_VIOLATION=7
 
-help() { sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+help() { sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 usage() { help >&2; exit $EXIT_USAGE; }
 refuse() { echo "run: $*" >&2; exit $EXIT_USAGE; }  # bad input: one line, exit 2
 [[ $# -ge 1 ]] || usage
 [[ "$1" == -h || "$1" == --help ]] && { help; exit 0; }
 scenario=$1; shift
 [[ -f "$scenario" ]] || refuse "no scenario file '$scenario'"
-seed=""; randomize=""; realtime=""; time_limit=""; out=""; profile=loopback; server=""; baseline=()
+secure=""; seed=""; randomize=""; realtime=""; time_limit=""; out=""; profile=loopback; server=""; baseline=()
 valid_server() {  # IPv4:PORT with octets 0..255 and a port 1..65535
   [[ "$1" =~ ^([0-9]{1,3})[.]([0-9]{1,3})[.]([0-9]{1,3})[.]([0-9]{1,3}):([0-9]{1,5})$ ]] || return 1
   local i; for i in 1 2 3 4; do (( 10#${BASH_REMATCH[$i]} <= 255 )) || return 1; done
@@ -45,7 +49,9 @@ while [[ $# -gt 0 ]]; do
       time_limit=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || refuse "--out needs a folder"; out=$2; shift 2 ;;
     --no-replan|--no-informative) baseline+=("$1"); shift ;;
+    --guide) [[ $# -ge 2 && "$2" =~ ^[a-z_]+$ ]] || { echo "run: --guide needs a mode (e.g. none)" >&2; exit 2; }; baseline+=(--guide "$2"); shift 2 ;;
     --lan) profile=lan; shift ;;
+    --secure) secure=1; shift ;;
     --discovery-server)
       [[ $# -ge 2 ]] || refuse "--discovery-server needs IP:PORT"
       valid_server "$2" || refuse "--discovery-server expects IPv4:PORT (e.g. 127.0.0.1:11811), got '$2'"
@@ -64,6 +70,11 @@ for exe in "$build/sim/rimp-sim" "$build/services/informative/app/rimp-informati
 done
 "$rimp" scenario check "$scenario" >/dev/null || exit $EXIT_USAGE
 
+probe_profile=$profile  # the free-domain probe below runs without credentials
+if [[ -n "$secure" ]]; then
+  # secure is loopback with DDS Security; the other transports get it through RIMP_DDS_SECURITY.
+  if [[ "$profile" == loopback ]]; then profile=secure; else export RIMP_DDS_SECURITY=1; fi
+fi
 export RIMP_DDS_PROFILE=$profile RIMP_DDS_DIR="$top/deploy/dds"
 [[ -n "$server" ]] && export RIMP_DISCOVERY_SERVER=$server
 if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_CLOCK_MODE=lockstep; fi
@@ -73,7 +84,7 @@ if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_
 if [[ -z "${RIMP_DOMAIN_ID:-}" ]]; then
   for try in $(seq 0 20); do
     candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
-    answer=$(RIMP_DOMAIN_ID=$candidate "$rimp" topics --timeout 0.6 2>&1); rc=$?
+    answer=$(RIMP_DOMAIN_ID=$candidate RIMP_DDS_PROFILE=$probe_profile RIMP_DDS_SECURITY=0 "$rimp" topics --timeout 0.6 2>&1); rc=$?
     [[ $rc -eq 2 ]] && refuse "${answer#rimp topics: }"
     if [[ $rc -eq 0 && "$answer" == "no topics"* ]]; then
       export RIMP_DOMAIN_ID=$candidate; break
@@ -90,6 +101,10 @@ if [[ -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
   refuse "output folder '$out' is not empty (an earlier run is there); give another --out or remove it"
 fi
 mkdir -p "$out"
+if [[ -n "$secure" && -z "${RIMP_SECURITY_DIR:-}" ]]; then
+  "$top/deploy/security/make_pki.sh" "$out/security" >/dev/null || { echo "run: cannot make a PKI in $out/security" >&2; exit 1; }
+  export RIMP_SECURITY_DIR="$out/security"
+fi
 cp "$scenario" "$out/scenario.yaml"  # rimp render reads the scenario from the run folder
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 
@@ -184,18 +199,21 @@ stop_all
 trap - INT TERM
 [[ -n "${watchdog:-}" ]] && kill "$watchdog" 2>/dev/null
 [[ -n "$died" ]] && failed="$died${failed:+, $failed}"
+# The outcome: the monitor's word judged against the summary (deploy/judge.py): a collision or an
+# object away from where the task last released it makes it "violation"; a patrol world at its
+# time limit with its cycles done is accomplished.
+judged=$(python3 "$top/deploy/judge.py" "$out" "$code") || judged='{"outcome": "stopped", "reasons": ["deploy/judge.py failed"]}'
+outcome=$(python3 -c 'import json, sys; j = json.loads(sys.argv[1]); print(j["outcome"]); [print("run: " + r, file=sys.stderr) for r in j["reasons"]]' "$judged")
+case $outcome in accomplished) code=$EXIT_ACCOMPLISHED ;; violation) code=$EXIT_VIOLATION ;; esac
 # Any failed process decides the outcome: its run is never "accomplished".
 if [[ -n "$failed" ]]; then
   echo "run: failed processes: $failed" >&2
-  code=$EXIT_PROCESS_FAILED
+  code=$EXIT_PROCESS_FAILED outcome=process_failed
 fi
-case $code in
-  0) outcome=accomplished ;; 1) outcome=infeasible ;; 3) outcome=time_limit ;; 5) outcome=process_failed ;; *) outcome=stopped ;;
-esac
 wall=$(( ended_ms - started_ms ))
 mode=full; [[ ${#baseline[@]} -gt 0 ]] && mode=$(IFS=' '; echo "${baseline[*]}")
-printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}}\n' \
-  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" >"$out/outcome.json"
+printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}, "judged": %s}\n' \
+  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" "$judged" >"$out/outcome.json"
 "$rimp" render "$out" >"$out/render.log" 2>&1 || echo "run: rendering failed (see $out/render.log)" >&2
 echo "run: $outcome; summary in $out/summary.json"
 exit "$code"

@@ -12,6 +12,7 @@ packages=(
   libspdlog-dev libcli11-dev libgtest-dev libyaml-cpp-dev libcairo2-dev nlohmann-json3-dev
   libwebsocketpp-dev libboost-dev
   spin
+  openssl libssl-dev iproute2
 )
 
 # Optional extras for other scripts (e.g. deploy/fuzz.sh asks for clang).

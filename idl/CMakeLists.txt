@@ -37,3 +37,8 @@ add_library(rimp::msgs ALIAS rimp_msgs)
 target_include_directories(rimp_msgs SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen ${rimp_idl_out})
 target_include_directories(rimp_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rimp_msgs PUBLIC fastrtps fastcdr)
+
+if(RIMP_FUZZ)
+  # Coverage feedback for tests/dds/fuzz_msg_* comes from the generated deserialize code too.
+  target_compile_options(rimp_msgs PRIVATE -fsanitize=fuzzer-no-link)
+endif()
