@@ -23,6 +23,14 @@ if(TARGET rimp_mcap)
 else()
   list(APPEND rimp_cli_dds_sources src/record_stub.cpp)
 endif()
+# `rimp render` decodes CDR recordings with the generated types (rimp_viz links rimp::dds), so it
+# lives on the DDS side too.
+if(TARGET rimp_viz)
+  list(APPEND rimp_cli_dds_sources src/render.cpp)
+  list(APPEND rimp_cli_dds_libraries rimp::viz)
+else()
+  list(APPEND rimp_cli_dds_sources src/render_stub.cpp)
+endif()
 # `rimp bridge` (the Foxglove WebSocket protocol) needs websocketpp with Boost.Asio (Debian
 # libwebsocketpp-dev, libboost-dev) and the scenario library; its scene channel's schema comes
 # from the pinned @foxglove/schemas in tools/bridge-check (deploy/setup.sh installs it).

@@ -380,6 +380,8 @@ class ReactiveProcess {
       }
     }
     std::rename(tmp.c_str(), state_file_.c_str());  // atomic: never a half-written state
+  }
+
   void refuseAction(const msg::SymbolicAction& a, const std::string& problem) {
     spdlog::error("rimp-reactive: rejecting action {}: {}", a.action_id(), problem);
     publishResult(a, false, msg::FAILURE_INVALID_ACTION, problem);
