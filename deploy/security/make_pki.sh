@@ -6,7 +6,7 @@
 #   DIR/<identity>/cert.pem, key.pem, permissions.xml, permissions.smime   one per identity
 # Identities (a process picks its own by its node name, see common/dds): sim, reactive,
 # symbolic, informative (the four processes), record (rimp record: reads all, writes only its
-# NodeStatus), observer (rimp monitor, wait, echo, topics, pub: read only).
+# NodeStatus), observer (rimp monitor, wait, echo, topics, pub: read all, write only a NodeStatus).
 # Keys are made fresh on every call and never belong in the repository.
 #
 # usage: deploy/security/make_pki.sh DIR [--days N]
@@ -81,7 +81,7 @@ declare -A publish=(
   [symbolic]="rt/rimp/task/action rt/rimp/task/status $status"
   [informative]="rt/rimp/plan/waypoints $status"
   [record]="$status"
-  [observer]=""
+  [observer]="$status"  # rimp monitor reports its own status (and its rejection counts)
 )
 not_before=$(date -u -d '-1 day' +%Y-%m-%dT%H:%M:%S)
 not_after=$(date -u -d "+$days days" +%Y-%m-%dT%H:%M:%S)

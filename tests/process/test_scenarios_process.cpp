@@ -136,7 +136,10 @@ TEST(BatchScript, CompareRunsTheFullSystemAndBothBaselinesOnTheSameSeeds) {
   EXPECT_EQ(informative_off.find("plan request"), std::string::npos);
   const std::string replan_off = slurp(out + "/no-replan/run-3/rimp-reactive.log");
   EXPECT_NE(replan_off.find("baseline mode: no replanning"), std::string::npos);
-  EXPECT_EQ(modes.at("no-replan").at("mean_replans").get<double>(), 0.0);
+  // Replans by condition (i, ii, iii, stall): none without replanning.
+  int no_replan_replans = 0;
+  for (const auto& [condition, count] : modes.at("no-replan").at("replans").items()) no_replan_replans += count.get<int>();
+  EXPECT_EQ(no_replan_replans, 0) << modes.at("no-replan").at("replans").dump();
   // The table names every mode.
   const std::string table = slurp(out + ".stdout");
   for (const char* mode : {"full", "no-replan", "no-informative"}) EXPECT_NE(table.find(mode), std::string::npos);

@@ -214,6 +214,7 @@ TEST(ValidationProcess, SymbolicIgnoresForgedResultsAndBeliefsAndGoesOn) {
   ASSERT_TRUE(spinUntil(peer, [&] { return actions.size() == 1; })) << "no first action";
   msg::ActionResult r;
   r.action_id(actions[0].action_id());
+  r.action_incarnation(actions[0].header().incarnation());  // a result names the action it answers
   r.outcome(static_cast<msg::ActionOutcome>(5));
   results->publish(r);
   msg::ObjectBelief b;
@@ -314,7 +315,8 @@ TEST(ValidationProcess, EchoAndRecordKeepGoingOnAStringThatIsNotUtf8) {
   std::remove(mcap.c_str());
   rimp::test::Child echo(RIMP_CLI_EXE, {"echo", "task/result", "--count", "2", "--timeout", "30"}, envFor(domain),
                          echo_out);
-  rimp::test::Child record(RIMP_CLI_EXE, {"record", "--out", mcap, "--duration", "5"}, envFor(domain));
+  // The JSON form is the one that converts strings (the default CDR form keeps the bytes as sent).
+  rimp::test::Child record(RIMP_CLI_EXE, {"record", "--json", "--out", mcap, "--duration", "5"}, envFor(domain));
   rd::Node peer("test-reactive", settingsFor(domain));
   auto results = peer.createWriter(rd::topics::kResult);
   // Both subscribe to task/result: two matched readers.
