@@ -12,6 +12,9 @@
 #include <cstdlib>
 #include <dirent.h>
 #include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <optional>
 #include <set>
 #include <string>
@@ -21,6 +24,23 @@
 extern char** environ;
 
 namespace rimp::test {
+
+/// Spins `node` until pred() holds or `timeout` passes; whether it held.
+template <class Pred>
+bool spinUntil(rimp::dds::Node& node, Pred pred, std::chrono::milliseconds timeout = std::chrono::milliseconds(20000)) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    node.spinOnce(std::chrono::milliseconds(5));
+    if (pred()) return true;
+  }
+  return false;
+}
+
+/// A whole file as a string ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
 
 /// Environment for a child process on its own domain with the loopback profile, in lockstep.
 inline std::vector<std::string> envFor(int domain) {

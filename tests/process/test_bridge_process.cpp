@@ -21,13 +21,11 @@ using rimp::test::Child;
 using rimp::test::envFor;
 
 namespace {
+
+using rimp::test::slurp;
+using rimp::test::spinUntil;
 constexpr int kDomain = 76;
 const std::string kScenario = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 /// Waits for the bridge's "listening on ws://..." line in its stdout file; "" on time-out.
 std::string waitForUrl(const fs::path& out, Child& bridge) {
@@ -35,7 +33,7 @@ std::string waitForUrl(const fs::path& out, Child& bridge) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (std::chrono::steady_clock::now() < deadline && bridge.running()) {
     std::smatch m;
-    const std::string text = slurp(out);
+    const std::string text = slurp(out.string());
     if (std::regex_search(text, m, url)) return m.str();
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
@@ -60,7 +58,7 @@ TEST(BridgeProcess, FoxgloveClientDecodesRobotStateAndTheScene) {
                (dir / "bridge.out").string());
   ASSERT_TRUE(bridge.started());
   const std::string url = waitForUrl(dir / "bridge.out", bridge);
-  ASSERT_FALSE(url.empty()) << "the bridge never said where it listens: " << slurp(dir / "bridge.out");
+  ASSERT_FALSE(url.empty()) << "the bridge never said where it listens: " << slurp((dir / "bridge.out").string());
   EXPECT_EQ(url.rfind("ws://127.0.0.1:", 0), 0U) << "not on loopback by default: " << url;
   // Sim time only moves while a controller answers: drive for longer than the check needs.
   Child driver(RIMP_CLI_EXE, {"pub", "cmd_vel", "0.2", "0.1", "--duration", "60"}, envFor(kDomain));

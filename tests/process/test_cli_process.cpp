@@ -23,15 +23,12 @@ namespace {
 
 using rimp::test::envFor;
 using rimp::test::settingsFor;
+using rimp::test::slurp;
+using rimp::test::spinUntil;
 
 const std::string kSim = RIMP_SIM_EXE;
 const std::string kCli = RIMP_CLI_EXE;
 const std::string kScene = RIMP_SOURCE_DIR "/tests/process/data/sim_drive.yaml";
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 // Runs `rimp ARGS` to completion; returns (exit code, stdout).
 std::pair<int, std::string> runCli(const std::vector<std::string>& args, int domain, const std::string& tag) {

@@ -18,6 +18,9 @@ using namespace std::chrono_literals;
 
 namespace {
 
+using rimp::test::slurp;
+using rimp::test::spinUntil;
+
 struct Expectation {
   const char* scenario;
   int domain;
@@ -25,11 +28,6 @@ struct Expectation {
   std::vector<std::string> log_has;     // in rimp-reactive.log
   std::vector<std::string> log_lacks;
 };
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 class PaperScenario : public ::testing::TestWithParam<Expectation> {};
 

@@ -20,13 +20,11 @@ using namespace std::chrono_literals;
 
 namespace {
 
+using rimp::test::slurp;
+using rimp::test::spinUntil;
+
 const std::string kScene = RIMP_SOURCE_DIR "/tests/process/data/sim_drive.yaml";
 const std::string kSingle = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 // A fresh PKI (CA, identities, signed documents) for one test.
 std::string makePki(const std::string& name) {
@@ -55,16 +53,6 @@ rd::DdsSettings secureSettings(int domain, const std::string& pki, const std::st
   s.security_dir = pki;
   s.security_identity = identity;
   return s;
-}
-
-template <class Pred>
-bool spinUntil(rd::Node& node, Pred pred, std::chrono::milliseconds timeout = 30000ms) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    node.spinOnce(5ms);
-    if (pred()) return true;
-  }
-  return false;
 }
 
 // Spins both nodes for `period` (nothing is expected to happen).
@@ -107,10 +95,10 @@ TEST(SecureProfile, AParticipantWithoutCredentialsDiscoversAndInjectsNothing) {
   std::vector<msg::SymbolicAction> actions;
   observer.subscribe(rd::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
                                               [&](const msg::SymbolicAction& a) { actions.push_back(a); }));
-  ASSERT_TRUE(spinUntil(observer, [&] { return watch.sim_ready && watch.clocks > 0; }))
+  ASSERT_TRUE(spinUntil(observer, [&] { return watch.sim_ready && watch.clocks > 0; }, 30000ms))
       << "the authenticated observer never saw rimp-sim";
 #ifdef RIMP_SYMBOLIC_EXE
-  ASSERT_TRUE(spinUntil(observer, [&] { return actions.size() == 1; })) << "no first action from rimp-symbolic";
+  ASSERT_TRUE(spinUntil(observer, [&] { return actions.size() == 1; }, 30000ms)) << "no first action from rimp-symbolic";
 #endif
 
   // The intruder: same domain, same ports, the plain loopback profile, no credentials.
@@ -161,7 +149,7 @@ TEST(SecureProfile, AnAuthenticatedParticipantWithoutWritePermissionCannotWriteC
   rimp::test::Child sim(RIMP_SIM_EXE, {kScene}, secureEnv(domain, pki));
   rd::Node observer("test-observer", secureSettings(domain, pki, "observer"));
   SimWatcher watch(observer);
-  ASSERT_TRUE(spinUntil(observer, [&] { return watch.sim_ready && watch.clocks > 0; }))
+  ASSERT_TRUE(spinUntil(observer, [&] { return watch.sim_ready && watch.clocks > 0; }, 30000ms))
       << "the authenticated observer never saw rimp-sim";
   // Authenticated, but its permissions grant no publish on cmd_vel: the writer is refused,
   // with the reason.

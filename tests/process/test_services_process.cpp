@@ -17,18 +17,10 @@ namespace {
 
 using rimp::test::envFor;
 using rimp::test::settingsFor;
+using rimp::test::slurp;
+using rimp::test::spinUntil;
 
 const std::string kSingle = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
-
-template <class Pred>
-bool spinUntil(rd::Node& node, Pred pred, std::chrono::milliseconds timeout = 20000ms) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    node.spinOnce(5ms);
-    if (pred()) return true;
-  }
-  return false;
-}
 
 // The answer to `a`: a result names the action by (its sender's incarnation, action_id).
 msg::ActionResult result(const msg::SymbolicAction& a, bool ok) {

@@ -22,6 +22,8 @@ namespace {
 
 using rimp::test::envFor;
 using rimp::test::settingsFor;
+using rimp::test::slurp;
+using rimp::test::spinUntil;
 
 const std::string kSim = RIMP_SIM_EXE;
 const std::string kCli = RIMP_CLI_EXE;
@@ -218,10 +220,6 @@ TEST(Shutdown, SigtermStopsEveryProcessCleanlyAndLeavesNoSharedMemory) {
 }
 
 namespace {
-std::string slurpFile(const std::string& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 }  // namespace
 
 // Without DDS Security anyone on the domain can write cmd_vel. The simulator takes commands
@@ -275,11 +273,11 @@ TEST(SimProcess, ASecondCmdVelWriterGetsNoStepAndIsLoggedAsAnError) {
   }
   sim.signal(SIGTERM);
   ASSERT_EQ(sim.waitExit(10s).value_or(-1), 0);
-  const std::string text = slurpFile(log);
+  const std::string text = slurp(log);
   EXPECT_NE(text.find("2 writers matched on rt/rimp/robot/cmd_vel"), std::string::npos) << text;
   EXPECT_NE(text.find("rimp-intruder"), std::string::npos) << text;
   EXPECT_NE(text.find("ignored a rt/rimp/robot/cmd_vel sample from writer"), std::string::npos) << text;
-  const auto j = nlohmann::json::parse(slurpFile(summary));
+  const auto j = nlohmann::json::parse(slurp(summary));
   EXPECT_GT(j.at("foreign_commands").get<int>(), 0);
   EXPECT_EQ(j.at("missed_commands").get<int>(), 0);
 }
@@ -327,5 +325,5 @@ TEST(SimProcess, ASecondRimpReactiveTakesOverOnceTheControllerIsSilent) {
   EXPECT_DOUBLE_EQ(states.rbegin()->second.v(), 0.2) << "the second rimp-reactive never took over";
   sim.signal(SIGTERM);
   ASSERT_EQ(sim.waitExit(10s).value_or(-1), 0);
-  EXPECT_NE(slurpFile(log).find("takes over"), std::string::npos) << slurpFile(log);
+  EXPECT_NE(slurp(log).find("takes over"), std::string::npos) << slurp(log);
 }

@@ -25,27 +25,12 @@ namespace {
 
 using rimp::test::envFor;
 using rimp::test::settingsFor;
+using rimp::test::slurp;
+using rimp::test::spinUntil;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const std::string kSingle = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
 const std::string kDrive = RIMP_SOURCE_DIR "/tests/process/data/sim_drive.yaml";
-
-template <class Pred>
-bool spinUntil(rd::Node& node, Pred pred, std::chrono::milliseconds timeout = 20000ms) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    node.spinOnce(5ms);
-    if (pred()) return true;
-  }
-  return false;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // The latest NodeStatus of every process on the domain.
 struct StatusWatch {
