@@ -97,20 +97,10 @@ print(((d or {}).get("sim") or {}).get("time_limit", 600.0))
 PY
 }
 
-# Domains: one per job slot, each checked free (nothing answers discovery) before every run,
-# so runs at once never share a domain and a busy one (someone else's) is skipped.
-declare -A in_use=()
-free_domain() {
-  local try candidate
-  for try in $(seq 0 60); do
-    candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
-    [[ -n "${in_use[$candidate]:-}" ]] && continue
-    if RIMP_DOMAIN_ID=$candidate RIMP_DDS_PROFILE=loopback RIMP_DDS_DIR="$top/deploy/dds" "$rimp" topics --timeout 0.6 2>/dev/null | grep -q "^no topics"; then
-      echo "$candidate"; return 0
-    fi
-  done
-  return 1
-}
+# Domains: run.sh takes a free one and holds its lock for the run (see run.sh), so runs at once,
+# of this batch or of any other, never share a domain. A domain set by the caller is not used:
+# J runs on one domain would see each other.
+unset RIMP_DOMAIN_ID
 
 tasks=()  # "mode|index"
 for mode in "${modes[@]}"; do
@@ -118,7 +108,7 @@ for mode in "${modes[@]}"; do
   for (( i=0; i<runs; i++ )); do tasks+=("$mode|$i"); done
 done
 total=${#tasks[@]}; finished=0
-declare -a slot_pid=() slot_domain=()
+declare -a slot_pid=()
 progress() {
   printf '\rbatch: [%-30s] %d/%d' "$(printf '%*s' $(( (finished * 30) / total )) '' | tr ' ' '#')" "$finished" "$total" >&2
 }
@@ -141,22 +131,19 @@ for t in "${tasks[@]}"; do
       if [[ -z "${slot_pid[$j]:-}" ]] || ! kill -0 "${slot_pid[$j]}" 2>/dev/null; then
         if [[ -n "${slot_pid[$j]:-}" ]]; then
           wait "${slot_pid[$j]}" 2>/dev/null; finished=$(( finished + 1 )); progress
-          unset "in_use[${slot_domain[$j]}]"
         fi
         slot_pid[$j]=""; slot=$j; break
       fi
     done
     [[ $slot -lt 0 ]] && wait -n 2>/dev/null
   done
-  domain=$(free_domain) || { echo; echo "batch: no free DDS domain found" >&2; exit 1; }
-  in_use[$domain]=1; slot_domain[$slot]=$domain
   limit=$(limit_of "$world")
   # A wall-clock guard: lockstep runs at tens of times real time, so a run still going after
   # 120 s + its sim limit in wall seconds is hung (a crashed process leaves the simulator
   # stepping at one step per lockstep_timeout); run.sh stops it cleanly on SIGTERM (outcome
   # "stopped", with the processes' logs as evidence).
   wall_limit=$(python3 -c "import sys; print(int(120 + float(sys.argv[1])))" "$limit")
-  RIMP_DOMAIN_ID=$domain timeout --signal=TERM --kill-after=30 "$wall_limit" "$top/deploy/run.sh" "$world" --seed "$s" \
+  timeout --signal=TERM --kill-after=30 "$wall_limit" "$top/deploy/run.sh" "$world" --seed "$s" \
     --time-limit "$limit" "${args[@]}" --out "$out/$mode/run-$s" >"$out/$mode/run-$s.log" 2>&1 &
   slot_pid[$slot]=$!
 done

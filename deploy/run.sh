@@ -10,12 +10,13 @@
 #   --secure         DDS Security (authentication, encryption, per-process permissions) with the PKI
 #                    in RIMP_SECURITY_DIR, or one made by deploy/security/make_pki.sh in OUT/security
 #   RIMP_DOMAIN_ID   a DDS domain 0..232 (default: a free one); RIMP_BUILD_DIR the build (default build/)
+#   RIMP_LOCK_DIR    where runs hold a lock on their domain (default: $TMPDIR or /tmp, /rimp-domains)
 #
 # Exit code (outcome.json says the same):
 #   0 accomplished   1 infeasible   2 bad usage or input (one line says what)   3 time limit
 #   4 stopped (SIGINT/SIGTERM)      5 a process failed: it did not become ready, died during the
 #   run, or exited non-zero when stopped (a run with a failed process is never "accomplished")
-#   6 no free DDS domain found
+#   6 no free DDS domain found, or RIMP_DOMAIN_ID names a domain another rimp run holds
 #   7 violation: the task was reported done with a collision or an object not where the task last
 #     released it (deploy/judge.py): never "accomplished"
 #   8 world reset: rimp-sim restarted without resuming its checkpoint (rimp monitor's 8)
@@ -27,7 +28,7 @@ build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
 readonly EXIT_ACCOMPLISHED=0 EXIT_INFEASIBLE=1 EXIT_USAGE=2 EXIT_TIME_LIMIT=3 EXIT_STOPPED=4 EXIT_PROCESS_FAILED=5 EXIT_NO_DOMAIN=6 EXIT_VIOLATION=7 EXIT_WORLD_RESET=8
 
-help() { sed -n '2,23p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+help() { sed -n '2,24p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 usage() { help >&2; exit $EXIT_USAGE; }
 refuse() { echo "run: $*" >&2; exit $EXIT_USAGE; }  # bad input: one line, exit 2
 [[ $# -ge 1 ]] || usage
@@ -83,18 +84,38 @@ export RIMP_DDS_PROFILE=$profile RIMP_DDS_DIR="$top/deploy/dds"
 [[ -n "$server" ]] && export RIMP_DISCOVERY_SERVER=$server
 if [[ -n "$realtime" ]]; then export RIMP_CLOCK_MODE=realtime; else export RIMP_CLOCK_MODE=lockstep; fi
 
-# A free domain: one where nothing answers discovery. A refusal of the settings themselves (exit 2
-# from rimp topics: profile, server) is reported once, not retried on other domains.
-if [[ -z "${RIMP_DOMAIN_ID:-}" ]]; then
-  for try in $(seq 0 20); do
+# The run's domain. Two runs on one domain see each other's processes (a simulator taking the
+# other's world for a reset), and a discovery probe alone cannot exclude that: two runs can probe
+# the same domain at once, and on a loaded machine a starting run may not answer within the
+# probe's time. So every run holds an exclusive lock on its domain's file for its whole life
+# (fd 9, released by the kernel when run.sh and its processes are gone), and the probe then
+# only guards against DDS users that are not rimp runs.
+lock_dir=${RIMP_LOCK_DIR:-${TMPDIR:-/tmp}/rimp-domains}
+mkdir -p "$lock_dir" 2>/dev/null && chmod 1777 "$lock_dir" 2>/dev/null
+[[ -d "$lock_dir" && -w "$lock_dir" ]] || refuse "RIMP_LOCK_DIR '$lock_dir' is not a writable directory"
+hold_domain() {  # hold_domain ID: takes the lock of domain ID on fd 9; false when another run has it
+  exec 9>"$lock_dir/domain-$1.lock" && flock -n 9 && return 0
+  exec 9>&-; return 1
+}
+if [[ -n "${RIMP_DOMAIN_ID:-}" ]]; then
+  RIMP_DOMAIN_ID=$(( 10#$RIMP_DOMAIN_ID ))
+  hold_domain "$RIMP_DOMAIN_ID" || {
+    echo "run: DDS domain $RIMP_DOMAIN_ID is in use by another rimp run (lock $lock_dir/domain-$RIMP_DOMAIN_ID.lock); unset RIMP_DOMAIN_ID to get a free one" >&2
+    exit $EXIT_NO_DOMAIN; }
+else
+  # A free domain: one no other run holds and where nothing answers discovery. A refusal of the
+  # settings themselves (exit 2 from rimp topics: profile, server) is reported once, not retried.
+  for try in $(seq 0 60); do
     candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
+    hold_domain "$candidate" || continue
     answer=$(RIMP_DOMAIN_ID=$candidate RIMP_DDS_PROFILE=$probe_profile RIMP_DDS_SECURITY=0 "$rimp" topics --timeout 0.6 2>&1); rc=$?
     [[ $rc -eq 2 ]] && refuse "${answer#rimp topics: }"
     if [[ $rc -eq 0 && "$answer" == "no topics"* ]]; then
       export RIMP_DOMAIN_ID=$candidate; break
     fi
+    exec 9>&-
   done
-  [[ -n "${RIMP_DOMAIN_ID:-}" ]] || { echo "run: no free DDS domain found (21 tried)" >&2; exit $EXIT_NO_DOMAIN; }
+  [[ -n "${RIMP_DOMAIN_ID:-}" ]] || { echo "run: no free DDS domain found (61 tried)" >&2; exit $EXIT_NO_DOMAIN; }
 fi
 
 name=$(basename "$scenario" .yaml)

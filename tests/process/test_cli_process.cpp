@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <poll.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -462,6 +463,29 @@ TEST(RunScriptInput, RefusesBadInputAtOnceWithOneLine) {
     EXPECT_EQ(lines(r.err), 1) << r.err;
     EXPECT_FALSE(std::filesystem::exists(out));
   }
+}
+
+// Two runs on one domain would see each other's processes. A run holds its domain's lock for its
+// whole life; a run asked for a domain another holds refuses at once (exit 6) instead of joining it.
+TEST(RunScriptInput, ADomainAnotherRunHoldsIsRefusedWithExitSix) {
+  const std::string scene = RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml";
+  const std::string locks = ::testing::TempDir() + "/rimp-run-locks-" + std::to_string(::getpid());
+  const std::string out = ::testing::TempDir() + "/rimp-run-held";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(locks);
+  const int fd = ::open((locks + "/domain-49.lock").c_str(), O_CREAT | O_RDWR, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);  // the test stands in for the other run
+  auto env = envFor(49);
+  env.push_back("RIMP_LOCK_DIR=" + locks);
+  const auto r = runScript({scene, "--time-limit", "1", "--out", out}, "runsh_held", env);
+  EXPECT_EQ(r.rc, 6) << r.err;
+  EXPECT_NE(r.err.find("DDS domain 49 is in use by another rimp run"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out)) << "a run was started on a held domain";
+  ::close(fd);  // released: the same request now runs
+  const auto ok = runScript({scene, "--time-limit", "1", "--out", out}, "runsh_free", env);
+  EXPECT_EQ(ok.rc, 3) << ok.err;  // its 1 s time limit
+  std::filesystem::remove_all(locks);
 }
 
 // The exit codes are named once (readonly EXIT_*), every exit uses a name, and the header lists
