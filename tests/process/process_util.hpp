@@ -49,6 +49,14 @@ inline std::vector<std::string> envFor(int domain) {
           "RIMP_STOP_WITH_PARENT=1"};  // no orphans when ctest kills a test on its timeout
 }
 
+/// The same for a whole run through deploy/run.sh or batch.sh, which takes a free domain and
+/// holds its lock for the run, so tests started at once never meet on one domain.
+inline std::vector<std::string> envForRun() {
+  auto env = envFor(0);
+  env.erase(env.begin());  // RIMP_DOMAIN_ID
+  return env;
+}
+
 /// The same settings for the test's own participant.
 inline rimp::dds::DdsSettings settingsFor(int domain) {
   rimp::dds::DdsSettings s;

@@ -1,5 +1,5 @@
 // The paper's scenarios end to end: deploy/run.sh starts the four processes (and the
-// recorder) on a domain of the test's own, loopback profile, lockstep; the run's folder is
+// recorder) on a free domain run.sh takes (and locks), loopback profile, lockstep; the run's folder is
 // then checked: the outcome, zero collisions, the replanning condition each case is built
 // for, a clean exit of every process, nothing left in /dev/shm.
 #include "process_util.hpp"
@@ -23,7 +23,6 @@ using rimp::test::spinUntil;
 
 struct Expectation {
   const char* scenario;
-  int domain;
   int exit_code;                        // 0 accomplished, 1 infeasible
   std::vector<std::string> log_has;     // in rimp-reactive.log
   std::vector<std::string> log_lacks;
@@ -45,7 +44,7 @@ TEST_P(PaperScenario, RunsEndToEndAsExpected) {
   const std::string out = ::testing::TempDir() + "/rimp-run-" + e.scenario;
   std::filesystem::remove_all(out);  // run.sh refuses a folder holding an earlier run
   const auto shm_before = rimp::test::fastddsShm();
-  auto env = rimp::test::envFor(e.domain);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   rimp::test::Child run("/bin/bash",
                         {RIMP_SOURCE_DIR "/deploy/run.sh", RIMP_SOURCE_DIR "/deploy/scenarios/" + std::string(e.scenario) + ".yaml",
@@ -72,13 +71,13 @@ TEST_P(PaperScenario, RunsEndToEndAsExpected) {
 INSTANTIATE_TEST_SUITE_P(
     Paper, PaperScenario,
     ::testing::Values(
-        Expectation{"single_object", 61, 0, {"succeeded"}, {}},
-        Expectation{"replan_hidden", 62, 0, {"replan (i)"}, {"replan (ii)", "replan (iii)"}},
-        Expectation{"replan_mean", 63, 0, {"replan (ii)"}, {"replan (i)", "replan (iii)"}},
-        Expectation{"replan_waypoint", 64, 0, {"replan (iii)"}, {"replan (i)", "replan (ii)"}},
-        Expectation{"failure_small_range", 65, 1, {"cannot localize"}, {}},
-        Expectation{"failure_large_range", 66, 0, {"succeeded"}, {}},
-        Expectation{"rotation", 67, 0, {"Fix mode"}, {}}),
+        Expectation{"single_object", 0, {"succeeded"}, {}},
+        Expectation{"replan_hidden", 0, {"replan (i)"}, {"replan (ii)", "replan (iii)"}},
+        Expectation{"replan_mean", 0, {"replan (ii)"}, {"replan (i)", "replan (iii)"}},
+        Expectation{"replan_waypoint", 0, {"replan (iii)"}, {"replan (i)", "replan (ii)"}},
+        Expectation{"failure_small_range", 1, {"cannot localize"}, {}},
+        Expectation{"failure_large_range", 0, {"succeeded"}, {}},
+        Expectation{"rotation", 0, {"Fix mode"}, {}}),
     [](const ::testing::TestParamInfo<Expectation>& info) { return std::string(info.param.scenario); });
 
 namespace {
@@ -88,7 +87,7 @@ TEST(RunScript, RefusesAnOutputFolderThatHoldsAnEarlierRun) {
   const std::string out = ::testing::TempDir() + "/rimp-run-occupied";
   std::filesystem::create_directories(out);
   { std::ofstream(out + "/symbolic_state.json") << "{}"; }
-  auto env = rimp::test::envFor(68);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   const std::string err = out + ".stderr";
   rimp::test::Child run("/bin/bash",
@@ -106,7 +105,7 @@ TEST(RunScript, RefusesAnOutputFolderThatHoldsAnEarlierRun) {
 TEST(BatchScript, CompareRunsTheFullSystemAndBothBaselinesOnTheSameSeeds) {
   const std::string out = ::testing::TempDir() + "/rimp-batch-compare";
   std::filesystem::remove_all(out);
-  auto env = rimp::test::envFor(68);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   rimp::test::Child batch("/bin/bash",
                           {RIMP_SOURCE_DIR "/deploy/batch.sh", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml",
@@ -150,7 +149,7 @@ namespace {
 nlohmann::json runOnce(const std::string& name, int seed) {
   const std::string out = ::testing::TempDir() + "/rimp-run-" + name;
   std::filesystem::remove_all(out);
-  auto env = rimp::test::envFor(69);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   rimp::test::Child run("/bin/bash",
                         {RIMP_SOURCE_DIR "/deploy/run.sh", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml",
@@ -183,7 +182,7 @@ TEST(RunScript, ATimeLimitEndsTheRunWithExitThreeAndEveryProcessStopped) {
   const std::string out = ::testing::TempDir() + "/rimp-run-time-limit";
   std::filesystem::remove_all(out);
   const auto shm_before = rimp::test::fastddsShm();
-  auto env = rimp::test::envFor(70);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   rimp::test::Child run("/bin/bash",
                         {RIMP_SOURCE_DIR "/deploy/run.sh", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml",
@@ -209,7 +208,7 @@ TEST(RunScript, TheScenariosOwnTimeLimitIsTheDefault) {
   {
     std::ofstream(scene) << slurp(RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml") << "\nsim:\n  time_limit: 12\n";
   }
-  auto env = rimp::test::envFor(71);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   rimp::test::Child run("/bin/bash", {RIMP_SOURCE_DIR "/deploy/run.sh", scene, "--out", out}, env, out + ".stdout");
   const auto rc = run.waitExit(kRunBudget);
@@ -247,7 +246,7 @@ pid_t childNamed(pid_t parent, const std::string& name) {
 TEST(RunScript, ARunWhoseSimulatorDiesIsAProcessFailure) {
   const std::string out = ::testing::TempDir() + "/rimp-run-sim-dies";
   std::filesystem::remove_all(out);
-  auto env = rimp::test::envFor(69);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   // Real time, so the task is still going when the simulator is killed.
   rimp::test::Child run("/bin/bash",

@@ -222,10 +222,10 @@ TEST(SecureProfile, ATamperedPermissionsFileIsRefusedAtStartNamingTheFile) {
 namespace {
 
 // deploy/run.sh --secure: its own PKI in the run folder, every process authenticated.
-void runSecure(const std::string& scenario, int domain) {
+void runSecure(const std::string& scenario) {
   const std::string out = ::testing::TempDir() + "/rimp-run-secure-" + scenario;
   std::filesystem::remove_all(out);
-  auto env = rimp::test::envFor(domain);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   env.push_back("RIMP_SECURITY_DIR=");  // run.sh makes the PKI
   rimp::test::Child run("/bin/bash",
@@ -255,8 +255,8 @@ void runSecure(const std::string& scenario, int domain) {
 
 }  // namespace
 
-TEST(SecureProfile, RotationSucceedsThroughRunShUnderSecure) { runSecure("rotation", 154); }
-TEST(SecureProfile, SingleObjectSucceedsThroughRunShUnderSecure) { runSecure("single_object", 155); }
+TEST(SecureProfile, RotationSucceedsThroughRunShUnderSecure) { runSecure("rotation"); }
+TEST(SecureProfile, SingleObjectSucceedsThroughRunShUnderSecure) { runSecure("single_object"); }
 #endif
 
 #ifdef RIMP_BINARY_DIR
