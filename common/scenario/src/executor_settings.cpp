@@ -109,6 +109,13 @@ const std::vector<ExecutorParameter>& executorParameters() {
            &S::drop_region_margin, 0.0, false),
       real("drop_robot_weight", "", "cost of x**: carry distance plus this times the distance to the robot",
            &S::drop_robot_weight, 0.0, false),
+      real("memory_overlap", "m",
+           "a remembered object or sensed point overlapping the robot disk by more than this is not cast into the "
+           "unseen sector",
+           &S::memory_overlap, 0.0, false),
+      real("grasp_pair_clearance", "m",
+           "the carried pair at a grasp pose (robot disk and object disk) clears every other obstacle by this",
+           &S::grasp_pair_clearance, 0.0, false),
   };
   return kTable;
 }

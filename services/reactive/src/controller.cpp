@@ -210,11 +210,17 @@ Command ReactiveController::step(const Observation& o) const {
   if (!o.pose.position.allFinite() || !std::isfinite(o.pose.psi) || !o.target.allFinite()) {
     throw std::invalid_argument("ReactiveController::step: pose or target is not finite");
   }
-  if (o.drive != DriveMode::kForward && o.carried_radius) {
-    throw std::invalid_argument("ReactiveController::step: reverse and turn drives are for the bare robot");
+  // Turning in place: the bare disk's set does not change, so it needs neither the map nor the
+  // filter. The carried pair's object swings round the robot centre: the filter below scales
+  // that turn (v = 0) so that the object disk stays in its own sensed local free space.
+  if (o.drive == DriveMode::kTurn) {
+    Command c = stepTurn(o);
+    if (!o.carried_radius || !params_.safety_filter || c.omega == 0.0) return c;
+    c.safety_scale = safetyScale(o, 0.0, c.omega);
+    c.omega *= c.safety_scale;
+    c.model_omega *= c.safety_scale;
+    return c;
   }
-  // Turning in place needs neither the map nor the filter: the disk's set does not change.
-  if (o.drive == DriveMode::kTurn) return stepTurn(o);
   const double rho = o.carried_radius.value_or(0.0);
   const double law_radius = o.carried_radius ? carriedBodyRadius(rho) : radius_;
   const auto m = map(law_radius);
@@ -239,7 +245,7 @@ Command ReactiveController::step(const Observation& o) const {
     return c;
   }
   Command c;
-  if (o.drive == DriveMode::kReverse) {
+  if (o.drive == DriveMode::kReverse && !o.carried_radius) {
     // The reversed unicycle (x, psi + pi) with fore-aft speed -v: same kinematics, same law.
     // The scan's angles are relative to the heading, so they shift by -pi (still increasing).
     Observation r = o;
@@ -249,6 +255,9 @@ Command ReactiveController::step(const Observation& o) const {
     c.v = -c.v;
     c.model_velocity = -c.model_velocity;
   } else {
+    // The carrying law moves x_c as a fully actuated point, backwards as well as forwards
+    // (v = e_psi . u_c has either sign): for the carried pair the reverse drive is that law
+    // towards the target behind it, guarded like every drive by the filter below.
     c = o.carried_radius ? stepCarrying(o, *m, rho) : stepUnicycle(o, *m);
   }
   if (params_.safety_filter && c.status == CommandStatus::kMoving && (c.v != 0.0 || c.omega != 0.0)) {

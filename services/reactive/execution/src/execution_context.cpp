@@ -38,7 +38,11 @@ Command ExecutionContext::lawStep(const StepInput& in, StepOutput& out, const Ve
                                   std::optional<double> carried_radius) const {
   Observation o;
   o.pose = in.pose;
-  o.scan = *in.scan;
+  // Every drive sees what the executor remembers where the sensor does not look (the reverse
+  // drive moves into the sector behind a 180 deg field of view; the carried object swings
+  // through the sides): the law and its safety filter then keep the body clear of every sensed
+  // obstacle in every direction (SensedMap::completeScan).
+  o.scan = map.completeScan(in.pose, *in.scan, beliefs());
   o.target = target;
   o.drive = mode;
   o.carried_radius = carried_radius;

@@ -179,6 +179,71 @@ plan::PlanningMap SensedMap::planningMap(int except_object, const std::vector<Ob
   return map;
 }
 
+Scan SensedMap::completeScan(const geometry::Pose2& pose, const Scan& scan,
+                             const std::vector<ObjectBeliefState>& beliefs) const {
+  const std::size_t n = scan.angles.size();
+  if (n < 2) return scan;
+  const double span = scan.angles.back() - scan.angles.front();
+  const double dtheta = span / static_cast<double>(n - 1);
+  const double unseen = 2.0 * M_PI - span;  // from the last ray round to the first
+  // A full turn already (the last ray a spacing or less before the first one again).
+  if (!(dtheta > 0.0) || unseen <= 1.5 * dtheta) return scan;
+  const int added = static_cast<int>(std::ceil(unseen / dtheta)) - 1;  // rays strictly inside the gap
+  const double spacing = unseen / (added + 1);
+  const double rmax = scan.range_max;
+  const Vec2 x = pose.position;
+  const double r = knowledge_.robot.radius;
+  const double w = params_.sensed_point_radius;
+
+  // What is remembered within reach of the added rays.
+  std::vector<Polygon> polygons;
+  for (const auto& p : knowledge_.workspace.known) polygons.push_back(p.vertices);
+  for (const auto& p : recognized_) polygons.push_back(p.vertices);
+  std::vector<geometry::Disk> disks;
+  for (const auto& c : clusters(beliefs)) {
+    bool near = false;
+    for (const auto& p : c.points) near = near || (p - x).norm() < rmax + w;
+    if (!near) continue;
+    std::vector<Vec2> corners;
+    for (const auto& p : c.points)
+      for (const Vec2& d : {Vec2(w, w), Vec2(-w, w), Vec2(-w, -w), Vec2(w, -w)}) corners.push_back(p + d);
+    const Polygon hull = geometry::convexHull(corners);
+    // A hull reaching the robot disk (two obstacles merged, noise) would put the scanner inside
+    // it; its points stand alone then, as they do on the planning map.
+    if (hull.size() >= 3 && geometry::signedDistance(hull, x) > r) {
+      polygons.push_back(hull);
+    } else {
+      for (const auto& p : c.points)
+        if ((p - x).norm() > r + w - params_.memory_overlap) disks.push_back(geometry::Disk{p, w});
+    }
+  }
+  // An object disk that overlaps the robot disk by more than memory_overlap is contradicted by
+  // the robot standing there (a prior mean never corrected, a belief off by more than the
+  // contact): casting it would read as the body touching something and stop every drive.
+  for (const auto& b : beliefs) {
+    const double dist = (b.mean - x).norm();
+    if (!b.held && dist < rmax + b.radius && dist > r + b.radius - params_.memory_overlap)
+      disks.push_back(geometry::Disk{b.mean, b.radius});
+  }
+
+  Scan out = scan;
+  out.angles.reserve(n + static_cast<std::size_t>(added));
+  out.ranges.reserve(n + static_cast<std::size_t>(added));
+  for (int k = 1; k <= added; ++k) {
+    const double angle = scan.angles.back() + spacing * k;
+    const Vec2 d = heading(pose.psi + angle);
+    double range = rmax;
+    if (const auto t = geometry::rayPolygonIntersection(x, d, knowledge_.workspace.boundary)) range = std::min(range, *t);
+    for (const auto& poly : polygons)
+      if (const auto t = geometry::rayPolygonIntersection(x, d, poly)) range = std::min(range, *t);
+    for (const auto& disk : disks)
+      if (const auto t = geometry::rayDiskIntersection(x, d, disk)) range = std::min(range, *t);
+    out.angles.push_back(angle);
+    out.ranges.push_back(range);
+  }
+  return out;
+}
+
 geometry::GridSearchResult SensedMap::search(const Vec2& from, double radius, int ignore_object,
                                              const std::vector<ObjectBeliefState>& beliefs,
                                              const std::optional<Vec2>& goal) const {

@@ -96,7 +96,8 @@ struct Observation {
   Vec2 target{0.0, 0.0};
   /// Radius ρ_i of the gripped disk object, held at x + (r + ρ_i) e_psi (reactive.md §4).
   std::optional<double> carried_radius;
-  /// kReverse and kTurn are for the bare robot only.
+  /// With carried_radius, kReverse is the carrying law (it moves x_c backwards as well as
+  /// forwards) and kTurn turns the pair in place; both are guarded by the safety filter.
   DriveMode drive{DriveMode::kForward};
 };
 

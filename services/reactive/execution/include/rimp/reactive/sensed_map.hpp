@@ -56,6 +56,18 @@ class SensedMap {
   plan::PlanningMap planningMap(int except_object, const std::vector<ObjectBeliefState>& beliefs,
                                        const Vec2& robot) const;
 
+  /// The scan every drive of the law sees (issue 10, problem 6): the sensor's rays as they are,
+  /// and, where its field of view leaves part of the turn unseen, rays added at the same spacing
+  /// whose ranges are cast against what is remembered there: the workspace boundary, the
+  /// familiar polygons, the sensed unknown obstacles (each cluster's hull widened by
+  /// sensed_point_radius, or its points as small disks where the hull would reach the robot
+  /// disk) and every object but the held one as a disk at its mean. The law and its safety
+  /// filter then know in every direction what the executor knows (the reverse drive moves into
+  /// the sector a 180 deg sensor never sees); a full-turn scan is returned unchanged. Remembered
+  /// ranges are within range_max like real ones; nothing remembered reads as free (range_max).
+  Scan completeScan(const geometry::Pose2& pose, const Scan& scan,
+                    const std::vector<ObjectBeliefState>& beliefs) const;
+
   /// Breadth-first search on the corridor grid over the centres free for a disk of `radius`
   /// (see freeForDisk); with a goal it stops there.
   geometry::GridSearchResult search(const Vec2& from, double radius, int ignore_object,
