@@ -13,6 +13,22 @@ Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
 
 }  // namespace
 
+bool graspPoseFits(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& point, double clearance) {
+  const ObjectBeliefState* b = ctx.belief(object);
+  if (b == nullptr) return false;
+  const Vec2 d = centre - point;
+  if (!(d.norm() > 0.0)) return false;
+  // The robot disk where it grips.
+  if (!ctx.freeForDisk(point, ctx.robotRadius() + clearance, object)) return false;
+  // The carried pair right after the grip: the body the carrying law moves, a disk of
+  // carriedBodyRadius(rho) at x_c = x + rho e_psi facing the object (wider sideways than the
+  // robot disk). Where it does not fit, the law's local free space is empty from the first step
+  // and the pair can only be pushed out by the filter's turns (issue 10, problem 6: a grasp
+  // pose 0.05 m from a pillar, left by reversing into it).
+  const Vec2 xc = point + b->radius * d.normalized();
+  return ctx.freeForDisk(xc, ctx.controller.carriedBodyRadius(b->radius) + ctx.params.grasp_pair_clearance, object);
+}
+
 std::optional<Vec2> graspPoint(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& from,
                                const std::vector<Vec2>& failed) {
   const ObjectBeliefState* b = ctx.belief(object);
@@ -31,7 +47,7 @@ std::optional<Vec2> graspPoint(const ExecutionContext& ctx, int object, const Ve
       const Vec2 c = centre + ring * heading(angle);
       bool tried = false;
       for (const auto& f : failed) tried = tried || (f - c).norm() < P.failed_approach_radius;
-      if (tried || !ctx.freeForDisk(c, r + clearance, object)) continue;
+      if (tried || !graspPoseFits(ctx, object, centre, c, clearance)) continue;
       const double d = (c - from).norm();
       if (d < best_distance) {
         best_distance = d;
@@ -214,7 +230,14 @@ BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& 
   const auto& P = ctx.params;
   const double r = ctx.robotRadius();
   const Vec2 grasp_at = prior_mean_.value_or(b.mean);
-  if ((grasp_at - approach_for_mean_).norm() > P.approach_reselect_shift) {
+  // Chosen anew when the mean moved, and when what was sensed since makes the chosen pose unfit
+  // (an unknown obstacle first seen on the approach: a 180 deg sensor sees the sides of a grasp
+  // point only once there).
+  if ((grasp_at - approach_for_mean_).norm() > P.approach_reselect_shift ||
+      !graspPoseFits(ctx, object_, grasp_at, approach_, P.grasp_min_clearance)) {
+    if (std::isfinite(approach_for_mean_.x()) && (grasp_at - approach_for_mean_).norm() <= P.approach_reselect_shift)
+      spdlog::info("reactive: the grasp point {} of object {} no longer fits (sensed since it was chosen): choosing again",
+                   geometry::toString(approach_), object_);
     const auto point = graspPoint(ctx, object_, grasp_at, in.pose.position, failed_approaches_);
     if (!point) return fail(FailureReason::Unreachable, "no free grasp point around object " + std::to_string(object_));
     approach_ = *point;

@@ -15,9 +15,15 @@
 
 namespace rimp::reactive {
 
-/// A collision-free grasp point for `object` on the ring of radius r + rho + approach_margin
-/// around `centre`, nearest `from`, with params.grasp_clearance around the body if any has it,
-/// else params.grasp_min_clearance; never within failed_approach_radius of a `failed` one.
+/// Whether gripping `object` (centred at `centre`) from `point` fits: the robot disk at point
+/// clears everything but the object by `clearance`, and the carried pair right after the grip
+/// (the carrying law's disk of carriedBodyRadius(rho) at point + rho e, e towards the object)
+/// by params.grasp_pair_clearance.
+bool graspPoseFits(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& point, double clearance);
+
+/// A grasp point for `object` on the ring of radius r + rho + approach_margin around `centre`,
+/// nearest `from`, where graspPoseFits with params.grasp_clearance if any does, else with
+/// params.grasp_min_clearance; never within failed_approach_radius of a `failed` one.
 std::optional<Vec2> graspPoint(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& from,
                                const std::vector<Vec2>& failed = {});
 
