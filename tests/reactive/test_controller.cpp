@@ -141,11 +141,27 @@ TEST(ReactiveController, TurnDriveTurnsInPlaceTowardsTheTargetWithinTheRateLimit
   }
   EXPECT_EQ(pose.position, Vec2(2, 5));
   EXPECT_LT(std::abs(geometry::wrapAngle(pose.psi - 1.5707963267948966)), 0.02);
-  // Reverse and turn drives are for the bare robot.
-  Observation o = observe(w, pose, object);
-  o.drive = DriveMode::kTurn;
-  o.carried_radius = 0.2;
-  EXPECT_THROW(c.step(o), std::invalid_argument);
+  // Carrying an object of radius 0.2 (centred 0.45 m ahead), the turn swings it round the
+  // robot: towards the obstacle it touches (east) the safety filter scales the turn down before
+  // the object disk reaches it (issue 10, problem 6; this drive used to be refused).
+  const double rho = 0.2;
+  auto object_clearance = [&](const geometry::Pose2& p) {
+    return w.clearance(p.position + (0.25 + rho) * Vec2(std::cos(p.psi), std::sin(p.psi))) - rho;
+  };
+  const double psi0 = pose.psi;
+  for (int k = 0; k < 200; ++k) {
+    Observation o = observe(w, pose, Vec2(3.0, 5.0));
+    o.drive = DriveMode::kTurn;
+    o.carried_radius = rho;
+    const auto cmd = c.step(o);
+    EXPECT_EQ(cmd.v, 0.0);
+    EXPECT_LE(cmd.omega, 0.0);
+    for (int j = 1; j <= 10; ++j)
+      EXPECT_GE(object_clearance(testing::integrateUnicycle(pose, 0.0, cmd.omega, 0.005 * j)), 0.0) << "step " << k;
+    pose = testing::integrateUnicycle(pose, cmd.v, cmd.omega, 0.05);
+  }
+  EXPECT_LT(pose.psi, psi0 - 0.3) << "it turned towards the target as far as the object fits";
+  EXPECT_LT(object_clearance(pose), 0.05);
 }
 
 TEST(ReactiveController, InsideAFamiliarPolygonItStops) {
