@@ -295,6 +295,26 @@ Command ReactiveController::step(const Observation& o) const {
 // of centres from which that disk touches nothing sensed. The factor is the largest s in
 // [0, 1] (bisection) for which every sampled pose of the arc of (s v, s omega) over the
 // horizon keeps each centre inside its LF. s = 0 when a disk already touches something.
+//
+// Why this keeps every drive safe (issue 10, problem 6: forward, reverse, turn in place, and the
+// carried pair in each), with respect to the returns of the scan it is given (the executor
+// completes a narrow field of view from what it remembers, SensedMap::completeScan):
+// 1. LF(c) of a disk of radius a = radius + safety_margin is convex and every centre q in it has
+//    the disk B(q, a) clear of the returns (Arslan–Koditschek: the max-margin half-planes of the
+//    range minima, the footprint at ½(R_k − a) on every ray).
+// 2. The filter accepts s only if the samples t_i = i h / N (h = safety_horizon, N =
+//    safety_samples) of the exact arc of (s v, s omega) keep each centre in its LF; by convexity
+//    so does every chord between consecutive samples.
+// 3. A point at distance d from the robot centre moves on a circle at speed at most
+//    |v| + d |omega|; over a chord of duration h / N its arc leaves the chord by at most the
+//    sagitta (|v| + d |omega|) |omega| (h / N)² / 8 (v = 0.4 m/s, omega = 1 rad/s, d = 0.6 m,
+//    h = 0.1 s, N = 4: 8e-5 m), below safety_margin: the true disk of radius r (or rho) stays
+//    clear over the whole horizon.
+// 4. A command is held for one control period, at most h (the executor raises h to sim.dt), and the next
+//    step filters again from the pose reached; the reverse drive (v < 0) and the turn (v = 0)
+//    are arcs like any other, so the argument does not depend on the sign of v. A body touching
+//    something (LF empty) gets s = 0, except for the bare robot's turn in place, which sweeps no
+//    new area and is not filtered.
 double ReactiveController::safetyScale(const Observation& o, double v, double omega) const {
   const Scan& scan = o.scan;
   const double rmax = scan.range_max;

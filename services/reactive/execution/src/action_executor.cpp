@@ -43,6 +43,9 @@ ActionExecutor::ActionExecutor(const scenario::Knowledge& knowledge, ExecutorPar
   // The law's own stop radius is the tightest tolerance we need (the grasp approach); the
   // executor decides when a waypoint or a region counts as reached.
   rp.controller.goal_tolerance = std::min(rp.controller.goal_tolerance, params_.approach_tolerance);
+  // The safety filter's guarantee needs its horizon to cover the time a command is held (one
+  // simulator step; see ReactiveController::safetyScale).
+  rp.safety_horizon = std::max(rp.safety_horizon, knowledge_.sim.dt);
   rp.validate();
   controller_ = std::make_unique<ReactiveController>(knowledge_.workspace.boundary, knowledge_.robot.radius, rp);
   tracker_ = std::make_unique<BeliefTracker>(knowledge_, params_.held_covariance);
