@@ -114,7 +114,7 @@ const std::vector<ExecutorParameter>& executorParameters() {
            "unseen sector",
            &S::memory_overlap, 0.0, false),
       real("grasp_pair_clearance", "m",
-           "the carried pair at a grasp pose (robot disk and object disk) clears every other obstacle by this",
+           "the carried pair at a grasp pose (the carrying law's disk at x_c) clears every other obstacle by this",
            &S::grasp_pair_clearance, 0.0, false),
   };
   return kTable;

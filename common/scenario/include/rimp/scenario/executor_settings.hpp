@@ -72,7 +72,7 @@ struct ExecutorSettings {
   double drop_robot_weight{0.2};       ///< cost of x**: carry distance plus this times the distance to the robot
   // Safe drives (issue 10, problem 6).
   double memory_overlap{0.05};         ///< a remembered object or sensed point overlapping the robot disk by more than this is not cast into the unseen sector [m]
-  double grasp_pair_clearance{0.05};   ///< the carried pair at a grasp pose (robot disk and object disk) clears every other obstacle by this [m]
+  double grasp_pair_clearance{0.05};   ///< the carried pair at a grasp pose (the carrying law's disk at x_c) clears every other obstacle by this [m]
 };
 
 /// One field of ExecutorSettings: name (the YAML key), unit, documentation and range.
