@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 namespace rimp::reactive {
@@ -73,8 +74,14 @@ bool SensedMap::update(const geometry::Pose2& pose, const Scan& scan, double tim
 }
 
 std::vector<SensedMap::Cluster> SensedMap::clusters(const std::vector<ObjectBeliefState>& beliefs) const {
+  return clustersWithin(beliefs, Vec2::Zero(), std::numeric_limits<double>::infinity());
+}
+
+std::vector<SensedMap::Cluster> SensedMap::clustersWithin(const std::vector<ObjectBeliefState>& beliefs,
+                                                          const Vec2& centre, double radius) const {
   std::map<std::pair<long, long>, std::pair<Vec2, double>> cells;
   for (const auto& [cell, entry] : sensed_) {
+    if ((entry.first - centre).norm() > radius) continue;
     bool object = false;
     for (const auto& b : beliefs)
       if ((entry.first - b.mean).norm() < b.radius + params_.cluster_object_margin) object = true;
@@ -200,10 +207,9 @@ Scan SensedMap::completeScan(const geometry::Pose2& pose, const Scan& scan,
   for (const auto& p : knowledge_.workspace.known) polygons.push_back(p.vertices);
   for (const auto& p : recognized_) polygons.push_back(p.vertices);
   std::vector<geometry::Disk> disks;
-  for (const auto& c : clusters(beliefs)) {
-    bool near = false;
-    for (const auto& p : c.points) near = near || (p - x).norm() < rmax + w;
-    if (!near) continue;
+  // Only the points within reach: a cluster cut at that circle is still part of one convex
+  // obstacle's returns, so its hull still lies inside the obstacle.
+  for (const auto& c : clustersWithin(beliefs, x, rmax + w)) {
     std::vector<Vec2> corners;
     for (const auto& p : c.points)
       for (const Vec2& d : {Vec2(w, w), Vec2(-w, w), Vec2(-w, -w), Vec2(w, -w)}) corners.push_back(p + d);

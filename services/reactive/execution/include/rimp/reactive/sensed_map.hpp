@@ -77,6 +77,9 @@ class SensedMap {
   std::size_t size() const { return sensed_.size(); }
 
  private:
+  /// clusters() of the stored points within `radius` of `centre` only.
+  std::vector<Cluster> clustersWithin(const std::vector<ObjectBeliefState>& beliefs, const Vec2& centre,
+                                      double radius) const;
   const scenario::Knowledge& knowledge_;
   const ExecutorParams& params_;
   std::vector<scenario::NamedPolygon> recognized_;
