@@ -210,11 +210,17 @@ Command ReactiveController::step(const Observation& o) const {
   if (!o.pose.position.allFinite() || !std::isfinite(o.pose.psi) || !o.target.allFinite()) {
     throw std::invalid_argument("ReactiveController::step: pose or target is not finite");
   }
-  if (o.drive != DriveMode::kForward && o.carried_radius) {
-    throw std::invalid_argument("ReactiveController::step: reverse and turn drives are for the bare robot");
+  // Turning in place: the bare disk's set does not change, so it needs neither the map nor the
+  // filter. The carried pair's object swings round the robot centre: the filter below scales
+  // that turn (v = 0) so that the object disk stays in its own sensed local free space.
+  if (o.drive == DriveMode::kTurn) {
+    Command c = stepTurn(o);
+    if (!o.carried_radius || !params_.safety_filter || c.omega == 0.0) return c;
+    c.safety_scale = safetyScale(o, 0.0, c.omega);
+    c.omega *= c.safety_scale;
+    c.model_omega *= c.safety_scale;
+    return c;
   }
-  // Turning in place needs neither the map nor the filter: the disk's set does not change.
-  if (o.drive == DriveMode::kTurn) return stepTurn(o);
   const double rho = o.carried_radius.value_or(0.0);
   const double law_radius = o.carried_radius ? carriedBodyRadius(rho) : radius_;
   const auto m = map(law_radius);
@@ -239,7 +245,7 @@ Command ReactiveController::step(const Observation& o) const {
     return c;
   }
   Command c;
-  if (o.drive == DriveMode::kReverse) {
+  if (o.drive == DriveMode::kReverse && !o.carried_radius) {
     // The reversed unicycle (x, psi + pi) with fore-aft speed -v: same kinematics, same law.
     // The scan's angles are relative to the heading, so they shift by -pi (still increasing).
     Observation r = o;
@@ -249,6 +255,9 @@ Command ReactiveController::step(const Observation& o) const {
     c.v = -c.v;
     c.model_velocity = -c.model_velocity;
   } else {
+    // The carrying law moves x_c as a fully actuated point, backwards as well as forwards
+    // (v = e_psi . u_c has either sign): for the carried pair the reverse drive is that law
+    // towards the target behind it, guarded like every drive by the filter below.
     c = o.carried_radius ? stepCarrying(o, *m, rho) : stepUnicycle(o, *m);
   }
   if (params_.safety_filter && c.status == CommandStatus::kMoving && (c.v != 0.0 || c.omega != 0.0)) {
@@ -286,6 +295,26 @@ Command ReactiveController::step(const Observation& o) const {
 // of centres from which that disk touches nothing sensed. The factor is the largest s in
 // [0, 1] (bisection) for which every sampled pose of the arc of (s v, s omega) over the
 // horizon keeps each centre inside its LF. s = 0 when a disk already touches something.
+//
+// Why this keeps every drive safe (issue 10, problem 6: forward, reverse, turn in place, and the
+// carried pair in each), with respect to the returns of the scan it is given (the executor
+// completes a narrow field of view from what it remembers, SensedMap::completeScan):
+// 1. LF(c) of a disk of radius a = radius + safety_margin is convex and every centre q in it has
+//    the disk B(q, a) clear of the returns (Arslan–Koditschek: the max-margin half-planes of the
+//    range minima, the footprint at ½(R_k − a) on every ray).
+// 2. The filter accepts s only if the samples t_i = i h / N (h = safety_horizon, N =
+//    safety_samples) of the exact arc of (s v, s omega) keep each centre in its LF; by convexity
+//    so does every chord between consecutive samples.
+// 3. A point at distance d from the robot centre moves on a circle at speed at most
+//    |v| + d |omega|; over a chord of duration h / N its arc leaves the chord by at most the
+//    sagitta (|v| + d |omega|) |omega| (h / N)² / 8 (v = 0.4 m/s, omega = 1 rad/s, d = 0.6 m,
+//    h = 0.1 s, N = 4: 8e-5 m), below safety_margin: the true disk of radius r (or rho) stays
+//    clear over the whole horizon.
+// 4. A command is held for one control period, at most h (the executor raises h to sim.dt), and the next
+//    step filters again from the pose reached; the reverse drive (v < 0) and the turn (v = 0)
+//    are arcs like any other, so the argument does not depend on the sign of v. A body touching
+//    something (LF empty) gets s = 0, except for the bare robot's turn in place, which sweeps no
+//    new area and is not filtered.
 double ReactiveController::safetyScale(const Observation& o, double v, double omega) const {
   const Scan& scan = o.scan;
   const double rmax = scan.range_max;
