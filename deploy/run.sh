@@ -173,7 +173,7 @@ start rimp-sim "$build/sim/rimp-sim" "$scenario" --summary "$out/summary.json" $
 start rimp-record "$rimp" record --out "$out/recording.mcap"
 pids=("${pids[1]}" "${pids[0]}"); names=("${names[1]}" "${names[0]}"); cmds=("${cmds[1]}" "${cmds[0]}")  # the recorder stops last, after rimp-sim
 start rimp-informative "$build/services/informative/app/rimp-informative" "$scenario"
-start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario" "${baseline[@]}" --state "$out/reactive_state.json"
+start rimp-reactive "$build/services/reactive/app/rimp-reactive" "$scenario" "${baseline[@]}" --state "$out/reactive_state.json" --timing "$out/reactive_timing.json"
 start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario" --state "$out/symbolic_state.json"
 
 started_ms=$(( $(date +%s%N) / 1000000 ))  # wall time of the run itself, after start-up
@@ -229,6 +229,25 @@ case $outcome in accomplished) code=$EXIT_ACCOMPLISHED ;; violation) code=$EXIT_
 if [[ -n "$failed" ]]; then
   echo "run: failed processes: $failed" >&2
   code=$EXIT_PROCESS_FAILED outcome=process_failed
+fi
+# Per-step timing (rimp-reactive --timing): the control step's p50/p99/max and the planner's
+# setup and search time per request go into summary.json ("control_step", "planner") and one line.
+if [[ -f "$out/reactive_timing.json" && -f "$out/summary.json" ]]; then
+  python3 - "$out/summary.json" "$out/reactive_timing.json" <<'PY' || echo "run: could not merge $out/reactive_timing.json" >&2
+import json, sys
+summary_path, timing_path = sys.argv[1], sys.argv[2]
+s, t = json.load(open(summary_path)), json.load(open(timing_path))
+s["control_step"], s["planner"] = t["control_step"], t["planner"]
+json.dump(s, open(summary_path, "w"), indent=2)
+c, p = t["control_step"], t["planner"]
+line = (f"run: control step (last sensor message to cmd_vel, wall) p50 {c['p50_ms']:.2f} ms, p99 {c['p99_ms']:.2f} ms, "
+        f"max {c['max_ms']:.2f} ms over {c['steps']} steps")
+if p:
+    setup = sorted(r["setup_seconds"] for r in p); search = sorted(r["search_seconds"] for r in p)
+    line += (f"; planner {len(p)} requests, setup median {1000 * setup[len(setup) // 2]:.0f} ms (max {1000 * setup[-1]:.0f}), "
+             f"search median {1000 * search[len(search) // 2]:.0f} ms (max {1000 * search[-1]:.0f})")
+print(line, file=sys.stderr)
+PY
 fi
 wall=$(( ended_ms - started_ms ))
 mode=full; [[ ${#baseline[@]} -gt 0 ]] && mode=$(IFS=' '; echo "${baseline[*]}")

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace {
 
 using rimp::geometry::Pose2;
@@ -213,6 +215,123 @@ TEST(GraspBehaviour, ARequestIdenticalToThePreviousOneIsNeverSent) {
   ASSERT_EQ(s, BehaviourState::Failed);
   EXPECT_EQ(g.result().reason, FailureReason::CannotLocalize);
   EXPECT_NE(g.result().message.find("would repeat request"), std::string::npos) << g.result().message;
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 10, problem 5: a single stall while carrying was reported at once (today: Unreachable
+// after the first 10 s without progress). The ladder runs first, each rung once by default:
+// back off, another route around the stall, set down and grasp again from another side; only
+// then is the action Blocked, with what was tried.
+struct StallRun {
+  std::vector<std::string> log;  // what the behaviour did, in order
+  BehaviourState end{BehaviourState::Running};
+};
+
+// Steps a carry with the robot never moving (something the scan does not show holds it), and
+// answers the gripper (accepted) and plans (none found).
+StallRun stallForever(Parts& p, CarryReleaseBehaviour& b, double seconds) {
+  StallRun r;
+  const Pose2 pose{{3.0, 3.0}, 0.0};
+  int held = 1;
+  bool reversing = false;
+  for (double t = 0.0; t < seconds; t += 0.1) {
+    StepInput in = p.input(pose, held, t);
+    p.tracker.update(in.pose, held, {});
+    StepOutput out;
+    BehaviourState s = b.tick(p.ctx, in, out);
+    for (int k = 0; k < 8 && s == BehaviourState::Again; ++k) s = b.tick(p.ctx, in, out);
+    if (out.v < 0.0 && !reversing) r.log.push_back("reverse");
+    reversing = out.v < 0.0;
+    if (out.gripper) {
+      r.log.push_back(out.gripper->grasp ? "grasp" : "release");
+      b.onGripper(out.gripper->command_id, true, "");
+      if (!out.gripper->grasp) held = 0;
+    }
+    if (out.plan_request) {
+      r.log.push_back("plan");
+      rimp::plan::PlanResult none;
+      none.outcome = rimp::plan::PlanOutcome::infeasible;
+      none.reason = "test: no plan";
+      b.onPlan(p.ctx, out.plan_request->request_id, none);
+    }
+    if (s == BehaviourState::Failed || s == BehaviourState::Succeeded) {
+      r.end = s;
+      return r;
+    }
+  }
+  return r;
+}
+
+TEST(RecoveryLadder, AStallWhileCarryingRunsEveryRungBeforeReportingBlocked) {
+  Parts p(rimp::test::world());
+  CarryReleaseBehaviour b(1, Vec2(2.0, 8.5), true);
+  const StallRun r = stallForever(p, b, 200.0);
+  ASSERT_EQ(r.end, BehaviourState::Failed) << "the ladder must end";
+  EXPECT_EQ(b.result().reason, FailureReason::Blocked);
+  // Rung 1 and rung 2 back off; rung 3 backs off, sets the object down, backs off from it and
+  // asks for a plan to grasp it again (none comes here).
+  ASSERT_GE(r.log.size(), 5u);
+  EXPECT_EQ(r.log[0], "reverse");
+  EXPECT_EQ(r.log[1], "reverse");
+  EXPECT_EQ(r.log[2], "reverse");
+  EXPECT_EQ(r.log[3], "release");
+  EXPECT_NE(std::find(r.log.begin(), r.log.end(), "plan"), r.log.end());
+  EXPECT_EQ(p.ctx.avoid.size(), 1u) << "rung 2 routes the guide around the stalled spot";
+  const std::string& m = b.result().message;
+  for (const char* part : {"stall 1", ": back off", "stall 2", ": another route", "routing around", "stall 3",
+                           ": set down and grasp again from another side", "setting it down at", "test: no plan"})
+    EXPECT_NE(m.find(part), std::string::npos) << part << " missing in: " << m;
+}
+
+TEST(RecoveryLadder, TheRungsFollowTheirBoundsAndEndWithNoRungLeft) {
+  ExecutorParams params;
+  params.recovery_backoffs = 2;
+  params.recovery_reroutes = 0;
+  params.recovery_regrasps = 0;
+  Parts p(rimp::test::world(), params);
+  CarryReleaseBehaviour b(1, Vec2(2.0, 8.5), true);
+  const StallRun r = stallForever(p, b, 200.0);
+  ASSERT_EQ(r.end, BehaviourState::Failed);
+  EXPECT_EQ(b.result().reason, FailureReason::Blocked);
+  EXPECT_EQ(std::count(r.log.begin(), r.log.end(), "reverse"), 2);
+  EXPECT_EQ(std::count(r.log.begin(), r.log.end(), "release"), 0);
+  EXPECT_TRUE(p.ctx.avoid.empty());
+  EXPECT_NE(b.result().message.find("stall 3"), std::string::npos) << b.result().message;
+  EXPECT_NE(b.result().message.find("no rung left"), std::string::npos) << b.result().message;
+}
+
+TEST(RecoveryLadder, AnotherRouteKeepsAwayFromTheStalledSpot) {
+  Parts p(rimp::test::world());
+  const Vec2 from(3.0, 3.0), goal(3.0, 8.5);
+  const CarryRecovery::Stall stall{Vec2(2.55, 4.0), Vec2(3.0, 4.0), goal, 10.0};
+  const auto a = rerouteAround(p.ctx, stall, from, 0.3, 1);
+  ASSERT_TRUE(a);
+  EXPECT_NEAR(a->radius, p.params.recovery_avoid_radius, 1e-9);
+  EXPECT_TRUE(p.ctx.avoid.empty()) << "the probe leaves the context as it was";
+  p.ctx.avoid.push_back(*a);
+  bool found = false;
+  const auto path = p.ctx.corridor(from, goal, 0.3, 1, found);
+  ASSERT_TRUE(found);
+  for (const auto& c : path) EXPECT_GE((c - a->centre).norm(), a->radius - 1e-9) << rimp::geometry::toString(c);
+  // A stall next to the target leaves no room for a spot that keeps the target reachable.
+  const CarryRecovery::Stall close{Vec2(3.0, 7.9), Vec2(3.0, 8.4), goal, 10.0};
+  EXPECT_FALSE(rerouteAround(p.ctx, close, from, 0.3, 1));
+}
+
+TEST(RecoveryLadder, TheNewGraspSideExcludesTheHeldOne) {
+  Parts p(rimp::test::world());
+  const Vec2 centre(3.0, 3.0), robot(2.55, 3.0);  // held from the west
+  const auto excluded = heldSide(p.ctx, 1, centre, robot);
+  const auto point = graspPoint(p.ctx, 1, centre, robot, excluded);
+  ASSERT_TRUE(point);
+  const Vec2 d = *point - centre;
+  const double turn = std::abs(rimp::geometry::wrapAngle(std::atan2(d.y(), d.x()) - M_PI));
+  EXPECT_GE(turn, p.params.regrasp_turn - 0.05);
+  EXPECT_FALSE(whyNotSetDown(p.ctx, 1, centre));
+  EXPECT_TRUE(whyNotSetDown(p.ctx, 1, p.k.region("r1")->centroid() + Vec2(0.5, 0.0)));
 }
 
 }  // namespace

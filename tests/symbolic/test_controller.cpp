@@ -371,3 +371,71 @@ TEST(SymbolicController, AccomplishedRunsSatisfyTheTask) {
   EXPECT_GT(accomplished, 60);
   EXPECT_GT(recurrent, 10);  // the rest need two predicates at once (infeasible)
 }
+
+namespace {
+
+// Issue 10, problem 5: one failed release made the task impossible at once. A blocked action is
+// retried when the map changed after its failed attempt began, at most max_retries times.
+TEST(SymbolicController, ABlockedReleaseIsRetriedAfterTheMapChangedBoundedTimes) {
+  ControllerOptions options;
+  options.max_retries = 2;
+  auto c = SymbolicController::fromTask(kFig1, PredicateSet{{1}, {"r1"}}, options);
+  ASSERT_EQ(name(c.next()), "GraspObject(1)");
+  c.onSuccess();
+  int attempts = 0;
+  Decision d = c.next();
+  while (d.kind == DecisionKind::Command) {
+    ASSERT_EQ(name(d), "ReleaseObject(1, r1)");
+    if (attempts > 0) {
+      EXPECT_NE(d.retried.find("ReleaseObject(1, r1) (retry " + std::to_string(attempts) + " of 2"), std::string::npos)
+          << d.retried;
+    }
+    ++attempts;
+    c.onWorldChange();  // rimp-reactive's map changed during the attempt
+    c.onFailure();
+    d = c.next();
+    ASSERT_LT(attempts, 10) << "retried without bound";
+  }
+  EXPECT_EQ(attempts, 3) << "the first attempt and two retries";
+  EXPECT_EQ(d.kind, DecisionKind::Infeasible);
+  EXPECT_NE(d.message.find("ReleaseObject(1, r1) (failed 3 times)"), std::string::npos) << d.message;
+  // Out of retries it stays blocked, even when the world changes again or blocks are cleared.
+  c.onWorldChange();
+  c.clearBlocks();
+  EXPECT_EQ(c.next().kind, DecisionKind::Infeasible);
+}
+
+TEST(SymbolicController, WithoutAMapChangeSinceTheAttemptBeganAFailureIsNotRetried) {
+  auto c = SymbolicController::fromTask(kFig1, PredicateSet{{1}, {"r1"}});
+  c.next();
+  c.onSuccess();
+  c.onWorldChange();  // before the release was sent: its attempt saw this map
+  ASSERT_EQ(name(c.next()), "ReleaseObject(1, r1)");
+  c.onFailure();
+  const Decision d = c.next();
+  EXPECT_EQ(d.kind, DecisionKind::Infeasible) << d.retried;
+}
+
+TEST(SymbolicController, RetryCountersSurviveARestart) {
+  ControllerOptions options;
+  options.max_retries = 1;
+  auto a = SymbolicController::fromTask(kFig1, PredicateSet{{1}, {"r1"}}, options);
+  a.next();
+  a.onSuccess();
+  a.next();
+  a.onWorldChange();
+  a.onFailure();
+  ASSERT_EQ(name(a.next()), "ReleaseObject(1, r1)");  // retry 1 of 1
+  const std::string saved = a.state().serialize();
+  EXPECT_NE(saved.find("\nfailed "), std::string::npos) << saved;
+  auto b = SymbolicController::fromTask(kFig1, PredicateSet{{1}, {"r1"}}, options);
+  b.restore(ControllerState::parse(saved));
+  EXPECT_EQ(b.state().serialize(), saved);
+  b.onWorldChange();
+  b.onFailure();  // the retried release fails again: no retry left after the restart either
+  EXPECT_EQ(b.next().kind, DecisionKind::Infeasible);
+  EXPECT_THROW(ControllerState::parse("rimp-symbolic-state 1\nstate 0\nfailed 0 0 1 0 grasp_1 x 0\n"),
+               std::invalid_argument);
+}
+
+}  // namespace

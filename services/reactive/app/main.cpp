@@ -18,6 +18,7 @@
 // world id on sim/clock) is a reset world: the controller stops and says so.
 #include "rimp/app/cli.hpp"
 #include "convert.hpp"
+#include "timing.hpp"
 #include "rimp/dds/node.hpp"
 #include "rimp/scenario/scenario.hpp"
 
@@ -83,6 +84,7 @@ class ReactiveProcess {
                       b.request_incarnation());
         return;
       }
+      timing_.onPlan(b);
       executor_.onPlan(b.request_id(), rimp::reactive_app::fromMsg(b));
       releaseHold();
     }));
@@ -109,18 +111,21 @@ class ReactiveProcess {
     node_.subscribe(rd::topics::kScan, std::function<void(const msg::LaserScan&)>([this](const msg::LaserScan& m) {
       if (!fromCurrentSim(m.header().incarnation())) return;
       scans_[m.step()] = m;
+      timing_.arrived(m.step());
       tryStep();
     }));
     node_.subscribe(rd::topics::kObjects, std::function<void(const msg::ObjectMeasurements&)>(
                                               [this](const msg::ObjectMeasurements& m) {
       if (!fromCurrentSim(m.header().incarnation())) return;
       objects_[m.step()] = m;
+      timing_.arrived(m.step());
       tryStep();
     }));
     node_.subscribe(rd::topics::kObstacles, std::function<void(const msg::ObstacleDetections&)>(
                                                 [this](const msg::ObstacleDetections& m) {
       if (!fromCurrentSim(m.header().incarnation())) return;
       obstacles_[m.step()] = m;
+      timing_.arrived(m.step());
       tryStep();
     }));
     node_.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>(
@@ -128,6 +133,7 @@ class ReactiveProcess {
       followSimulator(s.header().incarnation(), s.step());
       latest_state_ = s;
       states_[s.step()] = s;
+      timing_.arrived(s.step());
       last_state_at_ = Clock::now();
       tryStep();
     }));
@@ -451,6 +457,7 @@ class ReactiveProcess {
     // gripper answer) this step's command is held back, so sim time stands still during the
     // exchange and a run's sim time does not depend on message latency (same seed, same run).
     // The held command (zero: nothing moves while waiting) goes out when the answer arrives.
+    timing_.stepDone(state.step(), node_.settings().lockstep && executor_.waitingForPeer());
     if (node_.settings().lockstep && executor_.waitingForPeer()) {
       holding_ = true;
       hold_since_ = Clock::now();
@@ -464,6 +471,7 @@ class ReactiveProcess {
       spdlog::info("rimp-reactive: plan request {} for object {} ({})", out.plan_request->request_id,
                    out.plan_request->request.object_id, rimp::reactive::toString(out.plan_request->reason));
       plan_->publish(m);
+      timing_.requested(out.plan_request->request_id);
     }
     if (out.gripper) {
       auto m = rimp::reactive_app::toMsg(*out.gripper);
@@ -529,6 +537,12 @@ class ReactiveProcess {
   const rimp::scenario::Knowledge& knowledge_;
   rd::Node& node_;
   rimp::reactive::ActionExecutor executor_;
+  rimp::reactive_app::StepTiming timing_;
+
+ public:
+  const rimp::reactive_app::StepTiming& timing() const { return timing_; }
+
+ private:
   std::shared_ptr<rd::Writer<msg::VelocityCommand>> cmd_;
   std::shared_ptr<rd::Writer<msg::GripperCommand>> gripper_;
   std::shared_ptr<rd::Writer<msg::PlanRequest>> plan_;
@@ -573,7 +587,7 @@ int main(int argc, char** argv) {
   rd::SignalGuard signals;  // first: before any thread exists
   std::string scenario_file, state_file;
   bool no_replan = false, no_informative = false;
-  std::string guide;
+  std::string guide, timing_file;
   {
     CLI::App app("rimp-reactive: the reactive controller and action executor", "rimp-reactive");
     rimp::app::setup(app);
@@ -586,6 +600,10 @@ int main(int argc, char** argv) {
                    "global guide of the law: grid (a grid path) or none (the paper's law alone); "
                    "default: the scenario's executor.guide, else grid")
         ->check(CLI::IsMember({"grid", "none"}));
+    app.add_option("--timing", timing_file,
+                   "at exit, write the control step's wall time (last sensor message of step k to cmd_vel k: "
+                   "p50/p99/max) and the planner's setup and search time per request to FILE (JSON)")
+        ->option_text("FILE");
     if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
   }
   rimp::scenario::Knowledge knowledge;
@@ -614,6 +632,8 @@ int main(int argc, char** argv) {
     node.enableStatus();
     node.setState(msg::NODE_READY, "controller for scenario " + knowledge.name);
     node.spin();
+    if (!timing_file.empty() && !process.timing().write(timing_file))
+      spdlog::error("rimp-reactive: cannot write {}", timing_file);
   } catch (const rd::DdsError& e) {
     std::cerr << "rimp-reactive: " << e.what() << "\n";
     return 2;

@@ -99,6 +99,12 @@ class SymbolicProcess {
         controller_.clearBlocks();
       }
       known_polygons_ = std::max(known_polygons_, polygons);
+      // Any change of the map counts for retrying a blocked action (issue 10, problem 5): an
+      // attempt that began before it was made on a map rimp-reactive no longer has.
+      if (m.world_map().revision() != map_revision_) {
+        map_revision_ = m.world_map().revision();
+        controller_.onWorldChange();
+      }
     }));
     started_at_ = Clock::now();
     node_.addTimer(std::chrono::milliseconds(50), [this] { tick(); });
@@ -279,7 +285,9 @@ class SymbolicProcess {
       spdlog::info("rimp-symbolic: action {} {} (d_F {} -> {}{})", m.action_id(), current_text_, d.distance,
                    d.next_distance, d.fallback_level > 0 ? ", fallback level " + std::to_string(d.fallback_level) : "");
       s.phase(msg::TASK_RUNNING);
-      s.message(d.fallback_level > 0 ? "fallback level " + std::to_string(d.fallback_level) : "");
+      s.message(!d.retried.empty() ? "retrying " + d.retried
+                : d.fallback_level > 0 ? "fallback level " + std::to_string(d.fallback_level) : "");
+      if (!d.retried.empty()) spdlog::info("rimp-symbolic: retrying {}", d.retried);
     } else if (d.kind == sym::DecisionKind::Accomplished) {
       current_text_.clear();
       s.phase(msg::TASK_ACCOMPLISHED);
@@ -367,6 +375,7 @@ class SymbolicProcess {
   std::string current_text_;
   std::string state_file_;
   std::size_t known_polygons_{0};
+  std::uint64_t map_revision_{0};
 };
 
 }  // namespace
@@ -401,6 +410,7 @@ int main(int argc, char** argv) {
     for (const auto& r : knowledge.regions) predicates.regions.push_back(r.name);
     sym::ControllerOptions options;
     options.max_states = max_states;
+    options.max_retries = knowledge.executor.action_retries;
     controller.emplace(sym::SymbolicController::fromTask(knowledge.task, predicates, options));
   } catch (const std::exception& e) {
     std::cerr << scenario_path << ": task: " << e.what() << "\n";

@@ -118,6 +118,11 @@ void SymbolicController::build() {
     for (const auto& e : out_[v]) in_[static_cast<std::size_t>(e.dst)].push_back(Edge{static_cast<int>(v), e.letter});
 }
 
+bool SymbolicController::exhausted(const Triple& t) const {
+  const auto it = failures_.find(t);
+  return it != failures_.end() && it->second.count > opt_.max_retries;
+}
+
 bool SymbolicController::blocked(int from, int to, int letter) const {
   return !blocked_.empty() && blocked_.count({from, to, letter}) > 0;
 }
@@ -194,6 +199,7 @@ std::string SymbolicController::blockedList() const {
   for (const auto& b : blocks_) {
     auto a = parseActionPredicate(b.predicate);
     std::string s = a ? a->toString() : b.predicate;
+    if (const int n = failures(b.predicate); n > 0) s += " (failed " + std::to_string(n) + (n == 1 ? " time)" : " times)");
     if (std::find(names.begin(), names.end(), s) == names.end()) names.push_back(s);
   }
   std::string r;
@@ -208,6 +214,11 @@ Decision SymbolicController::next(const ActionCost& cost) {
   d.distance = dcur;
   d.automaton_from = current_ / slots_;
   if (dcur < 0) {
+    if (const std::string again = retryAfterChange(); !again.empty()) {
+      Decision r = next(cost);
+      r.retried = again + (r.retried.empty() ? "" : ", " + r.retried);
+      return r;
+    }
     d.kind = DecisionKind::Infeasible;
     if (blocks_.empty())
       d.message = "the task cannot be accomplished: no sequence of single actions satisfies it from automaton state " +
@@ -260,6 +271,11 @@ Decision SymbolicController::next(const ActionCost& cost) {
     d.fallback_level = last_failure_ && last_failure_->from == current_ ? 2 : 0;
   }
   if (best.letter < 0) {
+    if (const std::string again = retryAfterChange(); !again.empty()) {
+      Decision r = next(cost);
+      r.retried = again + (r.retried.empty() ? "" : ", " + r.retried);
+      return r;
+    }
     d.kind = DecisionKind::Infeasible;
     d.message = "the task cannot be accomplished: no action leads closer to acceptance" +
                 (blocks_.empty() ? std::string() : "; blocked: " + blockedList());
@@ -271,8 +287,49 @@ Decision SymbolicController::next(const ActionCost& cost) {
   d.automaton_from = best.via / slots_;
   d.automaton_to = best.to / slots_;
   d.idle_before = idle_depth[best.via];
-  pending_ = Pending{current_, best.via, best.to, best.letter};
+  pending_ = Pending{current_, best.via, best.to, best.letter, epoch_};
   return d;
+}
+
+std::string SymbolicController::retryAfterChange() {
+  // (reconstruction, issue 10 problem 5) A failure is evidence about the world as it was during
+  // the attempt. Once the map changed after that attempt began, the same action may succeed
+  // (rimp-reactive plans and drives on the newer map): it is tried again, a bounded number of
+  // times, before the task is called impossible.
+  std::vector<std::string> names;
+  for (auto it = blocks_.begin(); it != blocks_.end();) {
+    int via = -1, to = -1, letter = -1;
+    for (const auto& t : blocked_) {
+      if (toBlock(std::get<0>(t), std::get<1>(t), std::get<2>(t)) == *it) {
+        std::tie(via, to, letter) = t;
+        break;
+      }
+    }
+    const Triple t{via, to, letter};
+    const auto f = failures_.find(t);
+    if (letter < 0 || exhausted(t) || f == failures_.end() || f->second.epoch >= epoch_) {
+      ++it;
+      continue;
+    }
+    auto a = parseActionPredicate(it->predicate);
+    names.push_back((a ? a->toString() : it->predicate) + " (retry " + std::to_string(f->second.count) + " of " +
+                    std::to_string(opt_.max_retries) + ", the map changed since its failed attempt began)");
+    blocked_.erase(t);
+    it = blocks_.erase(it);
+  }
+  if (names.empty()) return "";
+  last_failure_.reset();
+  computeDistances();
+  std::string all;
+  for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+  return all;
+}
+
+int SymbolicController::failures(const std::string& predicate) const {
+  int n = 0;
+  for (const auto& [t, f] : failures_)
+    if (letters_[static_cast<std::size_t>(std::get<2>(t))].predicate == predicate) n += f.count;
+  return n;
 }
 
 void SymbolicController::onSuccess() {
@@ -287,12 +344,11 @@ void SymbolicController::onSuccess() {
   if (!ok) throw std::logic_error("SymbolicController::onSuccess: the action does not satisfy the edge guard");
   pending_.reset();
   last_failure_.reset();
+  failures_.erase({p.via, p.to, p.letter});  // it worked: its count starts again
   bool progress = p.to != current_;
   current_ = p.to;
   if (progress && opt_.clear_blocks_on_progress && !blocks_.empty()) {
-    blocks_.clear();
-    blocked_.clear();
-    computeDistances();
+    clearBlocks();
   }
 }
 
@@ -301,13 +357,21 @@ void SymbolicController::onFailure() {
   const Pending p = *pending_;
   pending_.reset();
   if (blocked_.insert({p.via, p.to, p.letter}).second) blocks_.push_back(toBlock(p.via, p.to, p.letter));
+  auto& f = failures_[{p.via, p.to, p.letter}];
+  ++f.count;
+  f.epoch = p.epoch;
   last_failure_ = p;
   computeDistances();
 }
 
 void SymbolicController::clearBlocks() {
+  // Blocks out of retries stay: clearing them would retry them without bound.
+  std::set<Triple> keep;
+  for (const auto& t : blocked_)
+    if (exhausted(t)) keep.insert(t);
   blocks_.clear();
-  blocked_.clear();
+  for (const auto& t : keep) blocks_.push_back(toBlock(std::get<0>(t), std::get<1>(t), std::get<2>(t)));
+  blocked_ = std::move(keep);
   last_failure_.reset();
   computeDistances();
 }
@@ -325,6 +389,9 @@ ControllerState SymbolicController::state() const {
   s.automaton_state = current_ / slots_;
   s.holding = slot_object_[static_cast<std::size_t>(current_ % slots_)];
   s.blocks = blocks_;
+  s.epoch = epoch_;
+  for (const auto& [t, f] : failures_)
+    s.failures.push_back(FailureCount{toBlock(std::get<0>(t), std::get<1>(t), std::get<2>(t)), f.count, f.epoch});
   if (pending_) {
     auto held = [&](int product) { return slot_object_[static_cast<std::size_t>(product % slots_)]; };
     s.pending = PendingAction{pending_->from / slots_, held(pending_->from), pending_->via / slots_,
@@ -384,9 +451,21 @@ void SymbolicController::restore(const ControllerState& s) {
     bool edge = false;
     for (const auto& e : out_[static_cast<std::size_t>(via)]) edge = edge || (e.dst == to && e.letter == letter);
     if (!edge) throw std::invalid_argument("controller state: the pending action is not an edge of the automaton");
-    pending = Pending{from, via, to, letter};
+    pending = Pending{from, via, to, letter, s.epoch};
+  }
+  std::map<Triple, Failures> failures;
+  for (const auto& f : s.failures) {
+    const auto& b = f.action;
+    int letter = -1;
+    for (std::size_t l = 1; l < letters_.size(); ++l)
+      if (letters_[l].predicate == b.predicate) letter = static_cast<int>(l);
+    if (letter < 0) throw std::invalid_argument("controller state: unknown failed action '" + b.predicate + "'");
+    failures[{productId(stateOk(b.from_state), slotOf(b.from_holding)),
+              productId(stateOk(b.to_state), slotOf(b.to_holding)), letter}] = Failures{f.failures, f.epoch};
   }
   current_ = cur;
+  failures_ = std::move(failures);
+  epoch_ = s.epoch;
   blocked_ = std::move(bl);
   blocks_ = s.blocks;
   pending_ = pending;
@@ -400,6 +479,10 @@ std::string ControllerState::serialize() const {
   for (const auto& b : blocks)
     o << "block " << b.from_state << " " << b.from_holding << " " << b.to_state << " " << b.to_holding << " "
       << b.predicate << "\n";
+  if (epoch != 0) o << "epoch " << epoch << "\n";
+  for (const auto& f : failures)
+    o << "failed " << f.action.from_state << " " << f.action.from_holding << " " << f.action.to_state << " "
+      << f.action.to_holding << " " << f.action.predicate << " " << f.failures << " " << f.epoch << "\n";
   if (pending)
     o << "pending " << pending->from_state << " " << pending->from_holding << " " << pending->via_state << " "
       << pending->via_holding << " " << pending->to_state << " " << pending->to_holding << " " << pending->predicate
@@ -435,6 +518,16 @@ ControllerState ControllerState::parse(const std::string& text) {
       if (!(ls >> b.from_state >> b.from_holding >> b.to_state >> b.to_holding >> b.predicate))
         bad("expected 'block FROM HOLDING TO HOLDING PREDICATE'");
       s.blocks.push_back(b);
+    } else if (word == "epoch") {
+      if (!(ls >> s.epoch)) bad("expected a world epoch");
+    } else if (word == "failed") {
+      FailureCount f;
+      auto& b = f.action;
+      if (!(ls >> b.from_state >> b.from_holding >> b.to_state >> b.to_holding >> b.predicate >> f.failures >>
+            f.epoch) ||
+          f.failures < 1)
+        bad("expected 'failed FROM HOLDING TO HOLDING PREDICATE COUNT EPOCH'");
+      s.failures.push_back(f);
     } else if (word == "pending") {
       PendingAction p;
       if (!(ls >> p.from_state >> p.from_holding >> p.via_state >> p.via_holding >> p.to_state >> p.to_holding >>
@@ -477,6 +570,7 @@ Explanation SymbolicController::explain(const ActionCost& cost) const {
   x.initial_distance = dist_[static_cast<std::size_t>(productId(ba_.initial, 0))];
   SymbolicController sim = *this;
   sim.current_ = productId(ba_.initial, 0);
+  sim.failures_.clear();
   sim.clearBlocks();
   std::set<int> visited;
   for (int step = 0; step < opt_.explain_steps; ++step) {

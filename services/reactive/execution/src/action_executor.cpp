@@ -78,6 +78,7 @@ void ActionExecutor::startAction(const Action& action) {
   current_->action = action;
   ctx_->status = ExecutorStatus{};
   ctx_->plans = 0;
+  ctx_->avoid.clear();
   if (action.kind == ActionKind::Grasp) {
     current_->agenda.push_back(std::make_unique<GraspBehaviour>(action.object));
   } else {

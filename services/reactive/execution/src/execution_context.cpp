@@ -9,7 +9,22 @@ namespace rimp::reactive {
 
 std::vector<Vec2> ExecutionContext::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
                                              bool& found) const {
-  const auto r = map.search(from, radius, ignore_object, beliefs(), goal);
+  geometry::GridSearchResult r;
+  if (avoid.empty()) {
+    r = map.search(from, radius, ignore_object, beliefs(), goal);
+  } else {
+    const auto grid = geometry::GridSpec::covering(knowledge.workspace.boundary, params.corridor_cell);
+    r = geometry::gridBreadthFirst(
+        grid, from,
+        [&](const Vec2& c) {
+          for (const auto& a : avoid) {
+            const double d = (c - a.centre).norm();
+            if (d < a.radius && d < (from - a.centre).norm() - 1e-9) return false;
+          }
+          return map.freeForDisk(c, radius, ignore_object, beliefs());
+        },
+        goal);
+  }
   found = r.reached_goal;
   if (!found) return {from, goal};  // no grid path: the straight segment is the best guess
   return r.path();

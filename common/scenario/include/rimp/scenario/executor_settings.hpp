@@ -57,6 +57,16 @@ struct ExecutorSettings {
   double recovery_distance{0.3};       ///< ... and after a stall pressed against something [m]
   double retreat_time{8.0};            ///< the reverse law gets at most this long for either [s]
   double recovery_trigger_gap{0.06};   ///< "pressed against": nearest return within r + this [m]
+  // Recovery ladder: a stall while carrying runs these rungs, in this order, before the action
+  // is reported Blocked (behaviours/recovery.hpp).
+  int recovery_backoffs{1};            ///< rung 1: back off with the reverse law, carry on along the same route
+  int recovery_reroutes{1};            ///< rung 2: back off, then another route of the guide around the stall
+  double recovery_avoid_radius{0.5};   ///< ... which keeps this far from where the carried object stalled [m]
+  int recovery_regrasps{1};            ///< rung 3: set the object down, grasp it again from another side
+  double regrasp_turn{1.5};            ///< ... at least this far around the object from the old side [rad]
+  double regrasp_clearance{0.05};      ///< the object is set down only where its disk clears everything by this [m]
+  // Symbolic controller (rimp-symbolic).
+  int action_retries{2};               ///< a blocked action is retried at most this often before the task is impossible
   // Fix mode (DisassembleObject).
   double blocker_release_margin{0.15}; ///< an object this close (beyond the two radii) to the release target blocks it [m]
   double blocker_stall_gap{0.5};       ///< a stalled carried body blames the nearest object within this gap [m]

@@ -1,10 +1,12 @@
 #include "rimp/reactive/behaviours/carry_release.hpp"
 
 #include "rimp/reactive/behaviours/disassemble.hpp"
+#include "rimp/reactive/behaviours/grasp.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace rimp::reactive {
 namespace {
@@ -25,21 +27,28 @@ void CarryReleaseBehaviour::start(ExecutionContext& ctx, const StepInput& in) {
 
 bool CarryReleaseBehaviour::waitingForPeer() const {
   if (fix_) return fix_->waitingForPeer();
+  if (!regrasp_.empty()) return regrasp_.front()->waitingForPeer();
   return phase_ == Phase::WaitGrip && !gripper_answer_;
 }
 
 const std::vector<plan::PlannedWaypoint>& CarryReleaseBehaviour::waypoints() const {
-  return fix_ ? fix_->waypoints() : Behaviour::waypoints();
+  if (fix_) return fix_->waypoints();
+  return regrasp_.empty() ? Behaviour::waypoints() : regrasp_.front()->waypoints();
 }
 
 void CarryReleaseBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id,
                                    const plan::PlanResult& plan) {
   if (fix_) fix_->onPlan(ctx, request_id, plan);
+  else if (!regrasp_.empty()) regrasp_.front()->onPlan(ctx, request_id, plan);
 }
 
 void CarryReleaseBehaviour::onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {
   if (fix_) {
     fix_->onGripper(command_id, accepted, reason);
+    return;
+  }
+  if (!regrasp_.empty()) {
+    regrasp_.front()->onGripper(command_id, accepted, reason);
     return;
   }
   if (phase_ != Phase::WaitGrip || gripper_id_ != command_id) return;
@@ -52,6 +61,23 @@ BehaviourState CarryReleaseBehaviour::step(ExecutionContext& ctx, const StepInpu
     if (s == BehaviourState::Failed) return fail(fix_->result().reason, fix_->result().message);
     if (s != BehaviourState::Succeeded) return s;
     fix_.reset();  // object i is in the gripper again: resume the release from here
+  }
+  if (!regrasp_.empty()) {
+    // The ladder's last rung: set the object down, grasp it again from another side.
+    Behaviour& r = *regrasp_.front();
+    const BehaviourState s = r.tick(ctx, in, out);
+    if (s == BehaviourState::Failed) {
+      ladder_.note(r.name() + " failed: " + r.result().message);
+      regrasp_.clear();
+      return blocked("setting it down and grasping it again failed");
+    }
+    if (s != BehaviourState::Succeeded) return s;
+    regrasp_.pop_front();
+    if (!regrasp_.empty()) return BehaviourState::Again;
+    ladder_.note("grasped again from " + geometry::toString(in.pose.position));
+    spdlog::info("reactive: recovery: object {} is in the gripper again; carrying it on", object_);
+    guide_->reset();
+    return BehaviourState::Again;
   }
   switch (phase_) {
     case Phase::Carry: return carry(ctx, in, out);
@@ -92,6 +118,10 @@ BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInp
   if (in.held_object != object_)
     return fail(FailureReason::Gripper, "ReleaseObject(" + std::to_string(object_) + ") needs object " +
                                             std::to_string(object_) + " in the gripper");
+  if (rung_) {  // a rung of the recovery ladder backs off first
+    if (retreat_.step(ctx, in, out) == BackUp::State::Running) return BehaviourState::Running;
+    return afterBackOff(ctx, in, out);
+  }
   const Vec2 centre = in.pose.position + (r + b.radius) * heading(in.pose.psi);
   ctx.status.phase = "carry " + std::to_string(object_) + " to " + geometry::toString(target);
   if ((centre - target).norm() <= ctx.knowledge.controller.goal_tolerance) {
@@ -129,9 +159,86 @@ BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInp
       return BehaviourState::Running;
     }
   }
-  if (stalled)
-    return fail(release_goal_ ? FailureReason::Unreachable : FailureReason::Blocked,
-                "carrying object " + std::to_string(object_) + ": no progress towards " + geometry::toString(target));
+  if (stalled) {
+    // Issue 10, problem 5: one stall is not yet proof that the release cannot be done. The
+    // recovery ladder runs first; only when it is used up is the action Blocked.
+    stall_ = CarryRecovery::Stall{in.pose.position, centre, target, progress_->idle(in.time)};
+    spdlog::info("reactive: no progress carrying object {} towards {} for {:.0f} s (object at {}, {:.2f} m short)",
+                 object_, geometry::toString(target), progress_->idle(in.time), geometry::toString(centre),
+                 (centre - target).norm());
+    return recover(ctx, in, out, ladder_.next(ctx, *stall_));
+  }
+  return BehaviourState::Running;
+}
+
+BehaviourState CarryReleaseBehaviour::blocked(const std::string& why) {
+  const std::string what = "carrying object " + std::to_string(object_) + " to " + geometry::toString(*target_) +
+                           ": no progress, " + why + "; recovery tried: " + ladder_.tried();
+  spdlog::warn("reactive: {}", what);
+  return fail(FailureReason::Blocked, what);
+}
+
+BehaviourState CarryReleaseBehaviour::recover(ExecutionContext& ctx, const StepInput& in, StepOutput& out,
+                                              std::optional<CarryRecovery::Rung> rung) {
+  const auto& P = ctx.params;
+  const ObjectBeliefState& b = *ctx.belief(object_);
+  out.v = 0.0;
+  out.omega = 0.0;
+  avoid_.reset();
+  while (rung == CarryRecovery::Rung::Reroute) {
+    if (P.guide == "none") {
+      rung = ladder_.skip(ctx, "no guide (--guide none)");
+      continue;
+    }
+    const Vec2 xc = in.pose.position + b.radius * heading(in.pose.psi);
+    avoid_ = rerouteAround(ctx, *stall_, xc, ctx.controller.carriedBodyRadius(b.radius) + P.carry_path_margin, object_);
+    if (avoid_) break;
+    rung = ladder_.skip(ctx, "no route of the guide around the stalled spot");
+  }
+  if (!rung) return blocked("every rung of the recovery ladder used");
+  rung_ = rung;
+  retreat_from_ = in.pose.position;
+  retreat_.start(ctx, in, P.recovery_distance);
+  ctx.status.phase = "carry " + std::to_string(object_) + ": recovery (" + toString(*rung) + ")";
+  spdlog::info("reactive: recovery ladder, stall {}: {} for object {}, backing off {:.2f} m first", ladder_.stalls(),
+               toString(*rung), object_, P.recovery_distance);
+  return BehaviourState::Running;
+}
+
+BehaviourState CarryReleaseBehaviour::afterBackOff(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
+  const double r = ctx.robotRadius();
+  const ObjectBeliefState& b = *ctx.belief(object_);
+  const auto rung = *rung_;
+  rung_.reset();
+  char moved[64];
+  std::snprintf(moved, sizeof moved, "backed off %.2f m", (in.pose.position - retreat_from_).norm());
+  ladder_.note(moved);
+  out.v = 0.0;
+  out.omega = 0.0;
+  guide_->reset();  // a new leg from here, with its own stall clock
+  switch (rung) {
+    case CarryRecovery::Rung::BackOff: break;
+    case CarryRecovery::Rung::Reroute:
+      ctx.avoid.push_back(*avoid_);
+      ladder_.note("routing around " + geometry::toString(avoid_->centre) + " within " +
+                   std::to_string(avoid_->radius).substr(0, 4) + " m");
+      break;
+    case CarryRecovery::Rung::Regrasp: {
+      const Vec2 centre = in.pose.position + (r + b.radius) * heading(in.pose.psi);
+      if (const auto why = whyNotSetDown(ctx, object_, centre)) {
+        const auto next = ladder_.skip(ctx, *why);
+        return next ? recover(ctx, in, out, next) : blocked("no safe spot to set the object down");
+      }
+      ladder_.note("setting it down at " + geometry::toString(centre));
+      regrasp_.push_back(CarryReleaseBehaviour::setDown(object_));
+      regrasp_.push_back(std::make_unique<GraspBehaviour>(object_, PlanReason::Initial,
+                                                          heldSide(ctx, object_, centre, in.pose.position)));
+      ctx.plans = 0;  // the grasp again has its own budget of plans
+      spdlog::info("reactive: recovery: setting object {} down at {} to grasp it again from another side", object_,
+                   geometry::toString(centre));
+      return BehaviourState::Running;
+    }
+  }
   return BehaviourState::Running;
 }
 

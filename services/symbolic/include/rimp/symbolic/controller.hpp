@@ -8,7 +8,9 @@
 #include "rimp/symbolic/ltl.hpp"
 #include "rimp/symbolic/translator.hpp"
 
+#include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -34,6 +36,10 @@ struct ControllerOptions {
   bool clear_blocks_on_progress{true};  ///< a success clears the temporary blocks
   int explain_steps{64};                ///< bound of the nominal sequence in explain()
   int max_states{kDefaultMaxStates};    ///< fromTask: the translation's state limit (StateLimitError)
+  /// A blocked (state, action, next state) is unblocked and sent again at most this many times
+  /// (after the world changed since its failed attempt began, or after other progress); once it
+  /// failed max_retries + 1 times it stays blocked (the scenario's executor.action_retries).
+  int max_retries{2};
 };
 
 enum class DecisionKind {
@@ -51,6 +57,7 @@ struct Decision {
   int automaton_from{-1}, automaton_to{-1};  ///< Büchi states of the chosen edge
   int idle_before{0};      ///< idle (∅) steps the run takes before the action (free moves)
   std::string message;     ///< Infeasible: names the blocked actions
+  std::string retried;     ///< Command: the blocked actions unblocked for it (a retry), with why
 };
 
 /// A blocked (state, action, next state) triple in restart-stable ids: Büchi state and held
@@ -74,10 +81,20 @@ struct PendingAction {
 
 /// What survives a restart: the automaton state, the held object, the blocks and the command
 /// in flight (so a result that arrives while the controller is down can still be applied).
+/// How often one (state, action, next state) failed, and the world epoch its last failed
+/// attempt started at (a retry needs a later one).
+struct FailureCount {
+  BlockedAction action;
+  int failures{0};
+  std::uint64_t epoch{0};
+};
+
 struct ControllerState {
   int automaton_state{0};
   int holding{0};  ///< object id in the gripper, 0 = empty
   std::vector<BlockedAction> blocks;
+  std::vector<FailureCount> failures;  ///< the retry counters
+  std::uint64_t epoch{0};              ///< world changes seen (onWorldChange)
   std::optional<PendingAction> pending;
   std::string serialize() const;                          ///< one line per item, text
   static ControllerState parse(const std::string& text);  ///< throws std::invalid_argument
@@ -112,8 +129,14 @@ class SymbolicController {
   void onSuccess();
   /// The pending action could not be done: block it; the next call to next() falls back.
   void onFailure();
-  /// The world model changed (new obstacle, object moved): forget the temporary blocks.
+  /// The world model changed (new obstacle, object moved): forget the temporary blocks (those
+  /// that failed more than max_retries times stay).
   void clearBlocks();
+  /// The world changed (the map): an action blocked after an attempt that started before this
+  /// may be retried, when nothing else is left, before the task is called impossible.
+  void onWorldChange() { ++epoch_; }
+  /// How often (state, action, next state) failed, per action predicate summed (for reports).
+  int failures(const std::string& predicate) const;
 
   ControllerState state() const;
   void restore(const ControllerState& s);  ///< throws std::invalid_argument on foreign ids
@@ -141,7 +164,17 @@ class SymbolicController {
   };
   struct Pending {
     int from, via, to, letter;
+    std::uint64_t epoch{0};  ///< world epoch when it was sent
   };
+  using Triple = std::tuple<int, int, int>;  ///< (via, to, letter)
+  struct Failures {
+    int count{0};
+    std::uint64_t epoch{0};
+  };
+  bool exhausted(const Triple& t) const;
+  /// Unblocks the blocks whose failed attempt began before the latest world change and which
+  /// have retries left; returns their names ("" when none).
+  std::string retryAfterChange();
 
   int productId(int q, int g) const { return q * slots_ + g; }
   void build();
@@ -165,6 +198,8 @@ class SymbolicController {
   std::optional<Pending> last_failure_;
   std::vector<BlockedAction> blocks_;
   std::set<std::tuple<int, int, int>> blocked_;
+  std::map<Triple, Failures> failures_;
+  std::uint64_t epoch_{0};
 };
 
 }  // namespace rimp::symbolic

@@ -37,6 +37,14 @@ class ExecutionContext {
   int plans{0};              ///< plan requests of the running action (its budget: params.max_replans)
   double now{0.0};           ///< time of the step being run
   geometry::Pose2 pose;      ///< pose of the step being run
+  /// Spots the corridor searches (guide, Fix mode) route around during the running action: where
+  /// a carried object stalled (the recovery ladder's other route). Inside one, a cell is free only
+  /// as far from its centre as the search's start, so a start inside one can still leave it.
+  struct Avoid {
+    Vec2 centre;
+    double radius;
+  };
+  std::vector<Avoid> avoid;
 
   const std::vector<ObjectBeliefState>& beliefs() const { return tracker.beliefs(); }
   const ObjectBeliefState* belief(int id) const { return tracker.belief(id); }

@@ -8,6 +8,7 @@
 #include "rimp/reactive/behaviours/behaviour.hpp"
 #include "rimp/reactive/behaviours/recovery.hpp"
 
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -38,6 +39,12 @@ class CarryReleaseBehaviour final : public Behaviour {
 
  private:
   BehaviourState carry(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
+  /// A stall while carrying: the next rung of the recovery ladder, or Blocked with what was tried.
+  BehaviourState recover(ExecutionContext& ctx, const StepInput& in, StepOutput& out,
+                         std::optional<CarryRecovery::Rung> rung);
+  /// The rung's back off ended: go on as the rung says.
+  BehaviourState afterBackOff(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
+  BehaviourState blocked(const std::string& why);
 
   int object_;
   std::optional<Vec2> target_;
@@ -49,6 +56,14 @@ class CarryReleaseBehaviour final : public Behaviour {
   std::uint64_t gripper_id_{0};
   std::optional<std::pair<bool, std::string>> gripper_answer_;
   BackUp back_off_;
+  // The recovery ladder (behaviours/recovery.hpp).
+  CarryRecovery ladder_;
+  std::optional<CarryRecovery::Stall> stall_;   // the latest stall
+  std::optional<CarryRecovery::Rung> rung_;     // the rung whose back off is running
+  std::optional<ExecutionContext::Avoid> avoid_;  // Reroute: the spot to route around
+  BackUp retreat_;
+  Vec2 retreat_from_{0.0, 0.0};
+  std::deque<std::unique_ptr<Behaviour>> regrasp_;  // Regrasp: set down, then grasp again
 };
 
 }  // namespace rimp::reactive

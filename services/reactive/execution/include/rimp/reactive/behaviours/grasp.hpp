@@ -25,7 +25,10 @@ class GraspBehaviour final : public Behaviour {
  public:
   enum class Phase { Start, WaitPlan, Follow, Approach, Face, WaitGrip };
 
-  explicit GraspBehaviour(int object, PlanReason reason = PlanReason::Initial) : object_(object), reason_(reason) {}
+  /// excluded: grasp points never chosen (as if their approach had failed): the recovery ladder
+  /// grasps an object again from another side than the one it stalled with.
+  explicit GraspBehaviour(int object, PlanReason reason = PlanReason::Initial, std::vector<Vec2> excluded = {})
+      : object_(object), reason_(reason), failed_approaches_(std::move(excluded)) {}
   std::string name() const override { return "grasp " + std::to_string(object_); }
   int object() const override { return object_; }
   void start(ExecutionContext& ctx, const StepInput& in) override;

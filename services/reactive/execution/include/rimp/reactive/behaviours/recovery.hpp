@@ -35,3 +35,62 @@ class BackUp {
 };
 
 }  // namespace rimp::reactive
+
+#include <string>
+#include <vector>
+
+namespace rimp::reactive {
+
+/// The recovery ladder of a stalled carry (Nav2's recovery behaviours, run as a bounded sequence
+/// before a failure is reported, as its behaviour tree's RecoveryNode does): a single "no
+/// progress" while carrying is not yet proof that the release cannot be done. Each stall takes
+/// the first rung with a try left, in order
+///   BackOff   the reverse law backs the pair off (recovery_distance), the carry goes on;
+///   Reroute   back off, then the guide routes around the stalled spot (ExecutionContext::avoid);
+///   Regrasp   back off, set the object down, grasp it again from another side, carry on;
+/// at most recovery_backoffs, recovery_reroutes and recovery_regrasps times. Once none is left
+/// the action is Blocked, and tried() is the evidence: every stall and what each rung did.
+class CarryRecovery {
+ public:
+  enum class Rung { BackOff, Reroute, Regrasp };
+  struct Stall {
+    Vec2 robot;    ///< where the robot stood
+    Vec2 carried;  ///< the carried object's centre
+    Vec2 target;   ///< where it was to go
+    double idle{0.0};  ///< seconds without progress
+  };
+
+  /// The rung for this stall (recorded with its evidence), or none when every rung is used up.
+  std::optional<Rung> next(const ExecutionContext& ctx, const Stall& stall);
+  /// The rung given by next() cannot run (why): records it, and gives the following one.
+  std::optional<Rung> skip(const ExecutionContext& ctx, const std::string& why);
+  /// Appends what the running rung did to its record.
+  void note(const std::string& what);
+  /// "stall 1 at (x, y) ...: back off (moved 0.30 m); stall 2 ...: ...".
+  std::string tried() const;
+  int stalls() const { return static_cast<int>(log_.size()); }
+  int used(Rung rung) const { return used_[static_cast<int>(rung)]; }
+
+ private:
+  std::optional<Rung> take(const ExecutionContext& ctx);
+  int used_[3]{0, 0, 0};
+  std::vector<std::string> log_;
+};
+
+const char* toString(CarryRecovery::Rung rung);
+
+/// Reroute: the spot the guide keeps away from, centred on the stalled carried object, of radius
+/// recovery_avoid_radius shrunk to leave the target `body_radius` outside it; none when that
+/// leaves less than a corridor cell, or when no corridor for `body_radius` goes around it.
+std::optional<ExecutionContext::Avoid> rerouteAround(ExecutionContext& ctx, const CarryRecovery::Stall& stall,
+                                                     const Vec2& body, double body_radius, int object);
+
+/// Regrasp: whether object (radius rho) may be set down with its centre at `centre`: its disk
+/// clears every obstacle and other object by regrasp_clearance and lies outside every task region.
+std::optional<std::string> whyNotSetDown(const ExecutionContext& ctx, int object, const Vec2& centre);
+
+/// Regrasp: grasp points excluded for the new grasp (GraspBehaviour's `excluded`): the ring
+/// around `centre` within regrasp_turn of the side the robot at `robot` holds it from.
+std::vector<Vec2> heldSide(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& robot);
+
+}  // namespace rimp::reactive
