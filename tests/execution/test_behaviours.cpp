@@ -226,7 +226,8 @@ namespace {
 // back off, another route around the stall, set down and grasp again from another side; only
 // then is the action Blocked, with what was tried.
 struct StallRun {
-  std::vector<std::string> log;  // what the behaviour did, in order
+  std::vector<std::string> log;  // the rungs started, gripper commands, plan requests, in order
+  bool reversed{false};          // the reverse law moved the robot
   BehaviourState end{BehaviourState::Running};
 };
 
@@ -236,15 +237,18 @@ StallRun stallForever(Parts& p, CarryReleaseBehaviour& b, double seconds) {
   StallRun r;
   const Pose2 pose{{3.0, 3.0}, 0.0};
   int held = 1;
-  bool reversing = false;
+  std::string phase;
   for (double t = 0.0; t < seconds; t += 0.1) {
     StepInput in = p.input(pose, held, t);
     p.tracker.update(in.pose, held, {});
     StepOutput out;
     BehaviourState s = b.tick(p.ctx, in, out);
     for (int k = 0; k < 8 && s == BehaviourState::Again; ++k) s = b.tick(p.ctx, in, out);
-    if (out.v < 0.0 && !reversing) r.log.push_back("reverse");
-    reversing = out.v < 0.0;
+    r.reversed = r.reversed || out.v < 0.0;
+    if (p.ctx.status.phase != phase) {
+      phase = p.ctx.status.phase;
+      if (const auto at = phase.find("recovery ("); at != std::string::npos) r.log.push_back(phase.substr(at));
+    }
     if (out.gripper) {
       r.log.push_back(out.gripper->grasp ? "grasp" : "release");
       b.onGripper(out.gripper->command_id, true, "");
@@ -273,12 +277,13 @@ TEST(RecoveryLadder, AStallWhileCarryingRunsEveryRungBeforeReportingBlocked) {
   EXPECT_EQ(b.result().reason, FailureReason::Blocked);
   // Rung 1 and rung 2 back off; rung 3 backs off, sets the object down, backs off from it and
   // asks for a plan to grasp it again (none comes here).
-  ASSERT_GE(r.log.size(), 5u);
-  EXPECT_EQ(r.log[0], "reverse");
-  EXPECT_EQ(r.log[1], "reverse");
-  EXPECT_EQ(r.log[2], "reverse");
+  ASSERT_EQ(r.log.size(), 5u);
+  EXPECT_EQ(r.log[0], "recovery (back off)");
+  EXPECT_EQ(r.log[1], "recovery (another route)");
+  EXPECT_EQ(r.log[2], "recovery (set down and grasp again from another side)");
   EXPECT_EQ(r.log[3], "release");
-  EXPECT_NE(std::find(r.log.begin(), r.log.end(), "plan"), r.log.end());
+  EXPECT_EQ(r.log[4], "plan");
+  EXPECT_TRUE(r.reversed);
   EXPECT_EQ(p.ctx.avoid.size(), 1u) << "rung 2 routes the guide around the stalled spot";
   const std::string& m = b.result().message;
   for (const char* part : {"stall 1", ": back off", "stall 2", ": another route", "routing around", "stall 3",
@@ -296,7 +301,8 @@ TEST(RecoveryLadder, TheRungsFollowTheirBoundsAndEndWithNoRungLeft) {
   const StallRun r = stallForever(p, b, 200.0);
   ASSERT_EQ(r.end, BehaviourState::Failed);
   EXPECT_EQ(b.result().reason, FailureReason::Blocked);
-  EXPECT_EQ(std::count(r.log.begin(), r.log.end(), "reverse"), 2);
+  EXPECT_EQ(std::count(r.log.begin(), r.log.end(), "recovery (back off)"), 2);
+  EXPECT_EQ(r.log.size(), 2u);
   EXPECT_EQ(std::count(r.log.begin(), r.log.end(), "release"), 0);
   EXPECT_TRUE(p.ctx.avoid.empty());
   EXPECT_NE(b.result().message.find("stall 3"), std::string::npos) << b.result().message;

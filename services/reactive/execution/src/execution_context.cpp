@@ -30,7 +30,7 @@ std::vector<Vec2> ExecutionContext::corridor(const Vec2& from, const Vec2& goal,
   return r.path();
 }
 
-std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide() const {
+std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide(std::optional<double> lookahead) const {
   if (params.guide == "none") return std::make_unique<NoGuide>();
   auto search = [this](const Vec2& from, const Vec2& goal, double radius, int ignore, bool& found) {
     return corridor(from, goal, radius, ignore, found);
@@ -39,7 +39,7 @@ std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide() const {
     const auto law_map = controller.map(law_radius);
     return !law_map || !law_map->insideObstacle(p);
   };
-  return std::make_unique<GridGuide>(search, usable, GridGuideParams{params.carry_lookahead, params.carry_path_refresh});
+  return std::make_unique<GridGuide>(search, usable, GridGuideParams{lookahead.value_or(params.carry_lookahead), params.carry_path_refresh});
 }
 
 GuideAnswer ExecutionContext::guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const {

@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -220,6 +221,10 @@ BehaviourState CarryReleaseBehaviour::afterBackOff(ExecutionContext& ctx, const 
     case CarryRecovery::Rung::BackOff: break;
     case CarryRecovery::Rung::Reroute:
       ctx.avoid.push_back(*avoid_);
+      // The greedy law cuts towards a far look-ahead point (into the wall beside a doorway, say):
+      // on the other route the sub-target lies no farther ahead than the spot's radius, so the
+      // law follows the path closely and does not cut back across the spot.
+      guide_ = ctx.makeGuide(std::min(ctx.params.carry_lookahead, avoid_->radius));
       ladder_.note("routing around " + geometry::toString(avoid_->centre) + " within " +
                    std::to_string(avoid_->radius).substr(0, 4) + " m");
       break;

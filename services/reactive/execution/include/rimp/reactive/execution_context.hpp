@@ -58,7 +58,9 @@ class ExecutionContext {
                              bool& found) const;
 
   /// A fresh guide of the kind params.guide names, and a fresh progress checker.
-  std::unique_ptr<GlobalGuide> makeGuide() const;
+  /// lookahead: the grid guide's look-ahead instead of params.carry_lookahead (the recovery
+  /// ladder's other route follows its path closely).
+  std::unique_ptr<GlobalGuide> makeGuide(std::optional<double> lookahead = std::nullopt) const;
   ProgressChecker makeProgressChecker() const {
     return ProgressChecker(params.stall_progress, knowledge.controller.stall_time);
   }
