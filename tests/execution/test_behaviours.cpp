@@ -276,13 +276,15 @@ TEST(RecoveryLadder, AStallWhileCarryingRunsEveryRungBeforeReportingBlocked) {
   ASSERT_EQ(r.end, BehaviourState::Failed) << "the ladder must end";
   EXPECT_EQ(b.result().reason, FailureReason::Blocked);
   // Rung 1 and rung 2 back off; rung 3 backs off, sets the object down, backs off from it and
-  // asks for a plan to grasp it again (none comes here).
-  ASSERT_EQ(r.log.size(), 5u);
+  // asks for a plan to grasp it again from another side (none comes here), then for one to grasp
+  // it from any side (so the symbolic controller's belief, the object held, would hold).
+  ASSERT_EQ(r.log.size(), 6u);
   EXPECT_EQ(r.log[0], "recovery (back off)");
   EXPECT_EQ(r.log[1], "recovery (another route)");
   EXPECT_EQ(r.log[2], "recovery (set down and grasp again from another side)");
   EXPECT_EQ(r.log[3], "release");
   EXPECT_EQ(r.log[4], "plan");
+  EXPECT_EQ(r.log[5], "plan");
   EXPECT_TRUE(r.reversed);
   EXPECT_EQ(p.ctx.avoid.size(), 1u) << "rung 2 routes the guide around the stalled spot";
   const std::string& m = b.result().message;

@@ -70,11 +70,25 @@ BehaviourState CarryReleaseBehaviour::step(ExecutionContext& ctx, const StepInpu
     if (s == BehaviourState::Failed) {
       ladder_.note(r.name() + " failed: " + r.result().message);
       regrasp_.clear();
+      if (!restoring_ && in.held_object == 0) {
+        // Leave the world as the symbolic controller believes it (the object in the gripper),
+        // as a failed Fix mode does: grasp it again from any side, then report Blocked.
+        restoring_ = true;
+        regrasp_.push_back(std::make_unique<GraspBehaviour>(object_, PlanReason::Initial));
+        ctx.plans = 0;
+        out.v = 0.0;
+        out.omega = 0.0;
+        return BehaviourState::Running;
+      }
       return blocked("setting it down and grasping it again failed");
     }
     if (s != BehaviourState::Succeeded) return s;
     regrasp_.pop_front();
     if (!regrasp_.empty()) return BehaviourState::Again;
+    if (restoring_) {
+      ladder_.note("grasped again from any side at " + geometry::toString(in.pose.position));
+      return blocked("grasping it from another side failed");
+    }
     ladder_.note("grasped again from " + geometry::toString(in.pose.position));
     spdlog::info("reactive: recovery: object {} is in the gripper again; carrying it on", object_);
     guide_->reset();
@@ -230,14 +244,18 @@ BehaviourState CarryReleaseBehaviour::afterBackOff(ExecutionContext& ctx, const 
       break;
     case CarryRecovery::Rung::Regrasp: {
       const Vec2 centre = in.pose.position + (r + b.radius) * heading(in.pose.psi);
-      if (const auto why = whyNotSetDown(ctx, object_, centre)) {
+      auto excluded = heldSide(ctx, object_, centre, in.pose.position);
+      auto why = whyNotSetDown(ctx, object_, centre);
+      // Setting it down only helps when another side has a free grasp point.
+      if (!why && !graspPoint(ctx, object_, centre, in.pose.position, excluded))
+        why = "no free grasp point on another side of " + geometry::toString(centre);
+      if (why) {
         const auto next = ladder_.skip(ctx, *why);
         return next ? recover(ctx, in, out, next) : blocked("no safe spot to set the object down");
       }
       ladder_.note("setting it down at " + geometry::toString(centre));
       regrasp_.push_back(CarryReleaseBehaviour::setDown(object_));
-      regrasp_.push_back(std::make_unique<GraspBehaviour>(object_, PlanReason::Initial,
-                                                          heldSide(ctx, object_, centre, in.pose.position)));
+      regrasp_.push_back(std::make_unique<GraspBehaviour>(object_, PlanReason::Initial, std::move(excluded)));
       ctx.plans = 0;  // the grasp again has its own budget of plans
       spdlog::info("reactive: recovery: setting object {} down at {} to grasp it again from another side", object_,
                    geometry::toString(centre));

@@ -64,6 +64,7 @@ class CarryReleaseBehaviour final : public Behaviour {
   BackUp retreat_;
   Vec2 retreat_from_{0.0, 0.0};
   std::deque<std::unique_ptr<Behaviour>> regrasp_;  // Regrasp: set down, then grasp again
+  bool restoring_{false};  // the grasp from another side failed: grasping it from any side
 };
 
 }  // namespace rimp::reactive
