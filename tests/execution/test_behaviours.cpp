@@ -343,3 +343,17 @@ TEST(RecoveryLadder, TheNewGraspSideExcludesTheHeldOne) {
 }
 
 }  // namespace
+
+namespace {
+
+// The ladder's back off does not reverse into what the map knows behind the robot: a field of
+// view of 180 deg does not show the rear to the reverse law.
+TEST(RecoveryLadder, NoBackOffIntoWhatTheMapKnowsBehind) {
+  Parts p(rimp::test::world());
+  EXPECT_TRUE(roomBehind(p.ctx, Pose2{{3.0, 3.0}, 0.0}, p.params.recovery_distance, 1));
+  // The known wall (x 5 .. 5.4) lies 0.35 m behind a robot at x = 5.75 facing east.
+  EXPECT_FALSE(roomBehind(p.ctx, Pose2{{5.75, 3.0}, 0.0}, p.params.recovery_distance, 1));
+  EXPECT_TRUE(roomBehind(p.ctx, Pose2{{5.75, 3.0}, M_PI}, p.params.recovery_distance, 1));
+}
+
+}  // namespace

@@ -200,6 +200,10 @@ BehaviourState CarryReleaseBehaviour::recover(ExecutionContext& ctx, const StepI
   out.v = 0.0;
   out.omega = 0.0;
   avoid_.reset();
+  // No back off into something the map knows behind the robot (the rear may be out of the
+  // scan's field of view): the BackOff rung is skipped, the others start where the robot is.
+  const bool room = roomBehind(ctx, in.pose, P.recovery_distance, object_);
+  while (!room && rung == CarryRecovery::Rung::BackOff) rung = ladder_.skip(ctx, "no room behind the robot");
   while (rung == CarryRecovery::Rung::Reroute) {
     if (P.guide == "none") {
       rung = ladder_.skip(ctx, "no guide (--guide none)");
@@ -213,7 +217,8 @@ BehaviourState CarryReleaseBehaviour::recover(ExecutionContext& ctx, const StepI
   if (!rung) return blocked("every rung of the recovery ladder used");
   rung_ = rung;
   retreat_from_ = in.pose.position;
-  retreat_.start(ctx, in, P.recovery_distance);
+  if (room) retreat_.start(ctx, in, P.recovery_distance);
+  else ladder_.note("no back off: no room behind the robot");
   ctx.status.phase = "carry " + std::to_string(object_) + ": recovery (" + toString(*rung) + ")";
   spdlog::info("reactive: recovery ladder, stall {}: {} for object {}, backing off {:.2f} m first", ladder_.stalls(),
                toString(*rung), object_, P.recovery_distance);

@@ -106,6 +106,15 @@ std::optional<ExecutionContext::Avoid> rerouteAround(ExecutionContext& ctx, cons
   return a;
 }
 
+bool roomBehind(const ExecutionContext& ctx, const geometry::Pose2& pose, double distance, int ignore_object) {
+  const Vec2 back = -Vec2(std::cos(pose.psi), std::sin(pose.psi));
+  const double step = std::max(1e-3, ctx.params.corridor_cell);
+  for (double s = step; s <= distance + 1e-9; s += step)
+    if (!ctx.freeForDisk(pose.position + s * back, ctx.robotRadius() + ctx.params.recovery_trigger_gap, ignore_object))
+      return false;
+  return true;
+}
+
 std::optional<std::string> whyNotSetDown(const ExecutionContext& ctx, int object, const Vec2& centre) {
   const ObjectBeliefState* b = ctx.belief(object);
   if (b == nullptr) return "object " + std::to_string(object) + " does not exist";

@@ -85,6 +85,11 @@ const char* toString(CarryRecovery::Rung rung);
 std::optional<ExecutionContext::Avoid> rerouteAround(ExecutionContext& ctx, const CarryRecovery::Stall& stall,
                                                      const Vec2& body, double body_radius, int object);
 
+/// Whether the robot disk (with recovery_trigger_gap) is free on the sensed map all along the
+/// straight way `distance` behind `pose`: the scan may not cover the rear (a field of view of
+/// 180 deg), and the reverse law only sees what the scan shows. ignore_object: the held one.
+bool roomBehind(const ExecutionContext& ctx, const geometry::Pose2& pose, double distance, int ignore_object);
+
 /// Regrasp: whether object (radius rho) may be set down with its centre at `centre`: its disk
 /// clears every obstacle and other object by regrasp_clearance and lies outside every task region.
 std::optional<std::string> whyNotSetDown(const ExecutionContext& ctx, int object, const Vec2& centre);
