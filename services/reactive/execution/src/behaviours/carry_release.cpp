@@ -220,8 +220,9 @@ BehaviourState CarryReleaseBehaviour::recover(ExecutionContext& ctx, const StepI
   if (room) retreat_.start(ctx, in, P.recovery_distance);
   else ladder_.note("no back off: no room behind the robot");
   ctx.status.phase = "carry " + std::to_string(object_) + ": recovery (" + toString(*rung) + ")";
-  spdlog::info("reactive: recovery ladder, stall {}: {} for object {}, backing off {:.2f} m first", ladder_.stalls(),
-               toString(*rung), object_, P.recovery_distance);
+  spdlog::info("reactive: recovery ladder, stall {}: {} for object {}{}", ladder_.stalls(), toString(*rung), object_,
+               room ? ", backing off " + std::to_string(P.recovery_distance).substr(0, 4) + " m first"
+                    : " (no room behind: no back off)");
   return BehaviourState::Running;
 }
 
