@@ -9,13 +9,28 @@ namespace rimp::reactive {
 
 std::vector<Vec2> ExecutionContext::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
                                              bool& found) const {
-  const auto r = map.search(from, radius, ignore_object, beliefs(), goal);
+  geometry::GridSearchResult r;
+  if (avoid.empty()) {
+    r = map.search(from, radius, ignore_object, beliefs(), goal);
+  } else {
+    const auto grid = geometry::GridSpec::covering(knowledge.workspace.boundary, params.corridor_cell);
+    r = geometry::gridBreadthFirst(
+        grid, from,
+        [&](const Vec2& c) {
+          for (const auto& a : avoid) {
+            const double d = (c - a.centre).norm();
+            if (d < a.radius && d < (from - a.centre).norm() - 1e-9) return false;
+          }
+          return map.freeForDisk(c, radius, ignore_object, beliefs());
+        },
+        goal);
+  }
   found = r.reached_goal;
   if (!found) return {from, goal};  // no grid path: the straight segment is the best guess
   return r.path();
 }
 
-std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide() const {
+std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide(std::optional<double> lookahead) const {
   if (params.guide == "none") return std::make_unique<NoGuide>();
   auto search = [this](const Vec2& from, const Vec2& goal, double radius, int ignore, bool& found) {
     return corridor(from, goal, radius, ignore, found);
@@ -24,7 +39,7 @@ std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide() const {
     const auto law_map = controller.map(law_radius);
     return !law_map || !law_map->insideObstacle(p);
   };
-  return std::make_unique<GridGuide>(search, usable, GridGuideParams{params.carry_lookahead, params.carry_path_refresh});
+  return std::make_unique<GridGuide>(search, usable, GridGuideParams{lookahead.value_or(params.carry_lookahead), params.carry_path_refresh});
 }
 
 GuideAnswer ExecutionContext::guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const {
