@@ -19,7 +19,8 @@ struct Parts {
   explicit Parts(const rimp::scenario::Knowledge& knowledge, ExecutorParams p = {})
       : k(knowledge), params(std::move(p)),
         controller(k.workspace.boundary, k.robot.radius, ReactiveParams::fromScenario(k.robot, k.controller)),
-        tracker(k, params.held_covariance), map(k, params), ctx(k, params, controller, tracker, map) {
+        tracker(k, params.held_covariance, MissPolicy::fromSettings(params, k.sensor)), map(k, params),
+        ctx(k, params, controller, tracker, map) {
     std::vector<rimp::geometry::Polygon> familiar;
     for (const auto& w : k.workspace.known) familiar.push_back(w.vertices);
     std::vector<double> radii;
@@ -179,7 +180,11 @@ namespace {
 // with the same priors and map would only bring back the same plan. It is never sent: the grasp
 // reports the evidence instead (today's executor sent 10 such requests).
 TEST(GraspBehaviour, ARequestIdenticalToThePreviousOneIsNeverSent) {
-  Parts p(rimp::test::world());
+  // Without negative information the miss at x* leaves the belief as it was (the paper's filter):
+  // the case where only the escalation stands between the executor and a replan loop.
+  ExecutorParams params;
+  params.negative_information = false;
+  Parts p(rimp::test::world(), params);
   const auto at = graspPoint(p.ctx, 1, p.tracker.belief(1)->mean, Vec2(1.0, 1.0));
   ASSERT_TRUE(at);
   const Vec2 d = p.tracker.belief(1)->mean - *at;
@@ -213,6 +218,143 @@ TEST(GraspBehaviour, ARequestIdenticalToThePreviousOneIsNeverSent) {
   ASSERT_EQ(s, BehaviourState::Failed);
   EXPECT_EQ(g.result().reason, FailureReason::CannotLocalize);
   EXPECT_NE(g.result().message.find("would repeat request"), std::string::npos) << g.result().message;
+}
+
+}  // namespace
+
+namespace {
+
+// Ticks once, going on through instant transitions.
+BehaviourState tickAll(GraspBehaviour& g, ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
+  BehaviourState s = g.tick(ctx, in, out);
+  for (int guard = 0; s == BehaviourState::Again && guard < 8; ++guard) s = g.tick(ctx, in, out);
+  return s;
+}
+
+// Issue 10, problem 2: 0.19 m short of w(1) (inside waypoint_tolerance) the robot is 3.02 m from
+// the prior mean, beyond the 3 m range the planner's measurement from w(1) (2.83 m) counted on.
+// Today's executor called w(1) visited there and fired condition (i) in an empty room with the
+// mean on the truth. The waypoint counts only once its predicted measurement is taken.
+TEST(GraspBehaviour, AWaypointCountsAsVisitedOnlyWhereItsPredictedMeasurementIsTaken) {
+  Parts p(rimp::test::world());
+  const Vec2 mu = p.tracker.belief(1)->mean;  // (2, 7), the truth too
+  GraspBehaviour g(1);
+  StepOutput out;
+  tickAll(g, p.ctx, p.input({{1.0, 1.0}, M_PI / 2}), out);
+  ASSERT_TRUE(out.plan_request);
+  rimp::plan::PlanResult plan;
+  plan.outcome = rimp::plan::PlanOutcome::found;
+  rimp::plan::PlannedWaypoint w0, w1, xs;
+  w0.position = Vec2(1.0, 1.0);
+  w1.position = mu - Vec2(0.0, 2.83);
+  xs.position = mu - Vec2(0.0, 0.48);
+  xs.is_grasp_point = true;
+  for (auto* w : {&w0, &w1, &xs}) {
+    w->mu_offline = mu;
+    w->det_sigma_offline = 0.01;  // after one reading from 2.83 m (sigma 0.14 m): det about 4e-4
+  }
+  w0.det_sigma_offline = p.tracker.belief(1)->covariance.determinant();
+  plan.waypoints = {w0, w1, xs};
+  g.onPlan(p.ctx, out.plan_request->request_id, plan);
+
+  const Pose2 short_of{mu - Vec2(0.0, 3.02), M_PI / 2};
+  ASSERT_LE((short_of.position - w1.position).norm(), p.k.controller.waypoint_tolerance);
+  StepOutput o1;
+  EXPECT_EQ(tickAll(g, p.ctx, p.input(short_of, 0, 0.1), o1), BehaviourState::Running);
+  EXPECT_FALSE(o1.plan_request) << "a replanning condition fired at w(1) before its measurement was taken";
+  EXPECT_EQ(g.phase(), GraspBehaviour::Phase::Follow);
+  EXPECT_NE(p.ctx.status.phase.find("waypoint 1/1"), std::string::npos) << p.ctx.status.phase;
+  EXPECT_GT(o1.v, 0.0) << "drives on towards w(1)";
+  EXPECT_EQ(p.ctx.status.replans, 0);
+
+  // 2.86 m from the object, which the camera reads: w(1) is visited and the plan holds.
+  const Pose2 at{mu - Vec2(0.0, 2.86), M_PI / 2};
+  StepInput in = p.input(at, 0, 0.6);
+  CameraReading c;
+  c.object_id = 1;
+  c.y = Vec2(2.86, 0.0);
+  c.R = Eigen::Matrix2d::Identity() * std::pow(0.05 * 2.86, 2);
+  in.camera = {c};
+  p.tracker.update(at, 0, in.camera);
+  StepOutput o2;
+  tickAll(g, p.ctx, in, o2);
+  EXPECT_FALSE(o2.plan_request);
+  EXPECT_EQ(g.phase(), GraspBehaviour::Phase::Approach) << "w(1) visited, on to x*";
+  EXPECT_EQ(p.ctx.status.unmeasured_waypoints, 0);
+}
+
+// The measurement provably cannot be taken at w(k) (an obstacle sensed since the plan stands in
+// the line of sight): w(k) is passed, and that is recorded with the condition that follows.
+TEST(GraspBehaviour, AWaypointWhoseMeasurementCannotBeTakenIsRecordedAndTheConditionFollows) {
+  Parts p(rimp::test::world());
+  const Vec2 mu = p.tracker.belief(1)->mean;
+  GraspBehaviour g(1);
+  StepOutput out;
+  tickAll(g, p.ctx, p.input({{1.0, 1.0}, M_PI / 2}), out);
+  ASSERT_TRUE(out.plan_request);
+  rimp::plan::PlanResult plan;
+  plan.outcome = rimp::plan::PlanOutcome::found;
+  rimp::plan::PlannedWaypoint w0, w1, xs;
+  w0.position = Vec2(1.0, 1.0);
+  w1.position = mu - Vec2(0.0, 2.5);
+  xs.position = mu - Vec2(0.0, 0.48);
+  xs.is_grasp_point = true;
+  for (auto* w : {&w0, &w1, &xs}) {
+    w->mu_offline = mu;
+    w->det_sigma_offline = 0.01;
+  }
+  plan.waypoints = {w0, w1, xs};
+  g.onPlan(p.ctx, out.plan_request->request_id, plan);
+  // A wall across the line of sight, 1 m ahead, seen by the scan.
+  const Pose2 at{w1.position, M_PI / 2};
+  StepInput in = p.input(at, 0, 0.1);
+  in.scan = rimp::test::scanOf(at, {{at.position + Vec2(-1.5, 1.0), at.position + Vec2(1.5, 1.0)}});
+  p.map.update(at, *in.scan, 0.1, p.tracker.beliefs());
+  StepOutput o;
+  tickAll(g, p.ctx, in, o);
+  EXPECT_EQ(p.ctx.status.unmeasured_waypoints, 1);
+  ASSERT_TRUE(o.plan_request) << "condition (i) follows: det Sigma is the prior's";
+  EXPECT_EQ(o.plan_request->reason, PlanReason::Uncertainty);
+}
+
+// Issue 10, problem 7: the object is not where the prior says. From x*, half a metre from the
+// prior mean, the camera sees nothing; today's filter throws that away and the next request
+// carries the prior unchanged. The region in view is removed from the belief (negative
+// information), so the planner plans on where the object can still be.
+TEST(GraspBehaviour, NotSeeingTheObjectFromXStarMovesTheBeliefAndTheNextPlanUsesIt) {
+  Parts p(rimp::test::world());
+  const Vec2 mu = p.tracker.belief(1)->mean;
+  const double det0 = p.tracker.belief(1)->covariance.determinant();
+  GraspBehaviour g(1);
+  StepOutput out;
+  tickAll(g, p.ctx, p.input({{1.0, 1.0}, M_PI / 2}), out);  // 6 m away: the view holds none of it
+  ASSERT_TRUE(out.plan_request);
+  EXPECT_NEAR((out.plan_request->request.objects[0].mean - mu).norm(), 0.0, 1e-12);
+  const auto at = graspPoint(p.ctx, 1, mu, Vec2(1.0, 1.0));
+  ASSERT_TRUE(at);
+  rimp::plan::PlanResult plan;
+  plan.outcome = rimp::plan::PlanOutcome::found;
+  rimp::plan::PlannedWaypoint w0, xs;
+  w0.position = Vec2(1.0, 1.0);
+  xs.position = *at;
+  xs.is_grasp_point = true;
+  w0.mu_offline = xs.mu_offline = mu;
+  w0.det_sigma_offline = xs.det_sigma_offline = 1e-4;
+  plan.waypoints = {w0, xs};
+  g.onPlan(p.ctx, out.plan_request->request_id, plan);
+  const Vec2 d = mu - *at;
+  const Pose2 pose{*at, std::atan2(d.y(), d.x())};
+  StepOutput o;
+  tickAll(g, p.ctx, p.input(pose, 0, 0.1), o);
+  ASSERT_TRUE(o.plan_request) << "at x*, not localized: a new plan";
+  const auto& prior = o.plan_request->request.objects[0];
+  ASSERT_EQ(prior.id, 1);
+  EXPECT_GT((prior.mean - mu).norm(), 0.3) << "the request carries the prior unchanged";
+  EXPECT_GT((prior.mean - *at).norm(), (mu - *at).norm()) << "the mean moves away from what was seen";
+  EXPECT_TRUE(rimp::geometry::contains(p.k.workspace.boundary, prior.mean));
+  EXPECT_GT(prior.covariance.determinant(), p.k.thresholds.eps) << "a miss never localizes";
+  EXPECT_NE(prior.covariance.determinant(), det0);
+  EXPECT_EQ(p.ctx.status.misses, 1);
 }
 
 }  // namespace

@@ -19,6 +19,11 @@ ExecutorParameter integer(const char* name, const char* doc, int S::*field, int 
   p.integer = field;
   return p;
 }
+ExecutorParameter boolean(const char* name, const char* doc, bool S::*field) {
+  ExecutorParameter p{name, "", doc, K::Boolean, 0.0, false};
+  p.boolean = field;
+  return p;
+}
 ExecutorParameter choice(const char* name, const char* doc, std::string S::*field, std::vector<std::string> choices) {
   ExecutorParameter p{name, "", doc, K::Choice, 0.0, false};
   p.text = field;
@@ -74,6 +79,22 @@ const std::vector<ExecutorParameter>& executorParameters() {
       real("min_object_disk", "m", "an object shrunk to clear the start below this radius leaves the map",
            &S::min_object_disk),
       real("held_covariance", "m^2", "covariance (times I) of the held object's belief", &S::held_covariance),
+      boolean("negative_information",
+              "a viewpoint that should have seen the object (range, field of view, occlusion as the planner "
+              "models them) and did not removes that region from the belief (false: the paper's filter)",
+              &S::negative_information),
+      real("miss_detection_probability", "",
+           "p_d in (0, 1]: chance that an object in view is measured (1: the planner's and simulator's camera)",
+           &S::miss_detection_probability),
+      real("miss_viewpoint_spacing", "m",
+           "a miss counts once per viewpoint: a new one lies this far from every earlier one (or faces half a field "
+           "of view away)",
+           &S::miss_viewpoint_spacing),
+      real("miss_widening", "",
+           "a miss from a view that held all of the belief (the prior was overconfident) first widens its sigma by "
+           "this factor (> 1)",
+           &S::miss_widening, 1.0, true),
+      integer("max_miss_widenings", "at most this many widenings per miss", &S::max_miss_widenings, 0),
       choice("guide", "global guide: grid (grid path for the law) or none (the paper's law alone)", &S::guide,
              {"grid", "none"}),
       real("corridor_cell", "m", "grid of the corridor searches (guide, Fix mode)", &S::corridor_cell),
@@ -130,6 +151,8 @@ std::vector<std::string> crossCheck(const ExecutorSettings& s) {
     problems.push_back("drop_ring_min: must not exceed drop_ring_max");
   if (s.grasp_min_clearance > s.grasp_clearance)
     problems.push_back("grasp_min_clearance: must not exceed grasp_clearance");
+  if (s.miss_detection_probability > 1.0)
+    problems.push_back("miss_detection_probability: must not exceed 1 (a probability)");
   return problems;
 }
 

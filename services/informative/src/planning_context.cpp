@@ -1,5 +1,7 @@
 #include "rimp/informative/planning_context.hpp"
 
+#include "rimp/plan/sensor_model.hpp"
+
 #include "rimp/estimation/spd.hpp"
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -153,9 +155,9 @@ PlanningContext::PlanningContext(const PlanRequest& request, std::shared_ptr<Col
   target_mean_ = request_.objects[target_].mean;
   target_radius_ = request_.objects[target_].radius;
 
-  estimation::VisibilityMap visibility{request_.map.boundary, request_.map.polygons, request_.map.disks};
-  riccati_ = std::make_unique<estimation::RiccatiMap>(estimation::CameraModel::fromSensorSpec(request_.sensor),
-                                                      std::move(visibility), means);
+  // The sensor model of rimp/plan/sensor_model.hpp: the executor evaluates the same one.
+  const plan::SensorModel sensor(request_.sensor, request_.map);
+  riccati_ = std::make_unique<estimation::RiccatiMap>(sensor.camera(), sensor.map(), means);
 
   // The component: objects coupled to the target through non-zero cross-covariances
   // (transitively). Outside it, measurements cannot change the target's marginal.
@@ -189,9 +191,7 @@ PlanningContext::PlanningContext(const PlanRequest& request, std::shared_ptr<Col
 PlanningContext::~PlanningContext() = default;
 
 Pose2 PlanningContext::measurementPose(int index) const {
-  const Vec2 w = lattice_->position(index);
-  const Vec2 delta = target_mean_ - w;
-  return {w, delta.squaredNorm() > 0.0 ? std::atan2(delta.y(), delta.x()) : 0.0};
+  return plan::measurementPose(lattice_->position(index), target_mean_);
 }
 
 Eigen::Matrix2d PlanningContext::stepBlock(int index, const Eigen::Matrix2d& sigma) const {
@@ -211,9 +211,8 @@ Eigen::MatrixXd PlanningContext::stepComponent(int index, const Eigen::MatrixXd&
 }
 
 Eigen::MatrixXd PlanningContext::rootCovariance() const {
-  const Vec2 delta = target_mean_ - request_.start.position;
-  const Pose2 pose{request_.start.position, delta.squaredNorm() > 0.0 ? std::atan2(delta.y(), delta.x()) : 0.0};
-  return riccati_->applySubset(pose, component_, component_prior_);
+  return riccati_->applySubset(plan::measurementPose(request_.start.position, target_mean_), component_,
+                               component_prior_);
 }
 
 double PlanningContext::lowerBound(int cell, double cost, double det) const {

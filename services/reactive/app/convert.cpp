@@ -87,6 +87,8 @@ reactive::StepInput stepInput(const msg::RobotState& state, const msg::LaserScan
     }
     in.scan = s;
   }
+  // A frame of another step was taken from another pose: its silence is no miss.
+  in.camera_frame = objects != nullptr && objects->step() == state.step();
   if (objects != nullptr) {
     for (const auto& m : objects->measurements()) {
       if (!dds::allFinite(m.y()) || !dds::allFinite(m.covariance())) continue;  // never fuse NaN

@@ -45,7 +45,8 @@ ActionExecutor::ActionExecutor(const scenario::Knowledge& knowledge, ExecutorPar
   rp.controller.goal_tolerance = std::min(rp.controller.goal_tolerance, params_.approach_tolerance);
   rp.validate();
   controller_ = std::make_unique<ReactiveController>(knowledge_.workspace.boundary, knowledge_.robot.radius, rp);
-  tracker_ = std::make_unique<BeliefTracker>(knowledge_, params_.held_covariance);
+  tracker_ = std::make_unique<BeliefTracker>(knowledge_, params_.held_covariance,
+                                             MissPolicy::fromSettings(params_, knowledge_.sensor));
   map_ = std::make_unique<SensedMap>(knowledge_, params_);
   ctx_ = std::make_unique<ExecutionContext>(knowledge_, params_, *controller_, *tracker_, *map_);
   updateFamiliar(StepInput{});

@@ -1,8 +1,10 @@
 #include "rimp/reactive/belief_tracker.hpp"
 
 #include "rimp/estimation/kalman.hpp"
+#include "rimp/estimation/negative_information.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace rimp::reactive {
 namespace {
@@ -15,8 +17,20 @@ Eigen::Matrix2d rotation(double psi) {
 
 }  // namespace
 
-BeliefTracker::BeliefTracker(const scenario::Knowledge& knowledge, double held_covariance)
-    : robot_radius_(knowledge.robot.radius), eps_(knowledge.thresholds.eps), held_covariance_(held_covariance) {
+MissPolicy MissPolicy::fromSettings(const scenario::ExecutorSettings& s, const scenario::SensorSpec& sensor) {
+  MissPolicy p;
+  p.enabled = s.negative_information;
+  p.p_detect = s.miss_detection_probability;
+  p.viewpoint_spacing = s.miss_viewpoint_spacing;
+  p.fov = sensor.fov;
+  p.widening = s.miss_widening;
+  p.max_widenings = s.max_miss_widenings;
+  return p;
+}
+
+BeliefTracker::BeliefTracker(const scenario::Knowledge& knowledge, double held_covariance, MissPolicy misses)
+    : robot_radius_(knowledge.robot.radius), eps_(knowledge.thresholds.eps), held_covariance_(held_covariance),
+      misses_(misses) {
   for (const auto& o : knowledge.objects) {
     ObjectBeliefState b;
     b.id = o.id;
@@ -77,6 +91,100 @@ bool BeliefTracker::update(const geometry::Pose2& pose, int held_object, const s
     }
   }
   return changed;
+}
+
+bool FreeSpace::contains(const Vec2& p) const {
+  if (boundary.size() >= 3 && !geometry::contains(boundary, p)) return false;
+  for (const auto& o : obstacles)
+    if (geometry::contains(o, p)) return false;
+  return true;
+}
+
+Vec2 FreeSpace::nearestFree(const Vec2& p, double radius) const {
+  const auto out_of = [&](const Polygon& polygon, const Vec2& q) {
+    // From q (inside the obstacle, or outside the boundary) to the nearest edge point, and on by
+    // the radius: the disk then touches that edge from the free side.
+    Vec2 best = q;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < polygon.size(); ++k) {
+      const Vec2 c = geometry::closestPointOnSegment(polygon[k], polygon[(k + 1) % polygon.size()], q);
+      if ((c - q).norm() < best_d) {
+        best_d = (c - q).norm();
+        best = c;
+      }
+    }
+    return best_d > 0.0 ? Vec2(best + radius * (best - q) / best_d) : best;
+  };
+  Vec2 q = p;
+  if (boundary.size() >= 3 && !geometry::contains(boundary, q)) q = out_of(boundary, q);
+  for (const auto& o : obstacles)
+    if (geometry::contains(o, q)) q = out_of(o, q);
+  return q;
+}
+
+MissResult BeliefTracker::missed(const geometry::Pose2& viewpoint, int object,
+                                 const std::function<bool(const Vec2&)>& visible, const FreeSpace& space) {
+  MissResult r;
+  const auto skip = [&r](std::string why) {
+    r.why = std::move(why);
+    return r;
+  };
+  ObjectBeliefState* b = nullptr;
+  for (auto& x : beliefs_)
+    if (x.id == object) b = &x;
+  if (!misses_.enabled) return skip("negative information is off");
+  if (b == nullptr) return skip("no such object");
+  if (b->held || b->placed) return skip("held or placed by the robot");
+  // A localized object was seen; not seeing it again says more about the view (an occluder the
+  // map does not have yet) than about where it is.
+  if (b->localized) return skip("localized");
+  r.mean_before = r.mean_after = b->mean;
+  r.det_before = r.det_after = b->covariance.determinant();
+  // Once per viewpoint. Misses from one viewpoint are not independent: with p_d = 1 a second one
+  // is the same indicator likelihood again and adds nothing, yet applied to the moment-matched
+  // Gaussian (which puts mass back into the region seen) it would shave that mass off again and
+  // shrink the covariance with no new evidence; with p_d < 1, what made the camera miss from a
+  // pose (an occluder, the light) makes it miss from that pose again. Viewpoints apart by the
+  // spacing, or facing half a field of view apart, see other regions along other lines of sight:
+  // their misses are treated as independent.
+  const bool full_view = misses_.fov >= 2.0 * M_PI;
+  for (const auto& v : miss_viewpoints_[object]) {
+    const bool near = (v.position - viewpoint.position).norm() < misses_.viewpoint_spacing;
+    const bool same_way = full_view || std::abs(geometry::wrapAngle(v.psi - viewpoint.psi)) < 0.5 * misses_.fov;
+    if (near && same_way) return skip("a miss from this viewpoint was counted at " + geometry::toString(v.position));
+  }
+  Eigen::Matrix2d prior = b->covariance;
+  if (estimation::missedDetectionUpdate(b->mean, prior, visible, misses_.p_detect).seen_mass < 1e-6)
+    return skip("the view held none of the belief");
+  // What the object cannot be in (walls, outside the workspace) goes with what the view saw:
+  // prior knowledge, not evidence, but the truncation must not push the mean there. (With
+  // p_d < 1 it keeps the 1 - p_d the view keeps; the mean is moved out below anyway.)
+  const auto ruled_out = [&](const Vec2& p) { return visible(p) || !space.contains(p); };
+  auto u = estimation::missedDetectionUpdate(b->mean, prior, ruled_out, misses_.p_detect);
+  // The view held (almost) all of the belief and saw nothing: the prior was overconfident (the
+  // object lies in its tails, or elsewhere). The truncation would keep only what the grid cannot
+  // resolve, so the belief is widened around its mean first: the search widens.
+  constexpr double kAllOfIt = 0.999;  // missedDetectionUpdate's default max_mass
+  while (u.seen_mass / misses_.p_detect > kAllOfIt && r.widenings < misses_.max_widenings) {
+    prior *= misses_.widening * misses_.widening;
+    ++r.widenings;
+    u = estimation::missedDetectionUpdate(b->mean, prior, ruled_out, misses_.p_detect);
+  }
+  r.seen_mass = u.seen_mass;
+  const bool truncated = u.changed && u.seen_mass / misses_.p_detect <= kAllOfIt;
+  if (!truncated && r.widenings == 0) return skip("the view held all of the belief (no widening allowed)");
+  Eigen::Matrix2d cov = truncated ? u.covariance : prior;
+  // Only a reading localizes: a sliver of the prior left outside the view is not a located object.
+  const double det = cov.determinant();
+  if (det <= eps_) cov *= std::sqrt(eps_ * (1.0 + 1e-6) / std::max(det, 1e-300));
+  b->mean = space.nearestFree(truncated ? u.mean : b->mean, b->radius);
+  b->covariance = cov;
+  b->localized = false;
+  miss_viewpoints_[object].push_back(viewpoint);
+  r.applied = true;
+  r.mean_after = b->mean;
+  r.det_after = cov.determinant();
+  return r;
 }
 
 }  // namespace rimp::reactive

@@ -1,5 +1,7 @@
 #include "rimp/reactive/execution_context.hpp"
 
+#include "rimp/plan/sensor_model.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -145,6 +147,38 @@ std::uint64_t ExecutionContext::requestPlan(const StepInput& in, StepOutput& out
   last_request_id_ = req.request_id;
   out.plan_request = req;
   return req.request_id;
+}
+
+MissResult ExecutionContext::lookedAndMissed(const StepInput& in, int object) {
+  MissResult r;
+  if (!params.negative_information) return r;
+  if (!in.camera_frame) {
+    r.why = "no camera frame this step";
+    return r;
+  }
+  for (const auto& reading : in.camera)
+    if (reading.object_id == object) {
+      r.why = "seen";
+      return r;
+    }
+  const plan::SensorModel model(knowledge.sensor, map.planningMap(object, beliefs(), in.pose.position));
+  FreeSpace space;
+  space.boundary = knowledge.workspace.boundary;
+  for (const auto& p : knowledge.workspace.known) space.obstacles.push_back(p.vertices);
+  for (const auto& p : map.recognized()) space.obstacles.push_back(p.vertices);
+  r = tracker.missed(in.pose, object, [&](const Vec2& p) { return model.sees(in.pose, p); }, space);
+  if (r.applied) {
+    ++status.misses;
+    spdlog::info("reactive: negative information: object {} not seen from {} (psi {:.2f}), where the view held {:.3f} "
+                 "of its belief{}: mean {} -> {}, det Sigma {:.4g} -> {:.4g}",
+                 object, geometry::toString(in.pose.position), in.pose.psi, r.seen_mass,
+                 r.widenings ? " after " + std::to_string(r.widenings) + " widening(s)" : std::string(),
+                 geometry::toString(r.mean_before), geometry::toString(r.mean_after), r.det_before, r.det_after);
+  } else {
+    spdlog::debug("reactive: negative information: object {} not seen from {}: belief kept ({})", object,
+                  geometry::toString(in.pose.position), r.why);
+  }
+  return r;
 }
 
 std::uint64_t ExecutionContext::gripper(StepOutput& out, bool grasp, int object) {

@@ -44,6 +44,12 @@ struct ExecutorSettings {
   double min_object_disk{0.02};        ///< an object shrunk to clear the start below this radius leaves the map [m]
   // Belief.
   double held_covariance{1e-6};        ///< covariance (times I) of the held object's belief [m^2]
+  // Negative information (a viewpoint that should have seen the object and did not).
+  bool negative_information{true};     ///< a miss removes what the viewpoint saw from the belief (false: the paper's filter)
+  double miss_detection_probability{1.0};  ///< p_d: chance an object in view is measured (the planner's and simulator's camera: 1)
+  double miss_viewpoint_spacing{0.5};  ///< a miss counts once per viewpoint: a new one lies this far from every earlier one [m]
+  double miss_widening{2.0};           ///< a view that held all the belief and saw nothing widens its sigma by this factor
+  int max_miss_widenings{3};           ///< ... at most this many times per miss
   // Guide.
   std::string guide{"grid"};           ///< global guide: grid (a grid path for the law) or none (the law alone)
   double corridor_cell{0.1};           ///< grid of the corridor searches (guide, Fix mode) [m]

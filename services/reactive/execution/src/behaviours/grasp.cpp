@@ -1,5 +1,8 @@
 #include "rimp/reactive/behaviours/grasp.hpp"
 
+#include "rimp/plan/sensor_model.hpp"
+
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -43,6 +46,65 @@ std::optional<Vec2> graspPoint(const ExecutionContext& ctx, int object, const Ve
   return std::nullopt;
 }
 
+GraspBehaviour::Visit GraspBehaviour::visitAt(const ExecutionContext& ctx, const StepInput& in,
+                                              const ObjectBeliefState& b, const plan::PlannedWaypoint& w) const {
+  Visit v;
+  const Vec2& mu = w.mu_offline;
+  // What the planner evaluated: from w(k) facing mu_offline, over the map of its request.
+  const geometry::Pose2 planned = plan::measurementPose(w.position, mu);
+  if (!plan::SensorModel(ctx.knowledge.sensor, plan_map_).sees(planned, mu)) {
+    v.kind = Visit::NotPredicted;  // a waypoint on the way: no measurement was counted here
+    return v;
+  }
+  for (const auto& reading : in.camera)
+    if (reading.object_id == object_) {
+      v.kind = Visit::Taken;
+      return v;
+    }
+  if (b.localized) {
+    v.kind = Visit::Taken;  // seen before: nothing is left for this measurement to add
+    return v;
+  }
+  // The same model over the map known now, from where the robot stands and as it faces.
+  const plan::SensorModel now(ctx.knowledge.sensor, ctx.map.planningMap(object_, ctx.beliefs(), in.pose.position));
+  const plan::Sighting here = now.sighting(in.pose, mu);
+  if (here.visible()) {
+    v.kind = in.camera_frame ? Visit::Missed : Visit::Taken;  // looked where the plan said
+    return v;
+  }
+  const double eps_mu = ctx.knowledge.thresholds.eps_mu;
+  const double deviation = (b.mean - mu).norm();
+  if (deviation > eps_mu) {
+    v.kind = Visit::NotTaken;  // the plan is void: (ii) replans on the online mean
+    v.why = fmt::format("{}, and the online mean lies {:.3f} m > eps_mu = {:.2f} m from the plan's", here.explain(),
+                        deviation, eps_mu);
+    return v;
+  }
+  // Aim a tolerance short of w(k) towards mu: anywhere the law stops around that point is no
+  // farther from mu than w(k) itself, so the range the planner counted on holds there.
+  const double tol = ctx.params.approach_tolerance;
+  const Vec2 towards = mu - w.position;
+  v.aim = w.position + (towards.norm() > tol ? tol * towards.normalized() : towards);
+  const plan::Sighting there = now.sighting(plan::measurementPose(v.aim, mu), mu);
+  if (!there.visible()) {
+    v.kind = Visit::NotTaken;  // e.g. occluded by an obstacle sensed since the plan
+    v.why = "from w(" + std::to_string(k_) + ") itself " + there.explain();
+    return v;
+  }
+  if ((in.pose.position - v.aim).norm() > tol) {
+    v.kind = Visit::DriveOn;
+    v.why = "the measurement would be " + here.explain();
+    return v;
+  }
+  if (!here.in_field_of_view && (turn_since_ < 0.0 || in.time - turn_since_ <= ctx.knowledge.controller.stall_time)) {
+    v.kind = Visit::TurnOn;
+    return v;
+  }
+  v.kind = Visit::NotTaken;
+  v.why = "at w(" + std::to_string(k_) + ") the measurement is " + here.explain();
+  return v;
+}
+
 void GraspBehaviour::start(ExecutionContext& ctx, const StepInput& in) {
   guide_ = ctx.makeGuide();
   progress_ = ctx.makeProgressChecker();
@@ -77,6 +139,7 @@ void GraspBehaviour::onGripper(std::uint64_t command_id, bool accepted, const st
 BehaviourState GraspBehaviour::requestPlan(ExecutionContext& ctx, const StepInput& in, StepOutput& out,
                                            PlanReason reason) {
   request_id_ = ctx.requestPlan(in, out, object_, reason);
+  plan_map_ = out.plan_request->request.map;
   phase_ = Phase::WaitPlan;
   plan_failure_.reset();
   waypoints_.clear();
@@ -101,6 +164,8 @@ BehaviourState GraspBehaviour::step(ExecutionContext& ctx, const StepInput& in, 
         return BehaviourState::Again;
       }
       ctx.status.phase = "grasp " + std::to_string(object_) + ": waiting for a plan";
+      // The planner counts a measurement at the start (w(0)): a miss from here is information.
+      ctx.lookedAndMissed(in, object_);
       return requestPlan(ctx, in, out, reason_);
     case Phase::WaitPlan:
       if (plan_failure_) return fail(FailureReason::NoPlan, self + ": " + *plan_failure_);
@@ -150,12 +215,43 @@ BehaviourState GraspBehaviour::follow(ExecutionContext& ctx, const StepInput& in
   const auto& w = waypoints_[k_];
   ctx.status.phase = "grasp " + std::to_string(object_) + ": waypoint " + std::to_string(k_) + "/" +
                      std::to_string(F - 1);
+  std::optional<Visit> visit;
   if ((in.pose.position - w.position).norm() <= ctx.knowledge.controller.waypoint_tolerance) {
+    // Plan and execution agree (issue 10, problem 2): within the tolerance, w(k) counts as
+    // visited only where the measurement the planner predicted for it is taken, or where it
+    // provably cannot be (then that is recorded with the condition that follows).
+    visit = visitAt(ctx, in, b, w);
+    if (visit->kind == Visit::DriveOn) {
+      // The last few centimetres, straight with the law (the guide's path ends here anyway).
+      if (!driving_on_) progress_->reset(in.time);
+      driving_on_ = true;
+      if (!ctx.drive(in, out, visit->aim, std::nullopt, (in.pose.position - visit->aim).norm(), *progress_))
+        return BehaviourState::Running;
+      visit->kind = Visit::NotTaken;
+      visit->why = "no progress towards it for " + fmt::format("{:.0f}", ctx.knowledge.controller.stall_time) +
+                   " s, " + visit->why;
+    } else if (visit->kind == Visit::TurnOn) {
+      if (turn_since_ < 0.0) turn_since_ = in.time;
+      ctx.lawStep(in, out, w.mu_offline, DriveMode::kTurn);  // a disk turning sweeps no new area
+      return BehaviourState::Running;
+    }
+  }
+  if (visit) {
+    turn_since_ = -1.0;
+    driving_on_ = false;
     guide_->reset();  // the next leg has its own path and stall clock
+    if (visit->kind == Visit::Missed) ctx.lookedAndMissed(in, object_);  // negative information
     // At w(k): the replanning conditions of paper §V-B against the plan's statistics.
     auto firing = ctx.monitor.atWaypoint(k_, b, w, waypoints_[k_ + 1].position, k_ + 1 < F, [&](const Vec2& p) {
       return ctx.map.nearSensedSince(p, r, plan_time_, ctx.beliefs());
     });
+    if (visit->kind == Visit::NotTaken) {
+      ++ctx.status.unmeasured_waypoints;
+      spdlog::info("reactive: w({}) = {} passed without the measurement planned there: {}; {}", k_,
+                   geometry::toString(w.position), visit->why,
+                   firing ? std::string("condition ") + toString(firing->reason) + " follows"
+                          : std::string("no replanning condition follows"));
+    }
     if (firing && !P.replan) {
       spdlog::info("reactive: replanning is off (baseline): following the plan on");
       firing.reset();
@@ -191,12 +287,14 @@ BehaviourState GraspBehaviour::follow(ExecutionContext& ctx, const StepInput& in
   if (ctx.drive(in, out, a.target, std::nullopt, a.remaining, *progress_)) {
     recovery_.startIfPressed(ctx, in);
     ++skipped_;
-    spdlog::info("reactive: no progress towards w({}) = {} for {:.0f} s: skipping it ({} skipped)", k_,
+    ++ctx.status.unmeasured_waypoints;
+    spdlog::info("reactive: no progress towards w({}) = {} for {:.0f} s: skipping it and the measurement planned there ({} skipped)", k_,
                  geometry::toString(w.position), ctx.knowledge.controller.stall_time, skipped_);
     if (const auto firing = ctx.monitor.afterSkipping(skipped_, P.max_skipped_waypoints,
                                                       ctx.knowledge.controller.stall_time)) {
       if (ctx.plans > P.max_replans || !P.replan)
         return fail(FailureReason::Unreachable, "waypoints of object " + std::to_string(object_) + " cannot be reached");
+      ctx.lookedAndMissed(in, object_);  // the next plan starts here: what is not seen from here is information
       if (const auto same = ctx.wouldRepeat(in, object_))
         return fail(FailureReason::Unreachable,
                     "waypoints of object " + std::to_string(object_) + " cannot be reached, and " + *same);
@@ -223,6 +321,9 @@ BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& 
   ctx.status.phase = "grasp " + std::to_string(object_) + ": approaching";
   if ((in.pose.position - approach_).norm() <= P.approach_tolerance) {
     if (P.informative) {
+      // x* is a viewpoint too, the nearest of all: not seeing the object from here rules out the
+      // region in view (and the replan below starts from the updated belief).
+      ctx.lookedAndMissed(in, object_);
       if (const auto firing = ctx.monitor.atGraspPoint(b)) {
         // At x* and still det Sigma_i > eps: grasping is unsafe (paper §II-B); plan anew from
         // the online belief.

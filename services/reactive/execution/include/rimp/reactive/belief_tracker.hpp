@@ -1,11 +1,15 @@
 // The online belief (paper §V): one Kalman filter per object, updated with every camera reading;
 // the held object rides in the gripper; a released one is remembered where it was set down
-// (paper, Remark 1).
+// (paper, Remark 1). Negative information (ours, issue 10): a viewpoint that should have seen an
+// object and did not removes what it saw from that object's belief (missed()).
 #pragma once
 
 #include "rimp/reactive/execution_types.hpp"
 #include "rimp/scenario/scenario.hpp"
 
+#include <functional>
+#include <map>
+#include <string>
 #include <vector>
 
 namespace rimp::reactive {
@@ -21,14 +25,56 @@ struct ObjectBeliefState {
   bool placed{false};     ///< released by the robot: position remembered (paper Remark 1)
 };
 
+/// How a miss updates a belief (the executor section's negative_information keys).
+struct MissPolicy {
+  bool enabled{true};
+  double p_detect{1.0};           ///< chance an object in view is measured
+  double viewpoint_spacing{0.5};  ///< [m] a new viewpoint lies this far from every earlier one...
+  double fov{2.0 * M_PI};         ///< [rad] ...or faces at least half the camera's field of view away
+  double widening{2.0};           ///< sigma factor when the view held all of the belief
+  int max_widenings{3};
+  static MissPolicy fromSettings(const scenario::ExecutorSettings& settings, const scenario::SensorSpec& sensor);
+};
+
+/// Where an object can be: inside the boundary (none: anywhere) and outside every obstacle.
+struct FreeSpace {
+  Polygon boundary;
+  std::vector<Polygon> obstacles;
+  bool contains(const Vec2& p) const;
+  /// p, or when it lies outside the free space the nearest point a disk of `radius` around it
+  /// clears the wall it was in (one pass over boundary and obstacles).
+  Vec2 nearestFree(const Vec2& p, double radius) const;
+};
+
+/// What one miss did to a belief, with the values (logged by the caller).
+struct MissResult {
+  bool applied{false};     ///< the belief changed
+  std::string why;         ///< why it was not applied (empty when it was)
+  double seen_mass{0.0};   ///< belief mass the view held (after widening), times p_d
+  int widenings{0};
+  Vec2 mean_before{0.0, 0.0}, mean_after{0.0, 0.0};
+  double det_before{0.0}, det_after{0.0};
+};
+
 class BeliefTracker {
  public:
   /// Starts from the scenario's priors. held_covariance: the held object's covariance (times I).
-  BeliefTracker(const scenario::Knowledge& knowledge, double held_covariance);
+  BeliefTracker(const scenario::Knowledge& knowledge, double held_covariance, MissPolicy misses = {});
 
   /// One step: the held object follows the gripper, each reading updates its object's filter.
   /// Returns whether any belief changed.
   bool update(const geometry::Pose2& pose, int held_object, const std::vector<CameraReading>& camera);
+
+  /// The camera looked from `viewpoint` and did not see `object`; `visible` is what it saw (the
+  /// planner's sensor model over the map known now). The belief becomes the moment-matched
+  /// Gaussian of prior x (1 - p_d 1_V) (estimation::missedDetectionUpdate). Applied at most once
+  /// per viewpoint (see the policy), never to a held, placed or localized object, and never so
+  /// that the object becomes localized: only a reading localizes an object.
+  /// `space`: where an object can be at all (the workspace less the familiar polygons); what lies
+  /// outside it is removed with the miss, and a moment-matched mean that falls outside it (mass
+  /// left on both sides of a wall) is moved to the nearest point where the object fits.
+  MissResult missed(const geometry::Pose2& viewpoint, int object, const std::function<bool(const Vec2&)>& visible,
+                    const FreeSpace& space = {});
 
   const std::vector<ObjectBeliefState>& beliefs() const { return beliefs_; }
   const ObjectBeliefState* belief(int id) const;
@@ -39,7 +85,9 @@ class BeliefTracker {
   double robot_radius_;
   double eps_;
   double held_covariance_;
+  MissPolicy misses_;
   std::vector<ObjectBeliefState> beliefs_;
+  std::map<int, std::vector<geometry::Pose2>> miss_viewpoints_;  ///< per object, where a miss was applied
 };
 
 }  // namespace rimp::reactive

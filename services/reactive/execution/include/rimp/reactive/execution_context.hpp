@@ -74,6 +74,11 @@ class ExecutionContext {
   /// 1 cm, same priors, same map: the planner would answer with the same plan), or nothing when
   /// it would not. Such a request is never sent (issue 10, problem 1): the caller escalates.
   std::optional<std::string> wouldRepeat(const StepInput& in, int object) const;
+  /// Negative information: when this step's camera frame holds no reading of `object`, what the
+  /// camera saw from the pose (the planner's sensor model over the planning map of a request for
+  /// `object`) is removed from its belief (BeliefTracker::missed, once per viewpoint). Callers ask
+  /// at the viewpoints of a plan: each waypoint passed, x*, and the start of every request.
+  MissResult lookedAndMissed(const StepInput& in, int object);
   /// A gripper command; returns its id.
   std::uint64_t gripper(StepOutput& out, bool grasp, int object);
 

@@ -66,6 +66,9 @@ struct StepInput {
   int held_object{0};                      ///< from RobotState
   std::optional<Scan> scan;                ///< missing scan => zero velocity
   std::vector<CameraReading> camera;
+  /// The camera frame of this step arrived (readings empty: nothing was seen). False when it is
+  /// missing or stale: then an empty `camera` is no evidence that an object is out of view.
+  bool camera_frame{true};
   std::vector<scenario::NamedPolygon> recognized;  ///< every polygon identified so far
 };
 
@@ -85,6 +88,8 @@ struct ExecutorStatus {
   int replans{0};          ///< plan requests after the first, this action
   int fix_episodes{0};     ///< DisassembleObject episodes, this action
   std::vector<PlanReason> replan_reasons;  ///< every replan this action, in order
+  int misses{0};           ///< negative-information updates (a viewpoint that saw nothing), this action
+  int unmeasured_waypoints{0};  ///< waypoints passed without the measurement planned there, this action
 };
 
 }  // namespace rimp::reactive

@@ -41,6 +41,22 @@ class GraspBehaviour final : public Behaviour {
   BehaviourState approach(ExecutionContext& ctx, const StepInput& in, StepOutput& out, const ObjectBeliefState& b);
   BehaviourState requestPlan(ExecutionContext& ctx, const StepInput& in, StepOutput& out, PlanReason reason);
 
+  /// Within the tolerance of w(k): is the measurement the planner predicted there taken?
+  struct Visit {
+    enum Kind {
+      NotPredicted,  ///< the planner counted no measurement at w(k): visited
+      Taken,         ///< a reading of the object this step (or it is localized): visited
+      Missed,        ///< the object's mean is in view as the planner models it, no reading: visited, a miss
+      NotTaken,      ///< provably not here (why says so): visited, recorded with the condition that follows
+      DriveOn,       ///< not yet: drive on to `aim`
+      TurnOn,        ///< in range and in line of sight, outside the field of view: turn towards mu
+    } kind{NotPredicted};
+    Vec2 aim{0.0, 0.0};
+    std::string why;
+  };
+  Visit visitAt(const ExecutionContext& ctx, const StepInput& in, const ObjectBeliefState& b,
+                const plan::PlannedWaypoint& w) const;
+
   int object_;
   PlanReason reason_;
   Phase phase_{Phase::Start};
@@ -50,6 +66,9 @@ class GraspBehaviour final : public Behaviour {
   std::vector<plan::PlannedWaypoint> waypoints_;  // w(0..F), then x*
   std::size_t k_{1};
   int skipped_{0};                       // waypoints skipped since the last plan (unreachable)
+  plan::PlanningMap plan_map_;           // the map of the request the plan answers (what its predictions used)
+  bool driving_on_{false};               // within the tolerance of w(k), driving on to its measurement
+  double turn_since_{-1.0};              // turning at w(k) towards mu since then (-1: not turning)
   Vec2 approach_{0.0, 0.0};
   Vec2 approach_for_mean_{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // the mean approach_ was chosen for
   int grip_retries_{0};
