@@ -54,6 +54,10 @@ thresholds:
   eps_sigma: 1.0e-3
   eps_mu: 0.3
 
+# The paper's filter: not seeing the object is not information (see the header).
+executor:
+  negative_information: false
+
 truth:
   objects:
     - id: 1

@@ -53,6 +53,21 @@ TEST(ExecutorSection, ValuesInTheScenarioReachTheParameters) {
   EXPECT_EQ(p.max_replans, 4);
   EXPECT_EQ(p.guide, "none");
   EXPECT_DOUBLE_EQ(p.stall_progress, rimp::scenario::ExecutorSettings{}.stall_progress);
+  EXPECT_TRUE(p.negative_information) << "negative information is on by default";
+  const auto off = ExecutorParams::fromScenario(
+      rimp::test::world("executor: {negative_information: false, miss_viewpoint_spacing: 0.8}\n"));
+  EXPECT_FALSE(off.negative_information);
+  EXPECT_DOUBLE_EQ(off.miss_viewpoint_spacing, 0.8);
+  const auto ds = rimp::scenario::validateText(
+      rimp::test::worldYaml("executor: {negative_information: maybe, miss_detection_probability: 1.5}\n"), "w.yaml");
+  bool bad_switch = false, bad_probability = false;
+  for (const auto& d : ds) {
+    bad_switch = bad_switch || d.key == "executor.negative_information";
+    bad_probability = bad_probability || d.key.find("miss_detection_probability") != std::string::npos ||
+                      d.reason.find("miss_detection_probability") != std::string::npos;
+  }
+  EXPECT_TRUE(bad_switch);
+  EXPECT_TRUE(bad_probability);
 }
 
 TEST(ExecutorSection, EveryMistakeIsReportedWithFileLineAndColumn) {

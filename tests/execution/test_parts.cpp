@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 namespace {
 
 using rimp::geometry::Pose2;
@@ -44,6 +46,69 @@ TEST(BeliefTracker, TheHeldObjectRidesInTheGripperAndIsRememberedWhereReleased) 
   fresh.restoreBeliefs(saved);
   EXPECT_TRUE(fresh.belief(1)->placed);
   EXPECT_NEAR((fresh.belief(1)->mean - Vec2(3.0, 3.45)).norm(), 0.0, 1e-12);
+}
+
+// Negative information: the camera at (2, 4.5) facing the prior mean (2, 7), range 3 m, sees
+// nothing (a disk view: what lies within 3 m of the robot).
+std::function<bool(const Vec2&)> discView(const Vec2& at, double range) {
+  return [at, range](const Vec2& p) { return (p - at).norm() <= range; };
+}
+
+TEST(BeliefTracker, AMissRemovesTheRegionSeenOncePerViewpoint) {
+  const auto k = rimp::test::world();
+  BeliefTracker t(k, 1e-6);
+  const Vec2 mu0 = t.belief(1)->mean;
+  const Pose2 view{{2.0, 4.5}, M_PI / 2};
+  const auto r = t.missed(view, 1, discView(view.position, 3.0));
+  ASSERT_TRUE(r.applied) << r.why;
+  EXPECT_GT(r.seen_mass, 0.2);
+  EXPECT_GT(t.belief(1)->mean.y(), mu0.y() + 0.2) << "the mean leaves the region seen";
+  EXPECT_FALSE(t.belief(1)->localized);
+  // The same viewpoint again (a step later, a little turned): not counted twice.
+  const auto again = t.missed({{2.05, 4.5}, 1.4}, 1, discView({2.05, 4.5}, 3.0));
+  EXPECT_FALSE(again.applied);
+  EXPECT_NE(again.why.find("counted"), std::string::npos) << again.why;
+  // Another viewpoint is.
+  EXPECT_TRUE(t.missed({{3.5, 6.0}, 0.0}, 1, discView({3.5, 6.0}, 3.0)).applied);
+}
+
+TEST(BeliefTracker, AMissNeverLocalizesAndKeepsTheMeanInFreeSpace) {
+  const auto k = rimp::test::world("thresholds: {eps: 0.05}\n");
+  BeliefTracker t(k, 1e-6);
+  // A view of everything but a strip west of x = 0.5: what is left is narrow (det below eps),
+  // and the workspace ends at x = 0.
+  FreeSpace space;
+  space.boundary = k.workspace.boundary;
+  for (const auto& w : k.workspace.known) space.obstacles.push_back(w.vertices);
+  const auto r = t.missed({{2.0, 7.0}, 0.0}, 1, [](const Vec2& p) { return p.x() > 0.5; }, space);
+  ASSERT_TRUE(r.applied) << r.why;
+  EXPECT_LT(t.belief(1)->mean.x(), 0.5);
+  EXPECT_GT(t.belief(1)->covariance.determinant(), k.thresholds.eps) << "only a reading localizes";
+  EXPECT_FALSE(t.belief(1)->localized);
+  EXPECT_TRUE(space.contains(t.belief(1)->mean));
+  // A mean inside the known wall (x 5..5.4, y 0..6) is moved out to where the object fits.
+  const Vec2 out = space.nearestFree(Vec2(5.1, 3.0), 0.2);
+  EXPECT_TRUE(space.contains(out));
+  EXPECT_NEAR(out.x(), 4.8, 1e-9);
+}
+
+TEST(BeliefTracker, AMissOfAViewThatHeldAllOfTheBeliefWidensItAndTheSwitchTurnsItOff) {
+  const auto k = rimp::test::world();
+  BeliefTracker t(k, 1e-6);
+  const double det0 = t.belief(1)->covariance.determinant();
+  const auto r = t.missed({{2.0, 6.5}, 0.0}, 1, discView({2.0, 6.5}, 3.0));  // 0.5 m from the mean
+  ASSERT_TRUE(r.applied) << r.why;
+  EXPECT_GE(r.widenings, 1);
+  EXPECT_GT(t.belief(1)->covariance.determinant(), det0) << "the search widens";
+  MissPolicy off;
+  off.enabled = false;
+  BeliefTracker u(k, 1e-6, off);
+  EXPECT_FALSE(u.missed({{2.0, 6.5}, 0.0}, 1, discView({2.0, 6.5}, 3.0)).applied);
+  EXPECT_EQ(u.belief(1)->mean, Vec2(2.0, 7.0));
+  // Never a localized object (2: det 1e-8), never the held one.
+  EXPECT_FALSE(t.missed({{7.0, 1.75}, 0.0}, 2, discView({7.0, 1.75}, 3.0)).applied);
+  t.update({{3.0, 3.0}, 0.0}, 1, {});
+  EXPECT_FALSE(t.missed({{3.0, 5.0}, 0.0}, 1, discView({3.0, 5.0}, 3.0)).applied);
 }
 
 struct MapFixture : ::testing::Test {
