@@ -11,6 +11,13 @@ MissUpdate missedDetectionUpdate(const Eigen::Vector2d& mean, const Eigen::Matri
                                  const std::function<bool(const Eigen::Vector2d&)>& visible, double p_detect,
                                  int grid, double max_mass) {
   if (!(p_detect > 0.0 && p_detect <= 1.0)) throw std::invalid_argument("missedDetectionUpdate: p_detect not in (0, 1]");
+  return weightedMissUpdate(
+      mean, covariance, [&](const Eigen::Vector2d& p) { return visible(p) ? 1.0 - p_detect : 1.0; }, grid, max_mass);
+}
+
+MissUpdate weightedMissUpdate(const Eigen::Vector2d& mean, const Eigen::Matrix2d& covariance,
+                              const std::function<double(const Eigen::Vector2d&)>& kept_at, int grid,
+                                 double max_mass) {
   if (grid < 11) throw std::invalid_argument("missedDetectionUpdate: grid needs at least 11 points per axis");
   const Eigen::LLT<Eigen::Matrix2d> llt(covariance);
   if (llt.info() != Eigen::Success) throw std::invalid_argument("missedDetectionUpdate: covariance not positive definite");
@@ -31,7 +38,7 @@ MissUpdate missedDetectionUpdate(const Eigen::Vector2d& mean, const Eigen::Matri
       const Eigen::Vector2d z(-extent + (i + 0.5) * h, -extent + (j + 0.5) * h);
       const double w = std::exp(-0.5 * z.squaredNorm());
       const Eigen::Vector2d p = mean + L * z;
-      const double miss = visible(p) ? 1.0 - p_detect : 1.0;
+      const double miss = kept_at(p);
       total += w;
       kept += w * miss;
       m1 += w * miss * p;

@@ -49,6 +49,7 @@ const ObjectBeliefState* BeliefTracker::belief(int id) const {
 }
 
 void BeliefTracker::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs) {
+  history_.clear();  // the restored beliefs hold whatever misses were applied before
   for (const auto& r : beliefs)
     for (auto& b : beliefs_) {
       if (b.id != r.id) continue;
@@ -86,6 +87,7 @@ bool BeliefTracker::update(const geometry::Pose2& pose, int held_object, const s
       const Eigen::Matrix2d Rz = rot * reading.R * rot.transpose();
       const Vec2 innovation = z - b.mean;
       estimation::josephUpdate(b.covariance, Eigen::Matrix2d::Identity(), Rz, &b.mean, &innovation);
+      history_.erase(b.id);  // the misses so far are part of this posterior now
       b.localized = b.covariance.determinant() <= eps_;
       changed = true;
     }
@@ -122,8 +124,8 @@ Vec2 FreeSpace::nearestFree(const Vec2& p, double radius) const {
   return q;
 }
 
-MissResult BeliefTracker::missed(const geometry::Pose2& viewpoint, int object,
-                                 const std::function<bool(const Vec2&)>& visible, const FreeSpace& space) {
+MissResult BeliefTracker::missed(const geometry::Pose2& viewpoint, int object, std::function<bool(const Vec2&)> visible,
+                                 const FreeSpace& space) {
   MissResult r;
   const auto skip = [&r](std::string why) {
     r.why = std::move(why);
@@ -140,47 +142,67 @@ MissResult BeliefTracker::missed(const geometry::Pose2& viewpoint, int object,
   if (b->localized) return skip("localized");
   r.mean_before = r.mean_after = b->mean;
   r.det_before = r.det_after = b->covariance.determinant();
+  MissHistory& h = history_[object];
   // Once per viewpoint. Misses from one viewpoint are not independent: with p_d = 1 a second one
-  // is the same indicator likelihood again and adds nothing, yet applied to the moment-matched
-  // Gaussian (which puts mass back into the region seen) it would shave that mass off again and
-  // shrink the covariance with no new evidence; with p_d < 1, what made the camera miss from a
-  // pose (an occluder, the light) makes it miss from that pose again. Viewpoints apart by the
-  // spacing, or facing half a field of view apart, see other regions along other lines of sight:
-  // their misses are treated as independent.
+  // is the same indicator likelihood again and adds nothing; with p_d < 1, what made the camera
+  // miss from a pose (an occluder, the light) makes it miss from that pose again. Viewpoints
+  // apart by the spacing, or facing half a field of view apart, see other regions along other
+  // lines of sight: their misses are treated as independent.
   const bool full_view = misses_.fov >= 2.0 * M_PI;
-  for (const auto& v : miss_viewpoints_[object]) {
+  for (const auto& v : h.views) {
     const bool near = (v.position - viewpoint.position).norm() < misses_.viewpoint_spacing;
     const bool same_way = full_view || std::abs(geometry::wrapAngle(v.psi - viewpoint.psi)) < 0.5 * misses_.fov;
     if (near && same_way) return skip("a miss from this viewpoint was counted at " + geometry::toString(v.position));
   }
-  Eigen::Matrix2d prior = b->covariance;
-  if (estimation::missedDetectionUpdate(b->mean, prior, visible, misses_.p_detect).seen_mass < 1e-6)
+  if (estimation::missedDetectionUpdate(b->mean, b->covariance, visible, misses_.p_detect).seen_mass < 1e-6)
     return skip("the view held none of the belief");
-  // What the object cannot be in (walls, outside the workspace) goes with what the view saw:
-  // prior knowledge, not evidence, but the truncation must not push the mean there. (With
-  // p_d < 1 it keeps the 1 - p_d the view keeps; the mean is moved out below anyway.)
-  const auto ruled_out = [&](const Vec2& p) { return visible(p) || !space.contains(p); };
-  auto u = estimation::missedDetectionUpdate(b->mean, prior, ruled_out, misses_.p_detect);
-  // The view held (almost) all of the belief and saw nothing: the prior was overconfident (the
+  // The misses since the last reading are applied together to the belief they started from:
+  // prior x prod_j (1 - p_d 1_Vj), moment-matched once. Truncating the moment-matched Gaussian
+  // again at each miss (assumed-density filtering) would let the regions already seen leak back
+  // into it, and a later plan return to look there again. What the object cannot be in (walls,
+  // outside the workspace) is ruled out with them: prior knowledge, not evidence, but the
+  // truncation must not push the mean there.
+  if (h.views.empty()) {
+    h.mean = b->mean;
+    h.covariance = b->covariance;
+  }
+  h.views.push_back(viewpoint);
+  h.seen.push_back(std::move(visible));
+  const double keep = 1.0 - misses_.p_detect;
+  const auto kept = [&](const Vec2& p) {
+    if (!space.contains(p)) return 0.0;
+    double k = 1.0;
+    for (const auto& v : h.seen)
+      if (v(p)) k *= keep;
+    return k;
+  };
+  Eigen::Matrix2d base = h.covariance;
+  auto u = estimation::weightedMissUpdate(h.mean, base, kept);
+  // The views held (almost) all of the belief and saw nothing: the prior was overconfident (the
   // object lies in its tails, or elsewhere). The truncation would keep only what the grid cannot
   // resolve, so the belief is widened around its mean first: the search widens.
   constexpr double kAllOfIt = 0.999;  // missedDetectionUpdate's default max_mass
-  while (u.seen_mass / misses_.p_detect > kAllOfIt && r.widenings < misses_.max_widenings) {
-    prior *= misses_.widening * misses_.widening;
+  const auto all_seen = [&](const estimation::MissUpdate& x) { return x.seen_mass > kAllOfIt * (1.0 - keep); };
+  while (all_seen(u) && r.widenings < misses_.max_widenings) {
+    base *= misses_.widening * misses_.widening;
     ++r.widenings;
-    u = estimation::missedDetectionUpdate(b->mean, prior, ruled_out, misses_.p_detect);
+    u = estimation::weightedMissUpdate(h.mean, base, kept);
   }
+  h.covariance = base;  // a widened prior stays widened for the misses to come
   r.seen_mass = u.seen_mass;
-  const bool truncated = u.changed && u.seen_mass / misses_.p_detect <= kAllOfIt;
-  if (!truncated && r.widenings == 0) return skip("the view held all of the belief (no widening allowed)");
-  Eigen::Matrix2d cov = truncated ? u.covariance : prior;
+  const bool truncated = u.changed && !all_seen(u);
+  if (!truncated && r.widenings == 0) {
+    h.views.pop_back();
+    h.seen.pop_back();
+    return skip("the views held all of the belief (no widening allowed)");
+  }
+  Eigen::Matrix2d cov = truncated ? u.covariance : base;
   // Only a reading localizes: a sliver of the prior left outside the view is not a located object.
   const double det = cov.determinant();
   if (det <= eps_) cov *= std::sqrt(eps_ * (1.0 + 1e-6) / std::max(det, 1e-300));
-  b->mean = space.nearestFree(truncated ? u.mean : b->mean, b->radius);
+  b->mean = space.nearestFree(truncated ? u.mean : h.mean, b->radius);
   b->covariance = cov;
   b->localized = false;
-  miss_viewpoints_[object].push_back(viewpoint);
   r.applied = true;
   r.mean_after = b->mean;
   r.det_after = cov.determinant();

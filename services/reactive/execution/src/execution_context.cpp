@@ -166,7 +166,8 @@ MissResult ExecutionContext::lookedAndMissed(const StepInput& in, int object) {
   space.boundary = knowledge.workspace.boundary;
   for (const auto& p : knowledge.workspace.known) space.obstacles.push_back(p.vertices);
   for (const auto& p : map.recognized()) space.obstacles.push_back(p.vertices);
-  r = tracker.missed(in.pose, object, [&](const Vec2& p) { return model.sees(in.pose, p); }, space);
+  const geometry::Pose2 pose = in.pose;
+  r = tracker.missed(in.pose, object, [model, pose](const Vec2& p) { return model.sees(pose, p); }, space);
   if (r.applied) {
     ++status.misses;
     spdlog::info("reactive: negative information: object {} not seen from {} (psi {:.2f}), where the view held {:.3f} "

@@ -30,4 +30,12 @@ MissUpdate missedDetectionUpdate(const Eigen::Vector2d& mean, const Eigen::Matri
                                  const std::function<bool(const Eigen::Vector2d&)>& visible, double p_detect = 1.0,
                                  int grid = 61, double max_mass = 0.999);
 
+/// The same with the miss likelihood given point by point: `kept(p)` in [0, 1] is the
+/// probability of all the misses if the object were at p (one view: 1 - p_d 1_V(p); several
+/// independent views: the product of theirs; 0 where it cannot be). seen_mass is then the prior
+/// mass the misses remove.
+MissUpdate weightedMissUpdate(const Eigen::Vector2d& mean, const Eigen::Matrix2d& covariance,
+                              const std::function<double(const Eigen::Vector2d&)>& kept, int grid = 61,
+                                 double max_mass = 0.999);
+
 }  // namespace rimp::estimation

@@ -73,7 +73,9 @@ class BeliefTracker {
   /// `space`: where an object can be at all (the workspace less the familiar polygons); what lies
   /// outside it is removed with the miss, and a moment-matched mean that falls outside it (mass
   /// left on both sides of a wall) is moved to the nearest point where the object fits.
-  MissResult missed(const geometry::Pose2& viewpoint, int object, const std::function<bool(const Vec2&)>& visible,
+  /// All misses since the object's last reading are applied together to the belief of then
+  /// (`visible` is kept for that: it must own what it needs).
+  MissResult missed(const geometry::Pose2& viewpoint, int object, std::function<bool(const Vec2&)> visible,
                     const FreeSpace& space = {});
 
   const std::vector<ObjectBeliefState>& beliefs() const { return beliefs_; }
@@ -87,7 +89,14 @@ class BeliefTracker {
   double held_covariance_;
   MissPolicy misses_;
   std::vector<ObjectBeliefState> beliefs_;
-  std::map<int, std::vector<geometry::Pose2>> miss_viewpoints_;  ///< per object, where a miss was applied
+  /// Per object, the misses since its last reading: the belief they started from, the views.
+  struct MissHistory {
+    Vec2 mean{0.0, 0.0};
+    Eigen::Matrix2d covariance{Eigen::Matrix2d::Identity()};
+    std::vector<geometry::Pose2> views;
+    std::vector<std::function<bool(const Vec2&)>> seen;
+  };
+  std::map<int, MissHistory> history_;
 };
 
 }  // namespace rimp::reactive
