@@ -12,6 +12,9 @@
 #include <cstdlib>
 #include <dirent.h>
 #include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <optional>
 #include <set>
 #include <string>
@@ -22,11 +25,36 @@ extern char** environ;
 
 namespace rimp::test {
 
+/// Spins `node` until pred() holds or `timeout` passes; whether it held.
+template <class Pred>
+bool spinUntil(rimp::dds::Node& node, Pred pred, std::chrono::milliseconds timeout = std::chrono::milliseconds(20000)) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    node.spinOnce(std::chrono::milliseconds(5));
+    if (pred()) return true;
+  }
+  return false;
+}
+
+/// A whole file as a string ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 /// Environment for a child process on its own domain with the loopback profile, in lockstep.
 inline std::vector<std::string> envFor(int domain) {
   return {"RIMP_DOMAIN_ID=" + std::to_string(domain), "RIMP_DDS_PROFILE=loopback",
           "RIMP_DDS_DIR=" RIMP_SOURCE_DIR "/deploy/dds", "RIMP_CLOCK_MODE=lockstep",
           "RIMP_STOP_WITH_PARENT=1"};  // no orphans when ctest kills a test on its timeout
+}
+
+/// The same for a whole run through deploy/run.sh or batch.sh, which takes a free domain and
+/// holds its lock for the run, so tests started at once never meet on one domain.
+inline std::vector<std::string> envForRun() {
+  auto env = envFor(0);
+  env.erase(env.begin());  // RIMP_DOMAIN_ID
+  return env;
 }
 
 /// The same settings for the test's own participant.
