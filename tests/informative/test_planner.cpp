@@ -325,6 +325,89 @@ TEST(InformativePlanner, RobotWalledAwayFromTheSensingRegionIsInfeasibleWithoutS
   EXPECT_EQ(result.stats.iterations, 0);
 }
 
+// A wall across the map with one doorway 0.8 m wide (0.3 m of room for the disk's centre) that
+// no row of the lattice of step 0.5 through the start crosses: the object behind it is seen
+// only from the far room. The step is halved until the doorway is found (PlannerParams::min_step).
+PlanRequest behindNarrowDoorway(double door_y) {
+  PlanRequest request = testing::referenceProblems()[0].request;  // 10 x 10 m, start (1, 1)
+  request.map.polygons = {rectangle(4.9, 0.0, 5.1, door_y), rectangle(4.9, door_y + 0.8, 5.1, 10.0)};
+  request.objects[0].mean = Vec2(8.5, 8.5);
+  request.objects[0].radius = 0.2;
+  return request;
+}
+
+TEST(InformativePlanner, ADoorwayBetweenTheLatticeRowsIsFoundOnAFinerLattice) {
+  InformativePlanner planner;
+  // Rows of the step-0.5 lattice lie at y = 1 + 0.5 k; the centre's room in the doorway is
+  // (door_y + 0.25, door_y + 0.55): 6.05..6.35, 6.55..6.85, 2.55..2.85 hold no row.
+  for (double door_y : {5.8, 6.3, 2.3}) {
+    PlanRequest coarse = behindNarrowDoorway(door_y);
+    coarse.params.min_step = coarse.params.step;  // no refinement: the old lattice alone
+    const PlanResult without = planner.plan(coarse);
+    EXPECT_EQ(without.outcome, PlanOutcome::infeasible) << "door at " << door_y;
+    EXPECT_NE(without.reason.find("not reachable"), std::string::npos) << without.reason;
+
+    const PlanRequest request = behindNarrowDoorway(door_y);
+    const PlanResult result = planner.plan(request);
+    ASSERT_EQ(result.outcome, PlanOutcome::found) << "door at " << door_y << ": " << result.reason;
+    EXPECT_LT(result.stats.lattice_step, request.params.step);
+    EXPECT_GE(result.stats.lattice_step, request.params.min_step);
+    // Every waypoint and every move between two is free for the disk, and the path passes the wall.
+    const CollisionMap map(request.map);
+    for (std::size_t k = 0; k + 1 < result.waypoints.size(); ++k) {
+      EXPECT_TRUE(map.isDiskFree(result.waypoints[k].position, request.robot_radius));
+      if (k + 2 < result.waypoints.size())
+        EXPECT_TRUE(map.isSweptDiskFree(result.waypoints[k].position, result.waypoints[k + 1].position,
+                                        request.robot_radius));
+    }
+    EXPECT_GT(result.waypoints[result.waypoints.size() - 2].position.x(), 5.1);
+    EXPECT_LE(result.waypoints[result.waypoints.size() - 2].det_sigma_offline, request.eps);
+  }
+}
+
+TEST(InformativePlanner, AMapTheStepServesIsNotRefined) {
+  InformativePlanner planner;
+  PlanRequest wide = behindNarrowDoorway(0.0);
+  wide.map.polygons = {rectangle(4.9, 0.0, 5.1, 4.0), rectangle(4.9, 6.0, 5.1, 10.0)};  // a 2 m doorway
+  const PlanResult result = planner.plan(wide);
+  ASSERT_EQ(result.outcome, PlanOutcome::found) << result.reason;
+  EXPECT_DOUBLE_EQ(result.stats.lattice_step, wide.params.step);
+}
+
+// A prior mean inside a wall (a prior drawn across it): no line of sight ends there, so the
+// sensing region was empty. The planner looks at the most probable point where the object fits
+// instead; mu_offline stays the prior mean.
+TEST(InformativePlanner, APriorMeanInsideAWallIsLookedAtWhereTheObjectFits) {
+  PlanRequest request = testing::referenceProblems()[0].request;  // start (1, 1)
+  request.map.polygons = {rectangle(4.9, 0.0, 5.1, 8.0)};          // open to the north
+  request.objects[0].mean = Vec2(5.05, 3.0);
+  request.objects[0].radius = 0.2;
+  // Elongated across the wall, tilted; the object fits from x = 5.3 east and x = 4.7 west.
+  request.objects[0].covariance << 0.2, 0.02, 0.02, 0.05;
+  InformativePlanner planner;
+  PlanRequest paper = request;
+  paper.params.feasible_mean_sigmas = 0.01;  // too close to leave the wall: the old behaviour
+  const PlanResult old = planner.plan(paper);
+  EXPECT_EQ(old.outcome, PlanOutcome::infeasible);
+  EXPECT_NE(old.reason.find("sensing region of object 1 is empty"), std::string::npos) << old.reason;
+
+  const PlanResult result = planner.plan(request);
+  ASSERT_EQ(result.outcome, PlanOutcome::found) << result.reason;
+  for (const auto& w : result.waypoints) EXPECT_EQ(w.mu_offline, request.objects[0].mean);
+  const CollisionMap map(request.map);
+  EXPECT_TRUE(map.isDiskFree(result.grasp_point, request.robot_radius));
+  EXPECT_LE(result.waypoints[result.waypoints.size() - 2].det_sigma_offline, request.eps);
+  // The point looked at fits the object and lies within the search limit of the mean.
+  const PlanningContext context(request);
+  const Vec2 looked = context.targetMean();
+  EXPECT_TRUE(map.isDiskFree(looked, request.objects[0].radius)) << looked.transpose();
+  const Vec2 d = looked - request.objects[0].mean;
+  EXPECT_LE(std::sqrt(d.dot(request.objects[0].covariance.inverse() * d)), request.params.feasible_mean_sigmas + 1e-9);
+  EXPECT_NEAR((result.grasp_point - looked).norm(), request.robot_radius + request.objects[0].radius, 1e-9);
+  // East of the wall: 0.25 m from the mean against 0.35 m west (the start's side).
+  EXPECT_GT(looked.x(), 5.1);
+}
+
 TEST(InformativePlanner, InvalidRequestsAreRejectedWithTheirReason) {
   const PlanRequest good = testing::referenceProblems()[1].request;
   InformativePlanner planner;

@@ -102,6 +102,9 @@ std::string validateRequest(const PlanRequest& request) {
 
   const scenario::PlannerParams& p = request.params;
   if (!(std::isfinite(p.step) && p.step > 0.0)) problems.push_back("params.step must be > 0");
+  if (!(std::isfinite(p.min_step) && p.min_step > 0.0)) problems.push_back("params.min_step must be > 0");
+  if (!(std::isfinite(p.feasible_mean_sigmas) && p.feasible_mean_sigmas > 0.0))
+    problems.push_back("params.feasible_mean_sigmas must be > 0");
   if (!(p.p_v >= 0.0 && p.p_v < 1.0)) problems.push_back("params.p_v must be in [0, 1) (completeness needs < 1)");
   if (!(p.p_u >= 0.0 && p.p_u < 1.0)) problems.push_back("params.p_u must be in [0, 1) (completeness needs < 1)");
   if (p.group_cap < 0) problems.push_back("params.group_cap must be >= 0 (0 = no cap)");
@@ -110,10 +113,16 @@ std::string validateRequest(const PlanRequest& request) {
 
   if (request.map.boundary.size() >= 3 && std::isfinite(p.step) && p.step > 0.0) {
     const auto [lower, upper] = geometry::boundingBox(request.map.boundary);
-    const double cells = ((upper.x() - lower.x()) / p.step + 1.0) * ((upper.y() - lower.y()) / p.step + 1.0);
+    // The finest lattice the planner may build: step halved while not below min_step.
+    double finest = p.step;
+    if (std::isfinite(p.min_step) && p.min_step > 0.0)
+      while (finest / 2.0 >= p.min_step - 1e-12) finest /= 2.0;
+    const double cells = ((upper.x() - lower.x()) / finest + 1.0) * ((upper.y() - lower.y()) / finest + 1.0);
     if (!(cells <= 4e6))
-      problems.push_back("params.step " + std::to_string(p.step) + " gives " + std::to_string(cells) +
-                         " lattice cells over the workspace (limit 4e6)");
+      problems.push_back((finest < p.step ? "params.min_step " + std::to_string(p.min_step) + " (a lattice of step " +
+                                                std::to_string(finest) + ")"
+                                          : "params.step " + std::to_string(p.step)) +
+                         " gives " + std::to_string(cells) + " lattice cells over the workspace (limit 4e6)");
   }
 
   std::ostringstream out;

@@ -32,7 +32,7 @@
 //         covariance: [[a, b], [c, d]] R  Sigma_i(0), symmetric positive definite
 //   task: string                       R  LTL formula over grasp_<i>, release_<i>_<region>
 //   thresholds: {eps, eps_sigma, eps_mu}            all > 0
-//   planner: {step > 0, p_v in (0,1), p_u in (0,1), group_cap >= 0, allow_stay, check_segments,
+//   planner: {step > 0, min_step > 0, feasible_mean_sigmas > 0, p_v in (0,1), p_u in (0,1), group_cap >= 0, allow_stay, check_segments,
 //             time_budget > 0, max_iterations >= 1, first_solution, seed >= 0}
 //   controller: {k_v, k_omega, epsilon, varepsilon, mu1, mu2, p, goal_tolerance,
 //                waypoint_tolerance, stall_time (all > 0), max_fix_episodes >= 0}
@@ -924,11 +924,13 @@ class Loader {
 
   void parsePlanner(const YAML::Node& node) {
     MapView map(report_, node, "planner",
-                {"step", "p_v", "p_u", "group_cap", "allow_stay", "check_segments",
+                {"step", "min_step", "feasible_mean_sigmas", "p_v", "p_u", "group_cap", "allow_stay", "check_segments",
                  "time_budget", "max_iterations", "first_solution", "seed"});
     if (!map.ok()) return;
     PlannerParams& p = knowledge().planner;
     real(map, "step", p.step, Range::Positive);
+    real(map, "min_step", p.min_step, Range::Positive);
+    real(map, "feasible_mean_sigmas", p.feasible_mean_sigmas, Range::Positive);
     real(map, "p_v", p.p_v, Range::OpenUnit);
     real(map, "p_u", p.p_u, Range::OpenUnit);
     if (const auto* n = map.get("group_cap")) {

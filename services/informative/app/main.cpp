@@ -125,10 +125,10 @@ class PlannerWorker {
       auto bundle =
           rimp::informative_app::toMsg(request.request_id(), request.object_id(), result, planner.lastSetupSeconds());
       bundle.request_incarnation(request.header().incarnation());  // the reply names its request
-      spdlog::info("rimp-informative: request {}: {} ({} waypoints, cost {:.4g}, {} iterations, {:.1f} ms: "
+      spdlog::info("rimp-informative: request {}: {} ({} waypoints, cost {:.4g}, {} iterations, lattice step {:.3g} m, {:.1f} ms: "
                    "set-up {:.2f} ms, search {:.1f} ms){}{}",
                    request.request_id(), rimp::informative::toString(result.outcome), bundle.waypoints().size(),
-                   result.stats.cost, result.stats.iterations, 1e3 * result.stats.elapsed,
+                   result.stats.cost, result.stats.iterations, result.stats.lattice_step, 1e3 * result.stats.elapsed,
                    1e3 * planner.lastSetupSeconds(), 1e3 * planner.lastSearchSeconds(),
                    result.reason.empty() ? "" : ": ", result.reason);
       exportTree(planner, request.request_id());  // before the answer: it is complete when heard
@@ -218,9 +218,9 @@ int main(int argc, char** argv) {
     node.subscribe(rd::topics::kMap, std::function<void(const msg::MapUpdate&)>(
                                          [&](const msg::MapUpdate& update) { worker.submitMap(update); }));
     const auto& p = knowledge.planner;
-    spdlog::info("rimp-informative: parameters step={} p_v={} p_u={} group_cap={} allow_stay={} check_segments={} "
+    spdlog::info("rimp-informative: parameters step={} min_step={} feasible_mean_sigmas={} p_v={} p_u={} group_cap={} allow_stay={} check_segments={} "
                  "time_budget={} max_iterations={} first_solution={} seed={} eps={}",
-                 p.step, p.p_v, p.p_u, p.group_cap, p.allow_stay, p.check_segments, p.time_budget, p.max_iterations,
+                 p.step, p.min_step, p.feasible_mean_sigmas, p.p_v, p.p_u, p.group_cap, p.allow_stay, p.check_segments, p.time_budget, p.max_iterations,
                  p.first_solution, p.seed, knowledge.thresholds.eps);
     node.enableStatus();
     node.setState(msg::NODE_READY, "planner for scenario " + knowledge.name);

@@ -90,6 +90,7 @@ PlanResult InformativePlanner::plan(const PlanRequest& request, const std::atomi
     result.reason = e.what();
     return finish(result);
   }
+  result.stats.lattice_step = context->lattice().step();
   const ompl::base::SpaceInformationPtr& si = context->spaceInformation();
   auto pdef = std::make_shared<ompl::base::ProblemDefinition>(si);
   ompl::base::ScopedState<> start_state(si);
@@ -131,7 +132,7 @@ PlanResult InformativePlanner::plan(const PlanRequest& request, const std::atomi
       PlannedWaypoint waypoint;
       waypoint.position = node.parent < 0 ? request.start.position : context->lattice().position(cell);
       waypoint.heading = context->measurementPose(cell).psi;
-      waypoint.mu_offline = context->targetMean();
+      waypoint.mu_offline = context->priorMean();
       waypoint.sigma_offline = node.sigma;
       waypoint.det_sigma_offline = node.det;
       waypoint.cost = node.cost;

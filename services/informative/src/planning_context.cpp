@@ -4,6 +4,8 @@
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <algorithm>
 #include <deque>
@@ -142,15 +144,13 @@ PlanningContext::PlanningContext(const PlanRequest& request, std::shared_ptr<Col
                                 std::to_string(request_.robot_radius) +
                                 ") leaves the boundary or touches an obstacle");
 
-  lattice_ = std::make_unique<Lattice>(request_.start.position, request_.params.step, lower, upper, si_,
-                                       request_.params.check_segments);
-
   std::vector<Vec2> means;
   for (std::size_t k = 0; k < request_.objects.size(); ++k) {
-    means.push_back(request_.objects[k].mean);
+    means.push_back(feasibleMean(request_.objects[k]));
     if (request_.objects[k].id == request_.object_id) target_ = static_cast<int>(k);
   }
-  target_mean_ = request_.objects[target_].mean;
+  prior_mean_ = request_.objects[target_].mean;
+  target_mean_ = means[static_cast<std::size_t>(target_)];
   target_radius_ = request_.objects[target_].radius;
 
   estimation::VisibilityMap visibility{request_.map.boundary, request_.map.polygons, request_.map.disks};
@@ -181,12 +181,72 @@ PlanningContext::PlanningContext(const PlanRequest& request, std::shared_ptr<Col
               ? Eigen::MatrixXd(request_.joint_covariance->block(2 * component_[a], 2 * component_[b], 2, 2))
               : (a == b ? Eigen::MatrixXd(request_.objects[component_[a]].covariance) : Eigen::MatrixXd::Zero(2, 2));
 
-  noise_known_.assign(static_cast<std::size_t>(lattice_->cellCount()), 0);
-  noise_.assign(static_cast<std::size_t>(lattice_->cellCount()), std::nullopt);
-  computeRegionAndField();
+  // The lattice of step d; when its sensing region is empty or cut off from the start, the
+  // lattice of half the step, down to min_step. A passage narrower than d + 2r (a doorway) holds
+  // a row or column of a lattice of step d only by luck of where x(0) puts it; halving the step
+  // finds every passage at least min_step wider than the robot's disk, while a map the coarse
+  // lattice serves keeps its cheaper tree.
+  for (double step = request_.params.step;; step /= 2.0) {
+    lattice_ = std::make_unique<Lattice>(request_.start.position, step, lower, upper, si_,
+                                         request_.params.check_segments);
+    noise_known_.assign(static_cast<std::size_t>(lattice_->cellCount()), 0);
+    noise_.assign(static_cast<std::size_t>(lattice_->cellCount()), std::nullopt);
+    region_.clear();
+    field_.clear();
+    target_field_.clear();
+    infeasibility_.clear();
+    const bool reached = computeRegionAndField();
+    if (reached || step / 2.0 < request_.params.min_step - 1e-12) break;
+    refinements_++;
+  }
+  if (!infeasibility_.empty() && refinements_ > 0)
+    infeasibility_ += " (on lattices of step " + std::to_string(request_.params.step) + " down to " +
+                      std::to_string(lattice_->step()) + " m)";
 }
 
 PlanningContext::~PlanningContext() = default;
+
+bool PlanningContext::insideObstacle(const Vec2& p) const {
+  const PlanningMap& map = request_.map;
+  if (!geometry::contains(map.boundary, p)) return true;
+  // Polygons only: the disks are mostly other objects' beliefs, uncertain themselves (overlapping
+  // priors are a case for the filter, not a place the object cannot be).
+  for (const Polygon& polygon : map.polygons)
+    if (geometry::contains(polygon, p)) return true;
+  return false;
+}
+
+Vec2 PlanningContext::feasibleMean(const PriorObject& object) const {
+  // A mean inside a wall (a prior drawn across it) is where the object cannot be, and no
+  // viewpoint sees it: every line of sight ends in the wall, so the sensing region would be
+  // empty. The planner looks instead at the most probable place the object fits: the point of
+  // least Mahalanobis distance where its disk is free, searched on ellipses of the prior around
+  // the mean (in steps of kSigmaStep standard deviations, kAngles points each) out to
+  // feasible_mean_sigmas. The prior itself is unchanged (mu_offline stays the prior mean).
+  constexpr double kSigmaStep = 0.05;
+  constexpr int kAngles = 360;
+  if (!insideObstacle(object.mean)) return object.mean;
+  const Eigen::LLT<Eigen::Matrix2d> llt(object.covariance);
+  if (llt.info() != Eigen::Success) return object.mean;
+  const Eigen::Matrix2d L = llt.matrixL();
+  for (double m = kSigmaStep; m <= request_.params.feasible_mean_sigmas + 1e-9; m += kSigmaStep) {
+    std::optional<Vec2> best;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < kAngles; ++k) {
+      const double angle = 2.0 * M_PI * k / kAngles;
+      const Vec2 p = object.mean + m * (L * Vec2(std::cos(angle), std::sin(angle)));
+      if (!geometry::contains(request_.map.boundary, p) || !collision_->isDiskFree(p, object.radius)) continue;
+      // On one ellipse every point is equally probable: the nearest in metres breaks the tie.
+      const double d = (p - object.mean).norm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = p;
+      }
+    }
+    if (best) return *best;
+  }
+  return object.mean;
+}
 
 Pose2 PlanningContext::measurementPose(int index) const {
   const Vec2 w = lattice_->position(index);
@@ -222,7 +282,7 @@ double PlanningContext::lowerBound(int cell, double cost, double det) const {
   return blockPath() ? cost + std::max(0, g - 1) * det : cost;
 }
 
-void PlanningContext::computeRegionAndField() {
+bool PlanningContext::computeRegionAndField() {
   const estimation::CameraModel& camera = riccati_->camera();
   std::vector<int> target_region;
   for (int index = 0; index < lattice_->cellCount(); ++index) {
@@ -250,19 +310,20 @@ void PlanningContext::computeRegionAndField() {
     infeasibility_ = "sensing region of " + object + " is empty: no free lattice cell within range " +
                      std::to_string(camera.range) + " m of mu_i " + geometry::toString(target_mean_) +
                      " with a free line of sight";
-    return;
+    return false;
   }
   if (field_[lattice_->originIndex()] < 0) {
     infeasibility_ = "sensing region of " + object + " (" + std::to_string(region_.size()) +
                      " cells) is not reachable from the start " +
                      geometry::toString(request_.start.position);
-    return;
+    return false;
   }
   if (!hasFreeGraspPoint()) {
     infeasibility_ = "no collision-free grasp point on the circle of radius r + rho_i = " +
                      std::to_string(request_.robot_radius + target_radius_) + " around mu_i " +
                      geometry::toString(target_mean_);
   }
+  return true;
 }
 
 std::optional<Vec2> PlanningContext::graspPoint(const Vec2& from) const {

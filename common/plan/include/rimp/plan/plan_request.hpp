@@ -75,6 +75,7 @@ struct PlanStats {
   double cost{-1.0};                    ///< J of the returned path, -1 if none
   double elapsed{0.0};                  ///< [s] whole plan() call
   bool tree_exhausted{false};           ///< every open node expanded or pruned: cost is optimal on the lattice
+  double lattice_step{0.0};             ///< [m] step of the lattice searched (params.step, or finer: PlannerParams::min_step)
 };
 
 struct PlanResult {

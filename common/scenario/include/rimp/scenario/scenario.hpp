@@ -100,6 +100,12 @@ struct Thresholds {
 /// Informative planner parameters (informative.md). Defaults are the documented ones.
 struct PlannerParams {
   double step{0.5};              ///< lattice step d [m]
+  /// The lattice step is halved (d/2, d/4, ...) while the sensing region is empty or cut off
+  /// from the start on it, but not below this [m] (>= step: never refined).
+  double min_step{0.125};
+  /// A prior mean inside an obstacle: the planner looks at the most probable point where the
+  /// object fits, searched out to this many standard deviations of the prior [sigma].
+  double feasible_mean_sigmas{4.0};
   double p_v{0.7};               ///< probability of the preferred group in f_V (< 1)
   double p_u{0.85};              ///< probability of the greedy input in f_U (< 1)
   int group_cap{3};              ///< expanded members per group (0 = no cap; heuristic)

@@ -74,11 +74,19 @@ class PlanningContext {
   const ompl::base::SpaceInformationPtr& spaceInformation() const { return si_; }
   const CollisionMap& collisionMap() const { return *collision_; }
   std::shared_ptr<const CollisionMap> sharedCollisionMap() const { return collision_; }
+  /// The waypoint lattice: of step PlannerParams::step, or finer (halved, down to min_step)
+  /// when that one's sensing region is empty or not reachable from the start.
   const Lattice& lattice() const { return *lattice_; }
+  /// How many times the step was halved (0: the lattice of step d).
+  int refinements() const { return refinements_; }
   const estimation::RiccatiMap& riccati() const { return *riccati_; }
 
   int targetIndex() const { return target_; }       ///< position of the target in request.objects
+  /// The point the plan looks at and grasps around: mu_i, or, when mu_i lies inside an
+  /// obstacle of the map, the most probable point near it where the object fits (feasibleMean).
   const Vec2& targetMean() const { return target_mean_; }
+  /// mu_i of the request (the plan's mu_offline, paper Remark 3).
+  const Vec2& priorMean() const { return prior_mean_; }
   double targetRadius() const { return target_radius_; }
   /// Objects whose joint covariance the tree carries (target first): the target and every
   /// object coupled to it through non-zero prior cross-covariances. Size 1 for a block-diagonal
@@ -121,7 +129,14 @@ class PlanningContext {
   bool hasFreeGraspPoint() const;
 
  private:
-  void computeRegionAndField();
+  /// The sensing region and the distance fields on the current lattice; false when the region
+  /// is empty or not reachable from the start (infeasibility_ says which).
+  bool computeRegionAndField();
+  /// Whether p is outside the boundary or inside an obstacle polygon of the map.
+  bool insideObstacle(const Vec2& p) const;
+  /// The object's mean, or when it lies inside an obstacle the point of least Mahalanobis
+  /// distance (within PlannerParams::feasible_mean_sigmas) where the object's disk is free.
+  Vec2 feasibleMean(const PriorObject& object) const;
   PlanRequest request_;
   std::shared_ptr<CollisionMap> collision_;
   ompl::base::SpaceInformationPtr si_;
@@ -129,6 +144,7 @@ class PlanningContext {
   std::unique_ptr<estimation::RiccatiMap> riccati_;
   int target_{0};
   Vec2 target_mean_;
+  Vec2 prior_mean_;
   double target_radius_{0.0};
   std::vector<int> component_;
   Eigen::MatrixXd component_prior_;
@@ -136,6 +152,7 @@ class PlanningContext {
   std::vector<int> field_;
   std::vector<int> target_field_;
   std::string infeasibility_;
+  int refinements_{0};
   mutable std::vector<signed char> noise_known_;
   mutable std::vector<std::optional<Eigen::Matrix2d>> noise_;
 };
