@@ -5,6 +5,7 @@
 #   deploy/batch.sh SCENARIO.yaml [--runs N] [--seed S] [--out DIR] [--jobs J] [--time-limit S]
 #   deploy/batch.sh --generated FAMILY|all [--hard] [--objects K] [--runs N] [--seed S] [...]
 #                   [--no-replan] [--no-informative] [--compare] [--guide MODE] [--randomize-truth]
+#                   [--modes LIST] [--resume] [--wall-limit S]
 #   (also: rimp batch ...)
 # A scenario file runs with randomized truth (objects drawn from the priors, unknown obstacles
 # jittered; run i with seed S + i). --generated draws world i with `rimp generate FAMILY --seed
@@ -14,15 +15,21 @@
 # --time-limit S overrides every scenario's sim.time_limit (the default). --no-replan /
 # --no-informative run the baselines (see rimp-reactive -h), --compare the full system and both
 # baselines on the same seeds, --guide MODE passes rimp-reactive's --guide (e.g. none).
+# --modes LIST: the conditions to run, comma-separated, each full, no-replan, no-informative or
+# guide-MODE, or several joined by + (e.g. full,no-replan,no-informative,guide-none).
+# Runs go world by world (every mode of world i before world i + 1), so a partial batch compares
+# the modes on the same worlds. --resume: OUT may hold an earlier batch of the same options; runs
+# with an outcome.json there are kept, the others run. --wall-limit S: start no run after S wall
+# seconds (the runs going then finish); the table covers the finished runs, and --resume goes on.
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
-usage() { sed -n '5,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}/usage: /' >&2; exit 2; }
+usage() { sed -n '5,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}/usage: /' >&2; exit 2; }
 die() { echo "batch: $*" >&2; exit 2; }
 
 scenario=""; family=""; hard=0; objects=""
-runs=10; seed=1; out=""; flags=(); compare=0; jobs=1; time_limit=""; guide=""; randomize=""
+runs=10; seed=1; out=""; flags=(); compare=0; jobs=1; time_limit=""; guide=""; randomize=""; mode_list=""; resume=0; wall_limit=""
 if [[ $# -ge 1 && "$1" != --* ]]; then
   [[ -f "$1" ]] || { echo "batch: no scenario file '$1'" >&2; usage; }
   scenario=$1; shift; randomize=1
@@ -41,6 +48,9 @@ while [[ $# -gt 0 ]]; do
     --guide) [[ "${2:-}" =~ ^[a-z_]+$ ]] || die "--guide needs a mode (e.g. none)"; guide=$2; shift 2 ;;
     --randomize-truth) randomize=1; shift ;;
     --compare) compare=1; shift ;;
+    --modes) [[ "${2:-}" =~ ^[a-z_+-]+(,[a-z_+-]+)*$ ]] || die "--modes needs a comma-separated list (e.g. full,no-replan,guide-none)"; mode_list=$2; shift 2 ;;
+    --resume) resume=1; shift ;;
+    --wall-limit) [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || die "--wall-limit needs positive whole seconds"; wall_limit=$2; shift 2 ;;
     -h|--help) usage ;;
     *) echo "batch: unknown argument '$1'" >&2; usage ;;
   esac
@@ -56,14 +66,26 @@ fi
 if [[ $compare -eq 1 && ${#flags[@]} -gt 0 ]]; then
   die "--compare runs every mode itself; do not combine it with ${flags[*]}"
 fi
+if [[ -n "$mode_list" ]]; then
+  [[ $compare -eq 1 || ${#flags[@]} -gt 0 || -n "$guide" ]] && die "--modes names every condition itself; do not combine it with --compare, --no-replan, --no-informative or --guide"
+  IFS=, read -r -a listed <<<"$mode_list"
+  for m in "${listed[@]}"; do
+    IFS=+ read -r -a parts <<<"$m"
+    for p in "${parts[@]}"; do
+      [[ $p == full || $p == no-replan || $p == no-informative || $p =~ ^guide-[a-z_]+$ ]] ||
+        die "--modes: unknown condition '$p' in '$m' (full, no-replan, no-informative, guide-MODE)"
+    done
+  done
+fi
 for exe in "$rimp" "$build/sim/rimp-sim"; do [[ -x "$exe" ]] || die "$exe is missing: build first (deploy/build.sh)"; done
 if [[ -n "$scenario" ]]; then label=$(basename "$scenario" .yaml); else label=generated-$family; [[ $hard -eq 1 ]] && label+=-hard; fi
 out=${out:-$top/runs/$(date +%Y%m%d-%H%M%S)-batch-$label}
-if [[ -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
-  die "output folder '$out' is not empty (an earlier batch is there); give another --out or remove it"
+if [[ $resume -eq 0 && -d "$out" && -n "$(ls -A "$out" 2>/dev/null)" ]]; then
+  die "output folder '$out' is not empty (an earlier batch is there); give another --out, remove it, or --resume it"
 fi
 mkdir -p "$out"
-if [[ $compare -eq 1 ]]; then modes=(full no-replan no-informative); else
+if [[ -n "$mode_list" ]]; then IFS=, read -r -a modes <<<"$mode_list"
+elif [[ $compare -eq 1 ]]; then modes=(full no-replan no-informative); else
   mode=full; [[ ${#flags[@]} -gt 0 ]] && mode=$(IFS=+; echo "${flags[*]#--}")
   modes=("$mode")
 fi
@@ -77,11 +99,12 @@ if [[ -n "$family" ]]; then
     s=$(( seed + i )); f=$family; h=$hard
     if [[ $family == all ]]; then f=${families[$(( i % ${#families[@]} ))]}; (( (i / ${#families[@]}) % 2 == 1 )) && h=1; fi
     file="$out/worlds/$f$([[ $h -eq 1 ]] && echo -hard)-$s.yaml"
+    worlds+=("$file"); world_family+=("$f$([[ $h -eq 1 ]] && echo -hard)")
+    [[ $resume -eq 1 && -s "$file" ]] && continue  # the same seed draws the same world
     gen=("$rimp" generate "$f" --seed "$s" --out "$file")
     [[ $h -eq 1 ]] && gen+=(--hard)
     [[ -n "$objects" && $f != pick && $f != patrol ]] && gen+=(--objects "$objects")
     "${gen[@]}" 2>>"$out/worlds/generate.log" || { echo "batch: ${gen[*]} failed (see $out/worlds/generate.log)" >&2; exit 1; }
-    worlds+=("$file"); world_family+=("$f$([[ $h -eq 1 ]] && echo -hard)")
   done
 else
   for (( i=0; i<runs; i++ )); do worlds+=("$scenario"); world_family+=("$label"); done
@@ -112,14 +135,21 @@ free_domain() {
   return 1
 }
 
-tasks=()  # "mode|index"
-for mode in "${modes[@]}"; do
-  mkdir -p "$out/$mode"
-  for (( i=0; i<runs; i++ )); do tasks+=("$mode|$i"); done
+tasks=()  # "mode|index", world by world
+for mode in "${modes[@]}"; do mkdir -p "$out/$mode"; done
+kept=0
+for (( i=0; i<runs; i++ )); do
+  for mode in "${modes[@]}"; do
+    if [[ $resume -eq 1 && -s "$out/$mode/run-$(( seed + i ))/outcome.json" ]]; then kept=$(( kept + 1 )); continue; fi
+    rm -rf "$out/$mode/run-$(( seed + i ))"  # an unfinished run of an earlier batch
+    tasks+=("$mode|$i")
+  done
 done
+[[ $kept -gt 0 ]] && echo "batch: --resume: $kept runs kept from $out, ${#tasks[@]} to run" >&2
 total=${#tasks[@]}; finished=0
 declare -a slot_pid=() slot_domain=()
 progress() {
+  [[ $total -gt 0 ]] || return 0
   printf '\rbatch: [%-30s] %d/%d' "$(printf '%*s' $(( (finished * 30) / total )) '' | tr ' ' '#')" "$finished" "$total" >&2
 }
 started_ms=$(( $(date +%s%N) / 1000000 ))
@@ -127,6 +157,7 @@ started_ms=$(( $(date +%s%N) / 1000000 ))
 trap 'for p in "${slot_pid[@]}"; do [[ -n "$p" ]] && kill -TERM "$p" 2>/dev/null; done; wait; echo; echo "batch: interrupted" >&2; exit 4' INT TERM
 progress
 for t in "${tasks[@]}"; do
+  if [[ -n "$wall_limit" ]] && (( $(date +%s%N) / 1000000 - started_ms >= wall_limit * 1000 )); then break; fi
   mode=${t%%|*}; i=${t##*|}; s=$(( seed + i )); world=${worlds[$i]}
   args=()
   IFS=+ read -r -a parts <<<"$mode"
@@ -166,4 +197,9 @@ done
 trap - INT TERM
 wall_ms=$(( $(date +%s%N) / 1000000 - started_ms ))
 echo >&2
-python3 "$top/deploy/batch_table.py" "$out" "$(( wall_ms / 1000 )).$(( wall_ms % 1000 / 100 ))" "$jobs" "${modes[@]}" -- "${world_family[@]}"
+if [[ -n "$wall_limit" && $finished -lt $total ]]; then
+  echo "batch: --wall-limit $wall_limit s: $finished of $total runs done, $(( total - finished )) not started; --resume --out $out goes on" >&2
+fi
+# Each world's family by its seed (SEED=FAMILY): a resumed or partial batch has gaps.
+labels=(); for (( i=0; i<runs; i++ )); do labels+=("$(( seed + i ))=${world_family[$i]}"); done
+python3 "$top/deploy/batch_table.py" "$out" "$(( wall_ms / 1000 )).$(( wall_ms % 1000 / 100 ))" "$jobs" "${modes[@]}" -- "${labels[@]}"

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The table of a batch (deploy/batch.sh) and its batch.json.
 
-usage: deploy/batch_table.py OUT WALL_SECONDS JOBS MODE... -- WORLD_FAMILY...
+usage: deploy/batch_table.py OUT WALL_SECONDS JOBS MODE... -- SEED=WORLD_FAMILY...
+(a bare WORLD_FAMILY list is taken in the order of the runs' seeds)
 Reads OUT/MODE/run-SEED/{summary.json,outcome.json,outcome.txt,rimp-reactive.log} of every run.
 """
 import collections
@@ -113,7 +114,10 @@ def main():
     result = {"wall_seconds": wall, "jobs": jobs, "modes": {}}
     for mode in modes:
         dirs = sorted(glob.glob(f"{out}/{mode}/run-*/"), key=lambda p: int(re.findall(r"run-(\d+)", p)[0]))
-        rows = [row_of(d, families[i] if i < len(families) else "") for i, d in enumerate(dirs)]
+        by_seed = dict(f.split("=", 1) for f in families if "=" in f)
+        seed_of = lambda p: re.findall(r"run-(\d+)", p)[0]
+        rows = [row_of(d, by_seed.get(seed_of(d), "") if by_seed else (families[i] if i < len(families) else ""))
+                for i, d in enumerate(dirs)]
         ok = [r for r in rows if r["outcome"] == "accomplished"]
         print(f"mode {mode}")
         print(f"{'seed':>5} {'world':<15} {'outcome':<13} {'sim time':>9} {'path':>7} {'i/ii/iii/stall':>14} {'fix':>4} "

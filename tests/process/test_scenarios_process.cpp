@@ -145,6 +145,48 @@ TEST(BatchScript, CompareRunsTheFullSystemAndBothBaselinesOnTheSameSeeds) {
   for (const char* mode : {"full", "no-replan", "no-informative"}) EXPECT_NE(table.find(mode), std::string::npos);
 }
 
+// The bar runs in parts (deploy/bench_worlds.sh --wall-limit, --resume): a resumed batch keeps
+// the runs that finished and starts none of them again; --modes names the conditions.
+TEST(BatchScript, ResumeKeepsFinishedRunsAndModesNamesTheConditions) {
+  const std::string out = ::testing::TempDir() + "/rimp-batch-resume";
+  std::filesystem::remove_all(out);
+  auto env = rimp::test::envFor(70);
+  env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
+  {
+    rimp::test::Child bad("/bin/bash",
+                          {"-c", "exec /bin/bash \"$0\" \"$@\" 2>&1", RIMP_SOURCE_DIR "/deploy/batch.sh", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml",
+                           "--runs", "1", "--modes", "full,no-plan", "--out", out},
+                          env, out + ".bad");
+    const auto rc = bad.waitExit(60s);
+    ASSERT_TRUE(rc.has_value());
+    EXPECT_EQ(*rc, 2);
+    EXPECT_NE(slurp(out + ".bad").find("unknown condition 'no-plan'"), std::string::npos) << slurp(out + ".bad");
+  }
+  // stderr too (the batch's notes and progress go there).
+  const std::vector<std::string> args{"-c", "exec /bin/bash \"$0\" \"$@\" 2>&1", RIMP_SOURCE_DIR "/deploy/batch.sh", RIMP_SOURCE_DIR "/deploy/scenarios/single_object.yaml",
+                                      "--runs", "1", "--seed", "3", "--modes", "guide-none", "--out", out};
+  rimp::test::Child first("/bin/bash", args, env, out + ".first");
+  const auto rc = first.waitExit(kRunBudget);
+  ASSERT_TRUE(rc.has_value()) << slurp(out + ".first");
+  ASSERT_EQ(*rc, 0) << slurp(out + ".first");
+  const auto before = nlohmann::json::parse(slurp(out + "/batch.json"));
+  ASSERT_TRUE(before.at("modes").contains("guide-none")) << before.dump();
+  EXPECT_NE(slurp(out + "/guide-none/run-3/rimp-reactive.log").find("guide = none"), std::string::npos);
+  const auto stamp = std::filesystem::last_write_time(out + "/guide-none/run-3/outcome.json");
+  // Without --resume the folder is refused; with it nothing runs again and the table is the same.
+  auto again = args;
+  again.push_back("--resume");
+  rimp::test::Child resumed("/bin/bash", again, env, out + ".resumed");
+  const auto rc2 = resumed.waitExit(60s);
+  ASSERT_TRUE(rc2.has_value()) << slurp(out + ".resumed");
+  EXPECT_EQ(*rc2, 0) << slurp(out + ".resumed");
+  EXPECT_NE(slurp(out + ".resumed").find("1 runs kept"), std::string::npos) << slurp(out + ".resumed");
+  EXPECT_EQ(std::filesystem::last_write_time(out + "/guide-none/run-3/outcome.json"), stamp);
+  const auto after = nlohmann::json::parse(slurp(out + "/batch.json"));
+  EXPECT_EQ(after.at("modes").at("guide-none").at("rows"), before.at("modes").at("guide-none").at("rows"));
+  std::filesystem::remove_all(out);
+}
+
 }  // namespace
 
 namespace {
