@@ -29,7 +29,7 @@ usage() { sed -n '5,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}/usage: /' >&2; e
 die() { echo "batch: $*" >&2; exit 2; }
 
 scenario=""; family=""; hard=0; objects=""
-runs=10; seed=1; out=""; flags=(); compare=0; jobs=1; time_limit=""; guide=""; randomize=""; mode_list=""; resume=0; wall_limit=""
+runs=10; seed=1; out=""; flags=(); compare=0; jobs=1; time_limit=""; guide=""; randomize=""; mode_list=""; resume=0; batch_wall=""
 if [[ $# -ge 1 && "$1" != --* ]]; then
   [[ -f "$1" ]] || { echo "batch: no scenario file '$1'" >&2; usage; }
   scenario=$1; shift; randomize=1
@@ -50,7 +50,7 @@ while [[ $# -gt 0 ]]; do
     --compare) compare=1; shift ;;
     --modes) [[ "${2:-}" =~ ^[a-z_+-]+(,[a-z_+-]+)*$ ]] || die "--modes needs a comma-separated list (e.g. full,no-replan,guide-none)"; mode_list=$2; shift 2 ;;
     --resume) resume=1; shift ;;
-    --wall-limit) [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || die "--wall-limit needs positive whole seconds"; wall_limit=$2; shift 2 ;;
+    --wall-limit) [[ "${2:-}" =~ ^[1-9][0-9]*$ ]] || die "--wall-limit needs positive whole seconds"; batch_wall=$2; shift 2 ;;
     -h|--help) usage ;;
     *) echo "batch: unknown argument '$1'" >&2; usage ;;
   esac
@@ -147,7 +147,7 @@ started_ms=$(( $(date +%s%N) / 1000000 ))
 trap 'for p in "${slot_pid[@]}"; do [[ -n "$p" ]] && kill -TERM "$p" 2>/dev/null; done; wait; echo; echo "batch: interrupted" >&2; exit 4' INT TERM
 progress
 for t in "${tasks[@]}"; do
-  if [[ -n "$wall_limit" ]] && (( $(date +%s%N) / 1000000 - started_ms >= wall_limit * 1000 )); then break; fi
+  if [[ -n "$batch_wall" ]] && (( $(date +%s%N) / 1000000 - started_ms >= batch_wall * 1000 )); then break; fi
   mode=${t%%|*}; i=${t##*|}; s=$(( seed + i )); world=${worlds[$i]}
   args=()
   IFS=+ read -r -a parts <<<"$mode"
@@ -184,8 +184,8 @@ done
 trap - INT TERM
 wall_ms=$(( $(date +%s%N) / 1000000 - started_ms ))
 echo >&2
-if [[ -n "$wall_limit" && $finished -lt $total ]]; then
-  echo "batch: --wall-limit $wall_limit s: $finished of $total runs done, $(( total - finished )) not started; --resume --out $out goes on" >&2
+if [[ -n "$batch_wall" && $finished -lt $total ]]; then
+  echo "batch: --wall-limit $batch_wall s: $finished of $total runs done, $(( total - finished )) not started; --resume --out $out goes on" >&2
 fi
 # Each world's family by its seed (SEED=FAMILY): a resumed or partial batch has gaps.
 labels=(); for (( i=0; i<runs; i++ )); do labels+=("$(( seed + i ))=${world_family[$i]}"); done

@@ -147,7 +147,7 @@ TEST(BatchScript, CompareRunsTheFullSystemAndBothBaselinesOnTheSameSeeds) {
 TEST(BatchScript, ResumeKeepsFinishedRunsAndModesNamesTheConditions) {
   const std::string out = ::testing::TempDir() + "/rimp-batch-resume";
   std::filesystem::remove_all(out);
-  auto env = rimp::test::envFor(70);
+  auto env = rimp::test::envForRun();
   env.push_back("RIMP_BUILD_DIR=" RIMP_BINARY_DIR);
   {
     rimp::test::Child bad("/bin/bash",
