@@ -33,7 +33,7 @@ def main():
             t = [r["sim_time"] for r in ok]
             fails = collections.Counter(r.get("failure", r["outcome"]) for r in rs if r["outcome"] != "accomplished")
             print(f"{fam:<15} {mode:<16} {len(ok):>5}/{len(rs):<6} {sum(r.get('collisions', 0) for r in rs):>5} "
-                  f"{sum(r.get('mismatches', 0) for r in rs):>5} {(sum(t) / len(t)) if t else float('nan'):>8.1f}s "
+                  f"{sum(r.get('mismatches', 0) for r in rs):>5} {(f'{sum(t) / len(t):.1f}s') if t else '-':>9} "
                   f"{rp['i']:>9}/{rp['ii']}/{rp['iii']}/{rp['stall']:<6} {sum(r.get('fix_episodes', 0) for r in rs):>4}  "
                   + "; ".join(f"{n} x {k}" for k, n in fails.most_common()))
     print("\n== the bar: targets 0 collisions, 0 placement mismatches, >= 97 % accomplished, every failure with a reason")
