@@ -1,6 +1,6 @@
 # In-process system tests: the libraries of every process wired together in lockstep.
 if(TARGET rimp_reactive_execution AND TARGET rimp_sim AND TARGET rimp_informative AND TARGET rimp_scenario)
-  add_executable(test_system test_closed_loop.cpp test_executor.cpp)
+  add_executable(test_system test_closed_loop.cpp test_executor.cpp test_fix_mode.cpp)
   target_link_libraries(test_system PRIVATE rimp::reactive_execution rimp::sim rimp::informative rimp::scenario
                         GTest::gtest_main spdlog::spdlog rimp_warnings)
   target_compile_definitions(test_system PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

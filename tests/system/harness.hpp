@@ -59,10 +59,13 @@ class SystemHarness {
       const auto r = sim_.grip(g);
       executor_.onGripperResult(out.gripper->command_id, r.success, r.reason);
     }
-    sim_.setCommand(out.v, out.omega);
+    // Held still: the executor's command is dropped, as if the body were wedged (a scripted stall).
+    sim_.setCommand(hold_ ? 0.0 : out.v, hold_ ? 0.0 : out.omega);
     sim_.step();
     return out;
   }
+  /// While on, the robot does not move whatever the executor commands.
+  void holdStill(bool on) { hold_ = on; }
 
   sim::Simulator& sim() { return sim_; }
   reactive::ActionExecutor& executor() { return executor_; }
@@ -76,6 +79,7 @@ class SystemHarness {
   informative::InformativePlanner planner_;
   informative::PlanResult last_plan_;
   int plans_{0};
+  bool hold_{false};
 };
 
 }  // namespace rimp::test

@@ -249,6 +249,7 @@ class ReactiveProcess {
                      "({}, {:.3f} m from it); reporting it done",
                      a.action_id(), object, a.region(), object, rimp::geometry::toString(b->mean),
                      (b->mean - main.target).norm());
+        executor_.recordTaskRelease(object, a.region());
         publishResult(a, true, msg::FAILURE_NONE, "already at " + a.region() + " (reconciled with the world)");
         return;
       }
@@ -348,6 +349,7 @@ class ReactiveProcess {
         b.localized = e.at("localized").get<bool>();
         b.held = e.at("held").get<bool>();
         b.placed = e.at("placed").get<bool>();
+        b.task_region = e.value("task_region", std::string());
         if (!b.mean.allFinite() || !b.covariance.allFinite()) throw std::invalid_argument("non-finite belief");
         saved.push_back(b);
       }
@@ -368,7 +370,8 @@ class ReactiveProcess {
                          {"covariance", {c(0, 0), c(0, 1), c(1, 0), c(1, 1)}},
                          {"localized", b.localized},
                          {"held", b.held},
-                         {"placed", b.placed}});
+                         {"placed", b.placed},
+                         {"task_region", b.task_region}});
     }
     const std::string tmp = state_file_ + ".tmp";
     {

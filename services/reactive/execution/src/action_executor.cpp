@@ -56,6 +56,9 @@ ActionExecutor::~ActionExecutor() = default;
 const std::vector<ObjectBeliefState>& ActionExecutor::beliefs() const { return tracker_->beliefs(); }
 const ObjectBeliefState* ActionExecutor::belief(int id) const { return tracker_->belief(id); }
 void ActionExecutor::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs) { tracker_->restoreBeliefs(beliefs); }
+void ActionExecutor::recordTaskRelease(int object, const std::string& region) {
+  tracker_->setTaskRegion(object, region);
+}
 const ExecutorStatus& ActionExecutor::status() const { return ctx_->status; }
 
 plan::PlanningMap ActionExecutor::planningMap(int except_object) const {
@@ -158,6 +161,12 @@ void ActionExecutor::runAgenda(const StepInput& in, StepOutput& out) {
 
 void ActionExecutor::finish(StepOutput& out, bool ok, FailureReason reason, const std::string& message) {
   out.outcome = ActionOutcome{current_->action.id, ok, reason, message};
+  // The placement record (what Fix mode must not undo, and must restore when it does): a task
+  // release puts the object in its region, a task grasp takes it out. A release without a region
+  // is a set-down step of the reactive layer's own (rimp-reactive's reconciliation), not the task's.
+  const Action& a = current_->action;
+  if (ok && a.kind == ActionKind::Release && !a.region.empty()) tracker_->setTaskRegion(a.object, a.region);
+  if (ok && a.kind == ActionKind::Grasp) tracker_->setTaskRegion(a.object, "");
   if (ok) {
     spdlog::info("reactive: action {} succeeded", current_->action.id);
   } else {

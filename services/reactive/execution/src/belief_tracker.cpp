@@ -34,6 +34,11 @@ const ObjectBeliefState* BeliefTracker::belief(int id) const {
   return nullptr;
 }
 
+void BeliefTracker::setTaskRegion(int id, const std::string& region) {
+  for (auto& b : beliefs_)
+    if (b.id == id) b.task_region = region;
+}
+
 void BeliefTracker::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs) {
   for (const auto& r : beliefs)
     for (auto& b : beliefs_) {

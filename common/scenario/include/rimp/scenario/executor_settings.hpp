@@ -60,6 +60,7 @@ struct ExecutorSettings {
   // Fix mode (DisassembleObject).
   double blocker_release_margin{0.15}; ///< an object this close (beyond the two radii) to the release target blocks it [m]
   double blocker_stall_gap{0.5};       ///< a stalled carried body blames the nearest object within this gap [m]
+  double release_spot_step{0.1};       ///< another release spot in the region, when the task put an object on the target: grid step [m]
   double fix_clearance{0.2};           ///< extra clearance of a drop point x** [m]
   double drop_ring_min{1.0};           ///< x** candidates on rings around the blocker from this radius [m]
   double drop_ring_max{4.0};           ///< ... to this radius [m]

@@ -25,21 +25,28 @@ void CarryReleaseBehaviour::start(ExecutionContext& ctx, const StepInput& in) {
 
 bool CarryReleaseBehaviour::waitingForPeer() const {
   if (fix_) return fix_->waitingForPeer();
+  if (put_back_) return put_back_->waitingForPeer();
   return phase_ == Phase::WaitGrip && !gripper_answer_;
 }
 
 const std::vector<plan::PlannedWaypoint>& CarryReleaseBehaviour::waypoints() const {
+  if (put_back_) return put_back_->waypoints();
   return fix_ ? fix_->waypoints() : Behaviour::waypoints();
 }
 
 void CarryReleaseBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id,
                                    const plan::PlanResult& plan) {
   if (fix_) fix_->onPlan(ctx, request_id, plan);
+  if (put_back_) put_back_->onPlan(ctx, request_id, plan);
 }
 
 void CarryReleaseBehaviour::onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {
   if (fix_) {
     fix_->onGripper(command_id, accepted, reason);
+    return;
+  }
+  if (put_back_) {
+    put_back_->onGripper(command_id, accepted, reason);
     return;
   }
   if (phase_ != Phase::WaitGrip || gripper_id_ != command_id) return;
@@ -79,9 +86,41 @@ BehaviourState CarryReleaseBehaviour::step(ExecutionContext& ctx, const StepInpu
       }
       out.v = 0.0;
       out.omega = 0.0;
-      return BehaviourState::Succeeded;
+      if (displaced_.empty()) return BehaviourState::Succeeded;
+      phase_ = Phase::PutBack;
+      return BehaviourState::Again;
+    case Phase::PutBack: return putBack(ctx, in, out);
   }
   return BehaviourState::Running;
+}
+
+BehaviourState CarryReleaseBehaviour::putBack(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
+  // Object i is released where the task wants it; now every object the task had placed and Fix
+  // mode moved goes back where the task had released it (issue 10, problem 3), so that this
+  // release does not undo an earlier one. Its belief follows the gripper as in any carry, and its
+  // record (task_region) never changed: it is back in that region when this ends.
+  while (!displaced_.empty() || put_back_) {
+    if (!put_back_) {
+      const auto [j, home] = displaced_.front();
+      spdlog::info("reactive: putting object {} back at {} (Fix mode moved it out of region {})", j,
+                   geometry::toString(home), ctx.belief(j) != nullptr ? ctx.belief(j)->task_region : "?");
+      put_back_ = DisassembleBehaviour::putBack(j, home);
+      ctx.plans = 0;  // the grasp of the way back has its own budget of plans
+    }
+    const BehaviourState s = put_back_->tick(ctx, in, out);
+    if (s == BehaviourState::Running) return s;
+    if (s == BehaviourState::Again) continue;
+    if (s == BehaviourState::Failed) {
+      // Object i is released: the action did what it was asked. The object left out of its
+      // region is reported (and the run summary's placement check counts it).
+      spdlog::warn("reactive: ReleaseObject({}) done, but {}", object_, put_back_->result().message);
+    }
+    put_back_.reset();
+    displaced_.erase(displaced_.begin());
+  }
+  out.v = 0.0;
+  out.omega = 0.0;
+  return BehaviourState::Succeeded;
 }
 
 BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
@@ -109,7 +148,28 @@ BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInp
       {xc, target, r + b.radius + P.carry_path_margin, carried + P.carry_path_margin, carried, object_, in.time});
   const bool stalled = ctx.drive(in, out, a.target, b.radius, a.remaining, *progress_);
   if (release_goal_) {
-    if (const auto j = blockerOf(ctx, object_, target, centre, stalled)) {
+    auto j = blockerOf(ctx, object_, target, centre, stalled);
+    if (j && settled(*ctx.belief(*j)) && occupiesTarget(ctx, object_, *j, target)) {
+      // The task put j on this target (overlapping regions, or two objects for one region):
+      // another free spot of the region is a choice that leaves j alone.
+      if (const auto spot = freeSpotInRegion(ctx, object_, target, centre)) {
+        spdlog::info("reactive: object {} stands where the task put it, on the release target {} of {}; releasing "
+                     "at {} in the same region instead",
+                     *j, geometry::toString(target), object_, geometry::toString(*spot));
+        target_ = *spot;
+        guide_->reset();
+        out.v = 0.0;
+        out.omega = 0.0;
+        return BehaviourState::Running;
+      }
+      // Moving j off the target and back would put it where i goes: the two releases exclude
+      // each other here, which the symbolic controller has to hear about.
+      return fail(FailureReason::Blocked, "object " + std::to_string(*j) + " stands on the release target " +
+                                              geometry::toString(target) + " where the task put it (" +
+                                              ctx.belief(*j)->task_region + "), and that region has no other "
+                                              "free spot for object " + std::to_string(object_));
+    }
+    if (j) {
       // Fix mode: DisassembleObject(j, x**), then resume the release.
       if (ctx.status.fix_episodes >= ctx.knowledge.controller.max_fix_episodes)
         return fail(FailureReason::Blocked, "object " + std::to_string(*j) + " blocks the release of " +
@@ -122,6 +182,16 @@ BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInp
       ++ctx.status.fix_episodes;
       spdlog::info("reactive: Fix mode: object {} blocks ReleaseObject({}); DisassembleObject({}, {})", *j, object_,
                    *j, geometry::toString(*drop));
+      const ObjectBeliefState& bj = *ctx.belief(*j);
+      bool known = false;
+      for (const auto& d : displaced_) known = known || d.first == *j;
+      if (settled(bj) && !known) {
+        // No other object blocks: j has to move although the task put it in its region; it goes
+        // back there once i is released (the first position only, if Fix mode takes it twice).
+        spdlog::info("reactive: object {} was placed in {} by the task; it will be put back at {}", *j,
+                     bj.task_region, geometry::toString(bj.mean));
+        displaced_.emplace_back(*j, bj.mean);
+      }
       fix_ = std::make_unique<DisassembleBehaviour>(object_, *j, *drop);
       guide_->reset();  // resumed later from elsewhere
       out.v = 0.0;

@@ -16,28 +16,91 @@ Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
 
 }  // namespace
 
+bool settled(const ObjectBeliefState& b) { return !b.held && !b.task_region.empty(); }
+
+bool occupiesTarget(const ExecutionContext& ctx, int carried, int object, const Vec2& goal) {
+  const ObjectBeliefState* c = ctx.belief(carried);
+  const ObjectBeliefState* b = ctx.belief(object);
+  if (b == nullptr || b->held || object == carried) return false;
+  const double rho = c != nullptr ? c->radius : 0.0;
+  return (b->mean - goal).norm() < rho + b->radius + ctx.params.blocker_release_margin;
+}
+
 std::optional<int> blockerOf(const ExecutionContext& ctx, int carried, const Vec2& goal, const Vec2& carried_centre,
                              bool stalled) {
   const ObjectBeliefState* c = ctx.belief(carried);
   const double rho = c != nullptr ? c->radius : 0.0;
   // (reconstruction) Another object occupies the release spot...
+  std::optional<int> settled_occupant;
   for (const auto& b : ctx.beliefs()) {
-    if (b.id == carried || b.held) continue;
-    if ((b.mean - goal).norm() < rho + b.radius + ctx.params.blocker_release_margin) return b.id;
+    if (!occupiesTarget(ctx, carried, b.id, goal)) continue;
+    if (!settled(b)) return b.id;
+    if (!settled_occupant) settled_occupant = b.id;
   }
+  if (settled_occupant) return settled_occupant;
   if (!stalled) return std::nullopt;
-  // ...or the carried body stalled next to one.
-  std::optional<int> nearest;
-  double nearest_gap = ctx.params.blocker_stall_gap;
+  // ...or the carried body stalled next to one. The nearest within the gap is blamed, except
+  // that an object the task already put in its region is blamed only when no other one is near:
+  // moving it undoes the task (in a cyclic swap the carried body passes the goals filled
+  // before), while the others can go anywhere.
+  std::optional<int> nearest[2];  // [0] not settled, [1] settled
+  double nearest_gap[2] = {ctx.params.blocker_stall_gap, ctx.params.blocker_stall_gap};
   for (const auto& b : ctx.beliefs()) {
     if (b.id == carried || b.held) continue;
     const double gap = (b.mean - carried_centre).norm() - rho - b.radius;
-    if (gap < nearest_gap) {
-      nearest_gap = gap;
-      nearest = b.id;
+    const int k = settled(b) ? 1 : 0;
+    if (gap < nearest_gap[k]) {
+      nearest_gap[k] = gap;
+      nearest[k] = b.id;
     }
   }
-  return nearest;
+  return nearest[0] ? nearest[0] : nearest[1];
+}
+
+std::optional<Vec2> freeSpotInRegion(const ExecutionContext& ctx, int carried, const Vec2& goal,
+                                     const Vec2& carried_centre) {
+  const ObjectBeliefState* c = ctx.belief(carried);
+  if (c == nullptr) return std::nullopt;
+  const auto& P = ctx.params;
+  // The region of the release: the one holding the target (its centroid), the nearest centroid
+  // when regions overlap.
+  const scenario::Region* region = nullptr;
+  double region_d = kInf;
+  for (const auto& g : ctx.knowledge.regions) {
+    if (geometry::signedDistance(g.polygon, goal) > 0.0) continue;
+    const double d = (g.centroid() - goal).norm();
+    if (d < region_d) {
+      region_d = d;
+      region = &g;
+    }
+  }
+  if (region == nullptr) return std::nullopt;
+  const auto reach = ctx.map.search(carried_centre, ctx.controller.carriedBodyRadius(c->radius) + P.carry_path_margin,
+                                    carried, ctx.beliefs());
+  Vec2 lo = region->polygon.front(), hi = lo;
+  for (const auto& v : region->polygon) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  std::optional<Vec2> best;
+  double best_d = kInf;
+  for (double x = lo.x(); x <= hi.x() + 1e-9; x += P.release_spot_step) {
+    for (double y = lo.y(); y <= hi.y() + 1e-9; y += P.release_spot_step) {
+      const Vec2 p(x, y);
+      if (geometry::signedDistance(region->polygon, p) > 0.0) continue;  // the placement check: centre inside
+      bool clear = true;
+      for (const auto& b : ctx.beliefs())
+        if (occupiesTarget(ctx, carried, b.id, p)) clear = false;
+      if (!clear || !ctx.freeForDisk(p, c->radius + P.fix_clearance, carried)) continue;
+      if (!std::isfinite(reach.distanceAt(p))) continue;
+      const double d = (p - goal).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = p;
+      }
+    }
+  }
+  return best;
 }
 
 std::optional<Vec2> dropPoint(const ExecutionContext& ctx, int object, const Vec2& robot, const Vec2& goal) {
@@ -99,7 +162,17 @@ DisassembleBehaviour::DisassembleBehaviour(int carried, int blocker, const Vec2&
   agenda_.push_back(std::make_unique<GraspBehaviour>(carried, PlanReason::FixMode));
 }
 
+std::unique_ptr<DisassembleBehaviour> DisassembleBehaviour::putBack(int object, const Vec2& home) {
+  std::unique_ptr<DisassembleBehaviour> d(new DisassembleBehaviour());
+  d->blocker_ = object;
+  d->drop_ = home;
+  d->agenda_.push_back(std::make_unique<GraspBehaviour>(object, PlanReason::FixMode));
+  d->agenda_.push_back(std::make_unique<CarryReleaseBehaviour>(object, home, false));
+  return d;
+}
+
 std::string DisassembleBehaviour::name() const {
+  if (carried_ == 0) return "put back " + std::to_string(blocker_) + " at " + geometry::toString(drop_);
   return "DisassembleObject(" + std::to_string(blocker_) + ", " + geometry::toString(drop_) + ")";
 }
 
@@ -122,6 +195,7 @@ void DisassembleBehaviour::onGripper(std::uint64_t command_id, bool accepted, co
 
 BehaviourState DisassembleBehaviour::step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
   if (agenda_.empty()) {
+    if (restoring_ && carried_ == 0) return fail(restoring_->first, restoring_->second + "; set down instead");
     if (restoring_)
       return fail(restoring_->first,
                   restoring_->second + "; object " + std::to_string(carried_) + " is in the gripper again");
@@ -147,6 +221,21 @@ BehaviourState DisassembleBehaviour::subFailed(ExecutionContext& ctx, const Step
   // gripper, or its fallback (another release of i) cannot even start. So a failed sub-step first
   // sets down whatever blocker is held, grasps i again where it was put (its position is
   // remembered, paper Remark 1), and only then reports the release blocked.
+  if (carried_ == 0) {  // a put-back: leave the gripper empty, as the finished release did
+    if (!restoring_ && in.held_object != 0) {
+      spdlog::warn("reactive: putting object {} back failed ({}: {}); setting it down here", blocker_,
+                   toString(r.reason), r.message);
+      restoring_ = std::make_pair(r.reason, "putting object " + std::to_string(blocker_) + " back failed (" +
+                                                r.message + ")");
+      agenda_.clear();
+      agenda_.push_back(CarryReleaseBehaviour::setDown(in.held_object));
+      out.v = 0.0;
+      out.omega = 0.0;
+      return BehaviourState::Running;
+    }
+    return fail(r.reason, restoring_ ? restoring_->second + "; then setting it down failed: " + r.message
+                                     : "putting object " + std::to_string(blocker_) + " back failed: " + r.message);
+  }
   if (!restoring_ && in.held_object != carried_ && ctx.belief(carried_) != nullptr) {
     spdlog::warn("reactive: Fix mode failed ({}: {}); taking object {} again before reporting it", toString(r.reason),
                  r.message, carried_);

@@ -61,6 +61,9 @@ class ActionExecutor {
   const ObjectBeliefState* belief(int id) const;
   /// Replaces the beliefs of the objects listed (a restarted rimp-reactive resuming its run).
   void restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs);
+  /// A task release of `object` in `region` done without an action (the object already stood
+  /// at the target): recorded as if the release had run, so Fix mode leaves it there.
+  void recordTaskRelease(int object, const std::string& region);
   /// The map as the planner should see it: known + recognized polygons, sensed obstacles
   /// (disks) and the movable objects other than `except_object` (disks at their means).
   plan::PlanningMap planningMap(int except_object) const;

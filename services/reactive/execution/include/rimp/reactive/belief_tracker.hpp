@@ -6,6 +6,7 @@
 #include "rimp/reactive/execution_types.hpp"
 #include "rimp/scenario/scenario.hpp"
 
+#include <string>
 #include <vector>
 
 namespace rimp::reactive {
@@ -19,6 +20,10 @@ struct ObjectBeliefState {
   bool localized{false};  ///< det covariance <= eps
   bool held{false};
   bool placed{false};     ///< released by the robot: position remembered (paper Remark 1)
+  /// The region the task's last ReleaseObject put it in, empty when none (never released by a
+  /// task action, or grasped by one since). Fix mode's own releases leave it alone: an object
+  /// with a task region stands where the task wants it, and Fix mode avoids moving it.
+  std::string task_region;
 };
 
 class BeliefTracker {
@@ -32,6 +37,8 @@ class BeliefTracker {
 
   const std::vector<ObjectBeliefState>& beliefs() const { return beliefs_; }
   const ObjectBeliefState* belief(int id) const;
+  /// Records the task's release of `id` in `region` (empty: a task grasp took it out again).
+  void setTaskRegion(int id, const std::string& region);
   /// Replaces the beliefs (a restarted process resuming); objects not listed keep theirs.
   void restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs);
 

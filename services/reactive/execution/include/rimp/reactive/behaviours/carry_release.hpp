@@ -12,12 +12,13 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace rimp::reactive {
 
 class CarryReleaseBehaviour final : public Behaviour {
  public:
-  enum class Phase { Carry, Release, WaitGrip, BackOff };
+  enum class Phase { Carry, Release, WaitGrip, BackOff, PutBack };
 
   /// target: where the carried object's centre goes (none: set down here). release_goal: the
   /// action's own region (Fix-mode checks apply).
@@ -35,15 +36,24 @@ class CarryReleaseBehaviour final : public Behaviour {
   void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
   bool waitingForPeer() const override;
   const std::vector<plan::PlannedWaypoint>& waypoints() const override;
+  /// Where the carried object's centre goes now (another spot of the region when the task had
+  /// put an object on the first one).
+  const std::optional<Vec2>& target() const { return target_; }
+  /// Objects the task had placed that Fix mode moved during this release, with where they were:
+  /// put back once the release is done.
+  const std::vector<std::pair<int, Vec2>>& displaced() const { return displaced_; }
 
  private:
   BehaviourState carry(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
+  BehaviourState putBack(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
 
   int object_;
   std::optional<Vec2> target_;
   bool release_goal_;
   Phase phase_;
   std::unique_ptr<Behaviour> fix_;  // DisassembleObject running inside this release
+  std::vector<std::pair<int, Vec2>> displaced_;
+  std::unique_ptr<Behaviour> put_back_;  // Phase::PutBack: the way back of displaced_.front()
   std::unique_ptr<GlobalGuide> guide_;
   std::optional<ProgressChecker> progress_;
   std::uint64_t gripper_id_{0};

@@ -14,10 +14,26 @@
 
 namespace rimp::reactive {
 
+/// Whether the object stands where the task's last ReleaseObject put it (and no one holds it).
+/// Moving it undoes part of the task, so Fix mode takes it only when nothing else will do, and
+/// puts it back (issue 10, problem 3).
+bool settled(const ObjectBeliefState& b);
+
 /// The object that blocks releasing `carried` at `goal`: one occupying the release spot, or,
-/// when the carried body stalled, the nearest one within params.blocker_stall_gap of it.
+/// when the carried body stalled, the nearest one within params.blocker_stall_gap of it. An
+/// object the task has not placed is preferred to a settled() one at any distance.
 std::optional<int> blockerOf(const ExecutionContext& ctx, int carried, const Vec2& goal, const Vec2& carried_centre,
                              bool stalled);
+
+/// Whether `object` occupies the release spot of `carried` at `goal` (the first test of blockerOf).
+bool occupiesTarget(const ExecutionContext& ctx, int carried, int object, const Vec2& goal);
+
+/// Another release spot for `carried` in the task region that holds `goal` (the region's centre
+/// inside it, on a grid of params.release_spot_step): clear of every object as blockerOf
+/// counts it, free for the object's disk plus params.fix_clearance, reachable by the carried
+/// body from `carried_centre`; the nearest to `goal`. None when the region has no such spot.
+std::optional<Vec2> freeSpotInRegion(const ExecutionContext& ctx, int carried, const Vec2& goal,
+                                     const Vec2& carried_centre);
 
 /// x** for `object`: candidates on rings around it, reachable while carrying it, away from the
 /// way the blocked release takes to `goal` (more than 2 (r + rho_max) + rho from a path computed
@@ -29,6 +45,10 @@ class DisassembleBehaviour final : public Behaviour {
  public:
   /// carried: i (set down, then grasped again); blocker: j; drop: x**.
   DisassembleBehaviour(int carried, int blocker, const Vec2& drop);
+  /// The way back for a settled() blocker Fix mode moved: grasp it where x** left it, carry it to
+  /// `home` (where the task had released it) and release it there. Runs with the gripper empty,
+  /// after the blocked release is done; a failure sets down what is held before reporting.
+  static std::unique_ptr<DisassembleBehaviour> putBack(int object, const Vec2& home);
   std::string name() const override;
   int object() const override { return blocker_; }
   BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
@@ -40,8 +60,10 @@ class DisassembleBehaviour final : public Behaviour {
  private:
   BehaviourState subFailed(ExecutionContext& ctx, const StepInput& in, StepOutput& out, const BehaviourResult& r);
 
-  int carried_;
-  int blocker_;
+  DisassembleBehaviour() = default;
+
+  int carried_{0};  // 0: a put-back (nothing to take again)
+  int blocker_{0};
   Vec2 drop_;
   std::deque<std::unique_ptr<Behaviour>> agenda_;
   // Set once a sub-step failed: the failure to report after i is in the gripper again.
