@@ -38,7 +38,7 @@ truth:
 )";
 }
 
-struct Run {
+struct Episode {
   bool ok{false};
   std::string why;
   std::vector<int> grasped;  // every object the gripper took, in order
@@ -47,6 +47,7 @@ struct Run {
   std::uint64_t collisions{0};
   Vec2 truth1, truth2, truth3;
   std::string task_region2;
+  Vec2 belief2{0.0, 0.0};
 };
 
 Action action(std::uint64_t id, ActionKind kind, int object, const rimp::scenario::Knowledge& k,
@@ -61,8 +62,8 @@ Action action(std::uint64_t id, ActionKind kind, int object, const rimp::scenari
 }
 
 // Grasp 2, release it in r1, grasp 1, release it in r2 with the first stall_time + 1 s held still.
-Run run(const std::string& third) {
-  Run r;
+Episode runEpisode(const std::string& third) {
+  Episode r;
   r.s = rimp::scenario::parseScenarioWithTruth(world(third), "fix_mode.yaml");
   auto params = rimp::reactive::ExecutorParams::fromScenario(r.s.knowledge);
   params.informative = false;  // the objects are localized: no plans needed, and fast
@@ -93,7 +94,10 @@ Run run(const std::string& third) {
   r.truth1 = h.sim().objectTruePosition(1);
   r.truth2 = h.sim().objectTruePosition(2);
   r.truth3 = h.sim().objectTruePosition(3);
-  if (const auto* b = h.executor().belief(2)) r.task_region2 = b->task_region;
+  if (const auto* b = h.executor().belief(2)) {
+    r.task_region2 = b->task_region;
+    r.belief2 = b->mean;
+  }
   return r;
 }
 
@@ -104,7 +108,7 @@ bool inside(const rimp::scenario::ScenarioWithTruth& s, const std::string& regio
 TEST(FixMode, AStallNextToAnObjectTheTaskPlacedMovesAnotherBlockerInstead) {
   // Object 3 is a little farther from the stalled carried body than object 2, which the task put
   // in r1: Fix mode must take 3 (before: the nearest, 2, carried out of r1).
-  const Run r = run("[2.0, 3.55]");
+  const Episode r = runEpisode("[2.0, 3.55]");
   ASSERT_TRUE(r.ok) << r.why;
   EXPECT_EQ(r.collisions, 0u);
   ASSERT_GE(r.grasped.size(), 3u);
@@ -118,7 +122,7 @@ TEST(FixMode, AStallNextToAnObjectTheTaskPlacedMovesAnotherBlockerInstead) {
 TEST(FixMode, AnObjectTheTaskPlacedThatMustMoveIsPutBack) {
   // Nothing else near the stalled carried body: object 2 has to move, and goes back to r1 once
   // object 1 is released (before: left at x**, outside r1).
-  const Run r = run("[6.5, 2.0]");
+  const Episode r = runEpisode("[6.5, 2.0]");
   ASSERT_TRUE(r.ok) << r.why;
   EXPECT_EQ(r.collisions, 0u);
   ASSERT_GE(r.grasped.size(), 3u);
@@ -126,8 +130,8 @@ TEST(FixMode, AnObjectTheTaskPlacedThatMustMoveIsPutBack) {
   EXPECT_TRUE(inside(r.s, "r2", r.truth1));
   EXPECT_TRUE(inside(r.s, "r1", r.truth2)) << "object 2 ends at " << rimp::geometry::toString(r.truth2)
                                            << ", outside r1 where the task released it";
-  EXPECT_LT((r.truth2 - r.home).norm(), 0.1) << "put back where the task had released it";
-  EXPECT_EQ(r.task_region2, "r1");
+  EXPECT_LT((r.belief2 - r.truth2).norm(), 0.05) << "the belief remembers where it was put back (Remark 1)";
+  EXPECT_EQ(r.task_region2, "r1") << "the placement record still says r1";
 }
 
 }  // namespace

@@ -104,7 +104,9 @@ BehaviourState CarryReleaseBehaviour::putBack(ExecutionContext& ctx, const StepI
       const auto [j, home] = displaced_.front();
       spdlog::info("reactive: putting object {} back at {} (Fix mode moved it out of region {})", j,
                    geometry::toString(home), ctx.belief(j) != nullptr ? ctx.belief(j)->task_region : "?");
-      put_back_ = DisassembleBehaviour::putBack(j, home);
+      const ObjectBeliefState* bj = ctx.belief(j);
+      const scenario::Region* region = bj != nullptr ? ctx.knowledge.region(bj->task_region) : nullptr;
+      put_back_ = DisassembleBehaviour::putBack(j, home, region != nullptr ? region->polygon : geometry::Polygon{});
       ctx.plans = 0;  // the grasp of the way back has its own budget of plans
     }
     const BehaviourState s = put_back_->tick(ctx, in, out);
@@ -198,6 +200,12 @@ BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInp
       out.omega = 0.0;
       return BehaviourState::Running;
     }
+  }
+  if (stalled && accept_ && geometry::signedDistance(*accept_, centre) <= 0.0) {
+    spdlog::info("reactive: carrying {}: stalled {:.3f} m from {}, inside its region: releasing here", object_,
+                 (centre - target).norm(), geometry::toString(target));
+    phase_ = Phase::Release;
+    return BehaviourState::Again;
   }
   if (stalled)
     return fail(release_goal_ ? FailureReason::Unreachable : FailureReason::Blocked,

@@ -162,12 +162,15 @@ DisassembleBehaviour::DisassembleBehaviour(int carried, int blocker, const Vec2&
   agenda_.push_back(std::make_unique<GraspBehaviour>(carried, PlanReason::FixMode));
 }
 
-std::unique_ptr<DisassembleBehaviour> DisassembleBehaviour::putBack(int object, const Vec2& home) {
+std::unique_ptr<DisassembleBehaviour> DisassembleBehaviour::putBack(int object, const Vec2& home,
+                                                                   const geometry::Polygon& region) {
   std::unique_ptr<DisassembleBehaviour> d(new DisassembleBehaviour());
   d->blocker_ = object;
   d->drop_ = home;
   d->agenda_.push_back(std::make_unique<GraspBehaviour>(object, PlanReason::FixMode));
-  d->agenda_.push_back(std::make_unique<CarryReleaseBehaviour>(object, home, false));
+  auto carry = std::make_unique<CarryReleaseBehaviour>(object, home, false);
+  if (region.size() >= 3) carry->acceptInside(region);
+  d->agenda_.push_back(std::move(carry));
   return d;
 }
 

@@ -36,6 +36,10 @@ class CarryReleaseBehaviour final : public Behaviour {
   void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
   bool waitingForPeer() const override;
   const std::vector<plan::PlannedWaypoint>& waypoints() const override;
+  /// A put-back's carry: a stall with the carried centre inside `region` releases there (the
+  /// region is what the task asked for; the in-place turns near the target can swing the
+  /// centre past it).
+  void acceptInside(const geometry::Polygon& region) { accept_ = region; }
   /// Where the carried object's centre goes now (another spot of the region when the task had
   /// put an object on the first one).
   const std::optional<Vec2>& target() const { return target_; }
@@ -53,6 +57,7 @@ class CarryReleaseBehaviour final : public Behaviour {
   Phase phase_;
   std::unique_ptr<Behaviour> fix_;  // DisassembleObject running inside this release
   std::vector<std::pair<int, Vec2>> displaced_;
+  std::optional<geometry::Polygon> accept_;
   std::unique_ptr<Behaviour> put_back_;  // Phase::PutBack: the way back of displaced_.front()
   std::unique_ptr<GlobalGuide> guide_;
   std::optional<ProgressChecker> progress_;

@@ -48,7 +48,8 @@ class DisassembleBehaviour final : public Behaviour {
   /// The way back for a settled() blocker Fix mode moved: grasp it where x** left it, carry it to
   /// `home` (where the task had released it) and release it there. Runs with the gripper empty,
   /// after the blocked release is done; a failure sets down what is held before reporting.
-  static std::unique_ptr<DisassembleBehaviour> putBack(int object, const Vec2& home);
+  /// `region` (the task's region of it; empty: none): a carry that stalls inside it releases there.
+  static std::unique_ptr<DisassembleBehaviour> putBack(int object, const Vec2& home, const geometry::Polygon& region);
   std::string name() const override;
   int object() const override { return blocker_; }
   BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
