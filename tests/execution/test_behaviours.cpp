@@ -359,6 +359,11 @@ TEST(RecoveryLadder, NoBackOffIntoWhatTheMapKnowsBehind) {
   // The known wall (x 5 .. 5.4) lies 0.35 m behind a robot at x = 5.75 facing east.
   EXPECT_FALSE(roomBehind(p.ctx, Pose2{{5.75, 3.0}, 0.0}, p.params.recovery_distance, 1));
   EXPECT_TRUE(roomBehind(p.ctx, Pose2{{5.75, 3.0}, M_PI}, p.params.recovery_distance, 1));
+}
+
+}  // namespace
+
+namespace {
 
 // Ticks once, going on through instant transitions.
 BehaviourState tickAll(GraspBehaviour& g, ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
