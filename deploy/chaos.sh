@@ -12,16 +12,19 @@
 #
 # usage: deploy/chaos.sh [--short] [--kills K] [--seed N] [--scenarios "single_object rotation"]
 #                        [--processes "rimp-sim rimp-informative rimp-reactive rimp-symbolic"]
-#                        [--modes "lockstep realtime"] [--out DIR]
+#                        [--modes "lockstep realtime"] [--jobs J] [--out DIR]
 #   --short   one kill per process, single_object, lockstep (what ctest runs)
+#   --jobs J  J disturbed runs at a time (default 1; each on a DDS domain of its own); a real-time
+#             rotation run takes about 8 minutes of wall time, so the full real-time half wants J > 1
 # Prints, per mode and process: runs, accomplished, passed, the extra sim time against the
-# undisturbed run. Exit 0 when every run passed, 1 otherwise, 2 bad usage.
+# undisturbed run, and (real time) how long the robot moved on after its controller was killed.
+# Exit 0 when every run passed, 1 otherwise, 2 bad usage.
 set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 
-usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-kills=5; seed=1; scenarios="single_object rotation"; modes="lockstep realtime"; out=""
+usage() { sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+kills=5; seed=1; scenarios="single_object rotation"; modes="lockstep realtime"; out=""; jobs=1
 processes="rimp-sim rimp-informative rimp-reactive rimp-symbolic"
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -32,6 +35,7 @@ while [[ $# -gt 0 ]]; do
     --processes) [[ $# -ge 2 ]] || usage; processes=$2; shift 2 ;;
     --modes) [[ $# -ge 2 ]] || usage; modes=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
+    --jobs) [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] || { echo "chaos: --jobs needs a positive integer" >&2; exit 2; }; jobs=$2; shift 2 ;;
     -h|--help) usage ;;
     *) echo "chaos: unknown argument '$1'" >&2; usage ;;
   esac
@@ -65,6 +69,61 @@ checkpoint_step() {
 # Wall time [s since the epoch] of a spdlog line "[YYYY-mm-dd HH:MM:SS.mmm] ...".
 log_time() { date -d "$(sed 's/^\[\([^]]*\)\].*/\1/' <<<"$1")" +%s.%N 2>/dev/null; }
 
+# One disturbed run: runs the scenario with --respawn, kills $proc at sim step $ks, judges the
+# run; prints its line and writes its report row to $dir.row.
+disturbed_run() {
+  local mode=$1 scenario=$2 proc=$3 ks=$4 kt=$5 dt=$6 rt=$7
+  local dir runpid start killed kill_ns step rc why collisions events sim_time extra moved line t accomplished passed at bound
+  dir="$out/$mode-$scenario-$proc-t$kt"
+  bound=$(( 4 * ${base_wall[$mode-$scenario]} + 120 ))  # wall seconds: past it, a hang
+  "$top/deploy/run.sh" "$top/deploy/scenarios/$scenario.yaml" $rt --respawn 1 --out "$dir" >"$dir.log" 2>&1 &
+  runpid=$!
+  start=$(date +%s); killed=""; kill_ns=""
+  while kill -0 "$runpid" 2>/dev/null; do
+    if [[ -z "$killed" ]]; then
+      checkpoint_step "$dir/sim_checkpoint.json"
+      if [[ -n "$step" && "$step" -ge "$ks" && -f "$dir/pids/$proc" ]]; then
+        kill_ns=$(date +%s.%N); kill -KILL "$(<"$dir/pids/$proc")" 2>/dev/null && killed=$step
+      fi
+    fi
+    if (( $(date +%s) - start > bound )); then
+      echo "chaos: $dir: no end within $bound s of wall time: a hang; stopping it" >&2
+      kill -TERM "$runpid" 2>/dev/null; break
+    fi
+    sleep 0.02
+  done
+  rc=0; wait "$runpid" || rc=$?
+  why=""
+  [[ -n "$killed" ]] || why="never killed (the run ended before sim step $ks)"
+  (( $(date +%s) - start > bound )) && why="${why:+$why; }hang"
+  [[ $rc -eq 0 ]] || why="${why:+$why; }exit $rc ($(tail -1 "$dir.log"))"
+  collisions=$(tr -d ' \n' <"$dir/summary.json" 2>/dev/null | grep -o '"collisions":{"count":[0-9]*' | sed 's/.*://')
+  [[ "${collisions:-x}" == 0 ]] || why="${why:+$why; }collisions ${collisions:-unknown}"
+  events=$(gripper_events "$dir/summary.json" 2>/dev/null)
+  [[ "$events" == "${base_events[$mode-$scenario]}" ]] ||
+    why="${why:+$why; }gripper events [$(tr '\n' ',' <<<"$events")] differ from the undisturbed [$(tr '\n' ',' <<<"${base_events[$mode-$scenario]}")]"
+  sim_time=$(json_number "$dir/summary.json" sim_time)
+  extra=$(awk -v a="${sim_time:-0}" -v b="${base_time[$mode-$scenario]}" 'BEGIN { printf "%.1f", a - b }')
+  moved=""
+  if [[ "$mode" == realtime && "$proc" == rimp-reactive && -n "$kill_ns" ]]; then
+    # The first "the robot stops" of rimp-sim after the kill.
+    while IFS= read -r line; do
+      t=$(log_time "$line") || continue
+      if awk -v t="$t" -v k="$kill_ns" 'BEGIN { exit !(t >= k) }'; then
+        moved=$(awk -v t="$t" -v k="$kill_ns" 'BEGIN { printf "%.2f", t - k }'); break
+      fi
+    done < <(grep 'the robot stops' "$dir/rimp-sim.log")
+    [[ -n "$moved" ]] || why="${why:+$why; }no stop of the robot logged after the kill"
+    [[ -z "$moved" ]] || awk -v m="$moved" 'BEGIN { exit !(m <= 1.0) }' || why="${why:+$why; }the robot moved on for $moved s"
+  fi
+  accomplished=0; [[ $rc -eq 0 ]] && accomplished=1
+  passed=0; [[ -z "$why" ]] && passed=1
+  at=$(awk -v k="${killed:-0}" -v dt="$dt" 'BEGIN { printf "%.1f", k * dt }')
+  echo "chaos: $mode $scenario $proc killed at t=$at s (drawn $kt s): $([[ $passed -eq 1 ]] && echo pass || echo "FAIL: $why")," \
+       "sim time ${sim_time:-?} s (+$extra)${moved:+, robot stopped $moved s after the kill}"
+  echo "$mode $proc $accomplished $passed $extra ${moved:--}" >"$dir.row"
+}
+
 declare -A base_time base_wall base_events
 failures=0
 report=""
@@ -90,59 +149,29 @@ for mode in $modes; do
     mapfile -t kill_steps < <(awk -v s="$seed" -v n="$kills" -v steps="$steps" -v salt="${#scenario}${#mode}" \
       'BEGIN { srand(s * 1000 + salt); for (i = 0; i < n; i++) printf "%d\n", steps * (0.05 + 0.85 * rand()) }')
     dt=$(awk -v t="${base_time[$mode-$scenario]}" -v k="$steps" 'BEGIN { printf "%.6f", t / k }')
+    runs=()
     for proc in $processes; do
       for ks in "${kill_steps[@]}"; do
         kt=$(awk -v k="$ks" -v dt="$dt" 'BEGIN { printf "%.1f", k * dt }')
-        dir="$out/$mode-$scenario-$proc-t$kt"
-        bound=$(( 4 * ${base_wall[$mode-$scenario]} + 120 ))  # wall seconds: past it, a hang
-        "$top/deploy/run.sh" "$top/deploy/scenarios/$scenario.yaml" $rt --respawn 1 --out "$dir" >"$dir.log" 2>&1 &
-        runpid=$!
-        start=$(date +%s); killed=""; kill_ns=""
-        while kill -0 "$runpid" 2>/dev/null; do
-          if [[ -z "$killed" ]]; then
-            checkpoint_step "$dir/sim_checkpoint.json"
-            if [[ -n "$step" && "$step" -ge "$ks" && -f "$dir/pids/$proc" ]]; then
-              kill_ns=$(date +%s.%N); kill -KILL "$(<"$dir/pids/$proc")" 2>/dev/null && killed=$step
-            fi
-          fi
-          if (( $(date +%s) - start > bound )); then
-            echo "chaos: $dir: no end within $bound s of wall time: a hang; stopping it" >&2
-            kill -TERM "$runpid" 2>/dev/null; break
-          fi
-          sleep 0.02
-        done
-        rc=0; wait "$runpid" || rc=$?
-        why=""
-        [[ -n "$killed" ]] || why="never killed (the run ended before sim step $ks)"
-        (( $(date +%s) - start > bound )) && why="${why:+$why; }hang"
-        [[ $rc -eq 0 ]] || why="${why:+$why; }exit $rc ($(tail -1 "$dir.log"))"
-        collisions=$(tr -d ' \n' <"$dir/summary.json" 2>/dev/null | grep -o '"collisions":{"count":[0-9]*' | sed 's/.*://')
-        [[ "${collisions:-x}" == 0 ]] || why="${why:+$why; }collisions ${collisions:-unknown}"
-        events=$(gripper_events "$dir/summary.json" 2>/dev/null)
-        [[ "$events" == "${base_events[$mode-$scenario]}" ]] ||
-          why="${why:+$why; }gripper events [$(tr '\n' ',' <<<"$events")] differ from the undisturbed [$(tr '\n' ',' <<<"${base_events[$mode-$scenario]}")]"
-        sim_time=$(json_number "$dir/summary.json" sim_time)
-        extra=$(awk -v a="${sim_time:-0}" -v b="${base_time[$mode-$scenario]}" 'BEGIN { printf "%.1f", a - b }')
-        moved=""
-        if [[ "$mode" == realtime && "$proc" == rimp-reactive && -n "$kill_ns" ]]; then
-          # The first "the robot stops" of rimp-sim after the kill.
-          while IFS= read -r line; do
-            t=$(log_time "$line") || continue
-            if awk -v t="$t" -v k="$kill_ns" 'BEGIN { exit !(t >= k) }'; then
-              moved=$(awk -v t="$t" -v k="$kill_ns" 'BEGIN { printf "%.2f", t - k }'); break
-            fi
-          done < <(grep 'the robot stops' "$dir/rimp-sim.log")
-          [[ -n "$moved" ]] || why="${why:+$why; }no stop of the robot logged after the kill"
-          [[ -z "$moved" ]] || awk -v m="$moved" 'BEGIN { exit !(m <= 1.0) }' || why="${why:+$why; }the robot moved on for $moved s"
-        fi
-        accomplished=0; [[ $rc -eq 0 ]] && accomplished=1
-        passed=0; [[ -z "$why" ]] && passed=1
-        [[ $passed -eq 1 ]] || failures=$((failures + 1))
-        at=$(awk -v k="${killed:-0}" -v dt="$dt" 'BEGIN { printf "%.1f", k * dt }')
-        echo "chaos: $mode $scenario $proc killed at t=$at s (drawn $kt s): $([[ $passed -eq 1 ]] && echo pass || echo "FAIL: $why")," \
-             "sim time ${sim_time:-?} s (+$extra)${moved:+, robot stopped $moved s after the kill}"
-        report+="$mode $proc $accomplished $passed $extra ${moved:--}"$'\n'
+        runs+=("$proc $ks $kt")
       done
+    done
+    # J at a time; each run.sh finds a DDS domain of its own.
+    running=0
+    for r in "${runs[@]}"; do
+      read -r proc ks kt <<<"$r"
+      if (( running >= jobs )); then wait -n; running=$((running - 1)); fi
+      disturbed_run "$mode" "$scenario" "$proc" "$ks" "$kt" "$dt" "$rt" &
+      running=$((running + 1))
+      (( jobs > 1 )) && sleep 3  # apart, so two runs do not probe for a free domain at once
+    done
+    wait
+    for r in "${runs[@]}"; do
+      read -r proc ks kt <<<"$r"
+      row="$out/$mode-$scenario-$proc-t$kt.row"
+      if [[ -f "$row" ]]; then report+="$(<"$row")"$'\n'; else report+="$mode $proc 0 0 0 -"$'\n'; fi
+      read -r _ _ _ passed _ _ <"$row" 2>/dev/null || passed=0
+      [[ "${passed:-0}" -eq 1 ]] || failures=$((failures + 1))
     done
   done
 done

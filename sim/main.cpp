@@ -232,7 +232,8 @@ class SimProcess {
     for (const auto& [key, answer] : handled_)
       handled.push_back({{"incarnation", key.first}, {"id", key.second}, {"accepted", answer.first},
                          {"reason", answer.second}});
-    j["process"] = {{"world", world_}, {"missed_commands", missed}, {"handled_gripper_commands", handled}};
+    j["process"] = {{"world", world_}, {"missed_commands", missed}, {"handled_gripper_commands", handled},
+                    {"placement", placement_.toJson()}};
     const std::string tmp = checkpoint_path_ + ".tmp";
     {
       std::ofstream out(tmp);
@@ -254,6 +255,8 @@ class SimProcess {
     for (const auto& h : p.at("handled_gripper_commands"))
       handled_[{h.at("incarnation").get<std::uint64_t>(), h.at("id").get<std::uint64_t>()}] = {
           h.at("accepted").get<bool>(), h.at("reason").get<std::string>()};
+    // The task's releases before the restart, for the summary's placement check.
+    if (p.contains("placement")) placement_ = rimp::sim::PlacementLog::fromJson(p.at("placement"));
   }
 
   const std::optional<msg::VelocityCommand>& latest() const { return latest_; }

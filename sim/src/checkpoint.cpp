@@ -3,6 +3,7 @@
 // so (seed, step) is the whole random-number state.
 #include "rimp/sim/simulator.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace rimp::sim {
@@ -62,7 +63,8 @@ json Simulator::checkpoint() const {
             {"min_obstacle_clearance_time", s.min_obstacle_clearance_time},
             {"commands", {s.commands, s.refused_commands, s.clamped_commands}},
             {"gripper", {s.grasps, s.refused_grasps, s.releases, s.refused_releases}},
-            {"gripper_events", gripper}}}};
+            {"gripper_events", gripper},
+            {"fcl_fallbacks", world_.fclFallbacks() + restored_fcl_fallbacks_}}}};
 }
 
 void Simulator::restore(const json& j) {
@@ -106,6 +108,8 @@ void Simulator::restore(const json& j) {
       r.step = g.at("step").get<std::uint64_t>();
       s.gripper_events.push_back(r);
     }
+    // Written since the checkpoint carries it (an older one has none: 0).
+    const std::size_t fcl_fallbacks = js.contains("fcl_fallbacks") ? js.at("fcl_fallbacks").get<std::size_t>() : 0;
     std::vector<RecognizedPolygon> recognized;
     std::vector<bool> is_recognized(world_.recognizableCount(), false);
     for (const auto& r : j.at("recognized")) {
@@ -140,6 +144,8 @@ void Simulator::restore(const json& j) {
     s.steps = k_;
     s.sim_time = static_cast<double>(k_) * knowledge_.sim.dt;
     summary_ = std::move(s);
+    // The world's counter starts at this process's start; the checkpoint's goes on from it.
+    restored_fcl_fallbacks_ = fcl_fallbacks - std::min(fcl_fallbacks, world_.fclFallbacks());
   } catch (const json::exception& e) {
     throw std::invalid_argument(std::string("malformed checkpoint: ") + e.what());
   }

@@ -1,5 +1,7 @@
 #include "rimp/sim/placement.hpp"
 
+#include <stdexcept>
+
 namespace rimp::sim {
 
 void PlacementLog::onAction(std::uint64_t action_id, bool is_release, int object, const std::string& region) {
@@ -47,6 +49,35 @@ nlohmann::json PlacementLog::check(const scenario::Knowledge& knowledge,
                        {"distance_outside", outside}});
   }
   return {{"checked", checked}, {"mismatches", mismatches}, {"objects", objects}};
+}
+
+nlohmann::json PlacementLog::toJson() const {
+  nlohmann::json actions = nlohmann::json::array();
+  for (const auto& [id, a] : actions_)
+    actions.push_back({{"id", id}, {"release", a.is_release}, {"object", a.object}, {"region", a.region}});
+  nlohmann::json answered = nlohmann::json::array();
+  for (const auto& [id, ok] : answered_) answered.push_back({id, ok});
+  nlohmann::json releases = nlohmann::json::array();
+  for (const auto& r : releases_) releases.push_back({{"object", r.object}, {"region", r.region}, {"time", r.time}});
+  nlohmann::json held = nlohmann::json::array();
+  for (const auto& [id, h] : held_) held.push_back({id, h});
+  return {{"actions", actions}, {"answered", answered}, {"releases", releases}, {"held", held}};
+}
+
+PlacementLog PlacementLog::fromJson(const nlohmann::json& j) {
+  PlacementLog log;
+  try {
+    for (const auto& a : j.at("actions"))
+      log.actions_[a.at("id").get<std::uint64_t>()] = {a.at("release").get<bool>(), a.at("object").get<int>(),
+                                                       a.at("region").get<std::string>()};
+    for (const auto& a : j.at("answered")) log.answered_[a.at(0).get<std::uint64_t>()] = a.at(1).get<bool>();
+    for (const auto& r : j.at("releases"))
+      log.releases_.push_back({r.at("object").get<int>(), r.at("region").get<std::string>(), r.at("time").get<double>()});
+    for (const auto& h : j.at("held")) log.held_[h.at(0).get<int>()] = h.at(1).get<bool>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("malformed placement log: ") + e.what());
+  }
+  return log;
 }
 
 }  // namespace rimp::sim

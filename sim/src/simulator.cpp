@@ -479,7 +479,7 @@ Summary Simulator::summary() const {
   Summary s = summary_;
   s.steps = k_;
   s.sim_time = static_cast<double>(k_) * knowledge_.sim.dt;
-  s.fcl_fallbacks = world_.fclFallbacks();
+  s.fcl_fallbacks = world_.fclFallbacks() + restored_fcl_fallbacks_;
   return s;
 }
 

@@ -108,6 +108,27 @@ TEST(Checkpoint, ARestoredSimulatorGoesOnAsTheOriginal) {
   EXPECT_EQ(a.checkpoint(), b.checkpoint());
 }
 
+// The summary's FCL fallback count is of the whole run: a resumed simulator adds its own to
+// the count the checkpoint carries.
+TEST(Checkpoint, TheFclFallbackCountGoesOnFromTheCheckpoint) {
+  auto world = noisyWorld();
+  Simulator a(world, 7);
+  for (int k = 0; k < 10; ++k) {
+    a.setCommand(0.3, 0.0);
+    a.step();
+  }
+  nlohmann::json saved = a.checkpoint();
+  ASSERT_TRUE(saved.at("summary").contains("fcl_fallbacks"));
+  const auto before = a.summary().fcl_fallbacks;
+  EXPECT_EQ(saved["summary"]["fcl_fallbacks"].get<std::size_t>(), before);
+  saved["summary"]["fcl_fallbacks"] = before + 3;  // as a run with three fallbacks wrote it
+  Simulator b(world, 7);
+  b.restore(nlohmann::json::parse(saved.dump()));
+  EXPECT_EQ(b.summary().fcl_fallbacks, before + 3);
+  EXPECT_EQ(b.summaryJson()["fcl_fallbacks"].get<std::size_t>(), before + 3);
+  EXPECT_EQ(b.checkpoint()["summary"]["fcl_fallbacks"].get<std::size_t>(), before + 3);
+}
+
 TEST(Checkpoint, ForeignOrMalformedCheckpointsAreRefusedAndChangeNothing) {
   auto world = noisyWorld();
   Simulator a(world, 7);

@@ -80,3 +80,47 @@ TEST(Placement, ObjectsNeverReleasedAreNotChecked) {
 }
 
 }  // namespace
+
+namespace {
+
+// rimp-sim --resume (issue 11): the log goes into the checkpoint, so a resumed simulator judges
+// the releases made before its restart, and a result replayed to it (transient-local) after the
+// restart is not a second release.
+TEST(Placement, ALogThroughTheCheckpointJudgesTheReleasesBeforeTheRestart) {
+  rimp::sim::PlacementLog log;
+  log.onAction(1, false, 1, "");
+  log.onAction(2, true, 1, "r1");
+  log.onAction(3, true, 2, "r2");  // sent, no result yet
+  log.onAction(5, false, 2, "");
+  log.onResult(1, true, 1.0);
+  log.onResult(2, true, 2.0);
+  log.onResult(5, true, 2.5);  // object 2 in the gripper
+  const auto restored =
+      rimp::sim::PlacementLog::fromJson(nlohmann::json::parse(log.toJson().dump()));  // through the file's text
+  const auto k = twoRegions();
+  auto truth = [](int id) { return id == 1 ? Vec2(0.5, 0.5) : Vec2(4.5, 0.5); };
+  EXPECT_EQ(restored.check(k, truth), log.check(k, truth));
+  EXPECT_EQ(restored.check(k, truth)["checked"], 1);
+  auto resumed = restored;
+  resumed.onResult(2, true, 9.0);  // the replay of a result it already had
+  resumed.onResult(3, true, 9.5);  // the result of the release sent before the restart
+  ASSERT_EQ(resumed.releases().size(), 2u);
+  EXPECT_DOUBLE_EQ(resumed.releases()[0].time, 2.0);
+  EXPECT_EQ(resumed.releases()[1].region, "r2");
+  EXPECT_EQ(resumed.check(k, truth)["checked"], 2);
+  EXPECT_EQ(resumed.check(k, truth)["mismatches"], 0);
+  EXPECT_EQ(resumed.check(k, [](int) { return Vec2(2.5, 0.5); })["mismatches"], 2);
+}
+
+TEST(Placement, AMalformedLogIsRefusedWithWhatIsWrong) {
+  nlohmann::json j = rimp::sim::PlacementLog().toJson();
+  j.erase("releases");
+  try {
+    rimp::sim::PlacementLog::fromJson(j);
+    FAIL() << "accepted a log without releases";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("releases"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -19,6 +19,7 @@
 #include "rimp/app/cli.hpp"
 #include "convert.hpp"
 #include "rimp/dds/node.hpp"
+#include "rimp/reactive/reconcile.hpp"
 #include "rimp/scenario/scenario.hpp"
 
 #include <spdlog/spdlog.h>
@@ -219,64 +220,29 @@ class ReactiveProcess {
     releaseHold();
   }
 
-  // Starts the queued action from the world as it is (the latest RobotState and the beliefs).
+  // Starts the queued action from the world as it is (the latest RobotState and the beliefs);
+  // the decision is rimp::reactive::reconcileAction (execution/reconcile.hpp).
   void reconcile() {
     if (!queued_ || !latest_state_) return;
     const msg::SymbolicAction a = *queued_;
     queued_.reset();
-    const int held = latest_state_->held_object();
-    const int object = a.object_id();
+    const auto main = rimp::reactive_app::fromMsg(a);
+    const auto& p = latest_state_->pose();
+    const auto r = rimp::reactive::reconcileAction(main, latest_state_->held_object(),
+                                                   rimp::geometry::Pose2{{p.x(), p.y()}, p.psi()},
+                                                   executor_.belief(main.object), knowledge_);
+    if (r.verdict == rimp::reactive::Reconciliation::Verdict::Done) {
+      spdlog::info("rimp-reactive: action {} reconciled with the world: {}; reporting it done", a.action_id(), r.why);
+      publishResult(a, true, msg::FAILURE_NONE, r.why + " (reconciled with the world)");
+      return;
+    }
+    if (!r.why.empty()) spdlog::info("rimp-reactive: action {} reconciled with the world: {}", a.action_id(), r.why);
     Served s;
     s.action = a;
-    auto step = [this](rimp::reactive::ActionKind kind, int object, const std::string& region,
-                       const rimp::geometry::Vec2& target) {
-      rimp::reactive::Action x;
+    for (auto x : r.steps) {
       x.id = next_exec_id_++;
-      x.kind = kind;
-      x.object = object;
-      x.region = region;
-      x.target = target;
-      return x;
-    };
-    auto main = rimp::reactive_app::fromMsg(a);
-    main.id = next_exec_id_++;
-    if (a.kind() == msg::ACTION_RELEASE_OBJECT && held != object) {
-      const auto* b = executor_.belief(object);
-      const double tolerance = 1.5 * knowledge_.controller.goal_tolerance;
-      if (held == 0 && b != nullptr && (b->placed || !b->held) &&
-          (b->mean - main.target).norm() <= tolerance) {
-        spdlog::info("rimp-reactive: action {} ReleaseObject({}, {}): object {} already stands at the target "
-                     "({}, {:.3f} m from it); reporting it done",
-                     a.action_id(), object, a.region(), object, rimp::geometry::toString(b->mean),
-                     (b->mean - main.target).norm());
-        publishResult(a, true, msg::FAILURE_NONE, "already at " + a.region() + " (reconciled with the world)");
-        return;
-      }
-      // Not in the gripper (a restart in the middle of a release or of Fix mode): put down
-      // what is held where it is, grasp the object again, then release it.
-      if (held != 0) {
-        const auto& p = latest_state_->pose();
-        const double r = knowledge_.robot.radius;
-        const auto* h = knowledge_.object(held);
-        const double rho = h != nullptr ? h->radius : 0.0;
-        const rimp::geometry::Vec2 here(p.x() + (r + rho) * std::cos(p.psi()), p.y() + (r + rho) * std::sin(p.psi()));
-        s.steps.push_back(step(rimp::reactive::ActionKind::Release, held, "", here));
-      }
-      s.steps.push_back(step(rimp::reactive::ActionKind::Grasp, object, "", {0.0, 0.0}));
-      spdlog::info("rimp-reactive: action {} ReleaseObject({}, {}) while holding {}: re-planned as{} "
-                   "GraspObject({}), then the release",
-                   a.action_id(), object, a.region(), held == 0 ? std::string("nothing") : std::to_string(held),
-                   held != 0 ? " ReleaseObject(" + std::to_string(held) + ", here)," : std::string(""), object);
-    } else if (a.kind() == msg::ACTION_GRASP_OBJECT && held != 0 && held != object) {
-      const auto& p = latest_state_->pose();
-      const auto* h = knowledge_.object(held);
-      const double reach = knowledge_.robot.radius + (h != nullptr ? h->radius : 0.0);
-      s.steps.push_back(step(rimp::reactive::ActionKind::Release, held, "",
-                             {p.x() + reach * std::cos(p.psi()), p.y() + reach * std::sin(p.psi())}));
-      spdlog::info("rimp-reactive: action {} GraspObject({}) while holding {}: putting {} down first",
-                   a.action_id(), object, held, held);
+      s.steps.push_back(x);
     }
-    s.steps.push_back(main);
     served_ = std::move(s);
     startNext();
   }

@@ -13,6 +13,7 @@ add_library(rimp_reactive_execution
   src/replan_monitor.cpp
   src/guide.cpp
   src/execution_context.cpp
+  src/reconcile.cpp
   src/behaviours/grasp.cpp
   src/behaviours/carry_release.cpp
   src/behaviours/disassemble.cpp

@@ -36,6 +36,16 @@ GuideAnswer ExecutionContext::guide(GlobalGuide& guide, ProgressChecker& progres
 
 Command ExecutionContext::lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode,
                                   std::optional<double> carried_radius) const {
+  if (!in.scan) {
+    // No scan this step (a restart before the first one, a late or lost sample in real time):
+    // the law cannot see, so the robot stands still. Not "blocked": nothing is known to be in
+    // the way, and a blocked status would start recovery or a replan on a sensing gap.
+    out.v = 0.0;
+    out.omega = 0.0;
+    Command c;
+    c.status = CommandStatus::kMoving;
+    return c;
+  }
   Observation o;
   o.pose = in.pose;
   o.scan = *in.scan;
@@ -57,6 +67,10 @@ Command ExecutionContext::lawStep(const StepInput& in, StepOutput& out, const Ve
 
 bool ExecutionContext::drive(const StepInput& in, StepOutput& out, const Vec2& target,
                              std::optional<double> carried_radius, double remaining, ProgressChecker& progress) const {
+  if (!in.scan) {  // stand still (lawStep); a sensing gap is not a stall
+    lawStep(in, out, target, DriveMode::kForward, carried_radius);
+    return false;
+  }
   const bool no_progress = progress.check(remaining, in.time);
   const Command c = lawStep(in, out, target, DriveMode::kForward, carried_radius);
   spdlog::trace("reactive: t = {:.2f} x = {} psi = {:.2f} target {} -> v = {:.3f} omega = {:.3f} status {} safety {:.3f}{} model {} -> {} det Dh {:.3f} masked {}",

@@ -42,6 +42,12 @@ class PlacementLog {
   /// mid-carry) is listed with "held": true and not checked.
   nlohmann::json check(const scenario::Knowledge& knowledge, const std::function<geometry::Vec2(int)>& truth) const;
 
+  /// Everything the log knows, for rimp-sim's checkpoint (issue 11): a resumed simulator must
+  /// judge the releases made before its restart, and must not count a replayed result twice.
+  nlohmann::json toJson() const;
+  /// The inverse of toJson(); throws std::invalid_argument naming what is malformed.
+  static PlacementLog fromJson(const nlohmann::json& j);
+
  private:
   struct Pending {
     bool is_release{false};

@@ -231,6 +231,9 @@ class Simulator {
   std::vector<RecognizedPolygon> recognized_;
   std::vector<bool> is_recognized_;
   Summary summary_;
+  /// FCL fallbacks of the run before restore() beyond this process's world's count (a resumed
+  /// simulator's summary counts the whole run).
+  std::size_t restored_fcl_fallbacks_{0};
 };
 
 }  // namespace rimp::sim

@@ -59,12 +59,14 @@ class ExecutionContext {
   GuideAnswer guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const;
 
   /// One step of the reactive law (forward, reverse or turning in place; every command is the
-  /// law's); writes v, omega into out.
+  /// law's); writes v, omega into out. Without a scan in `in` it commands zero velocity and
+  /// returns status kMoving with v = omega = 0 (no sight, no motion, no verdict).
   Command lawStep(const StepInput& in, StepOutput& out, const Vec2& target, DriveMode mode,
                   std::optional<double> carried_radius = std::nullopt) const;
   /// The forward law towards target (carried_radius: carrying an object of that radius), with
   /// `remaining` as the progress measure. True when stalled: the law stopped (blocked, inside a
-  /// familiar obstacle) or no progress for controller.stall_time.
+  /// familiar obstacle) or no progress for controller.stall_time. Without a scan: zero velocity,
+  /// not stalled.
   bool drive(const StepInput& in, StepOutput& out, const Vec2& target, std::optional<double> carried_radius,
              double remaining, ProgressChecker& progress) const;
 

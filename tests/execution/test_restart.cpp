@@ -1,0 +1,211 @@
+// Restart safety of the executor (issue 11): the reconciliation of a symbolic action with the
+// world that a restarted rimp-reactive runs before the action, and the control law's guard
+// against a step without a scan (the first steps after a restart, a late sample in real time).
+#include "world.hpp"
+
+#include "rimp/reactive/behaviours/recovery.hpp"
+#include "rimp/reactive/execution_context.hpp"
+#include "rimp/reactive/reconcile.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using rimp::geometry::Pose2;
+using rimp::geometry::Vec2;
+using namespace rimp::reactive;
+
+Action grasp(int object) {
+  Action a;
+  a.id = 7;
+  a.kind = ActionKind::Grasp;
+  a.object = object;
+  return a;
+}
+
+Action release(int object, const rimp::scenario::Knowledge& k, const std::string& region) {
+  Action a;
+  a.id = 8;
+  a.kind = ActionKind::Release;
+  a.object = object;
+  a.region = region;
+  a.target = k.region(region)->centroid();
+  return a;
+}
+
+ObjectBeliefState belief(int id, const Vec2& mean, bool held, bool placed, bool localized = true) {
+  ObjectBeliefState b;
+  b.id = id;
+  b.radius = 0.2;
+  b.mean = mean;
+  b.held = held;
+  b.placed = placed;
+  b.localized = localized;
+  return b;
+}
+
+const Pose2 kPose{{3.0, 3.0}, 0.0};
+
+TEST(Reconcile, AGraspOfTheHeldObjectIsDoneAndGoesOnToCarrying) {
+  const auto k = rimp::test::world();
+  const auto b = belief(1, {3.45, 3.0}, true, false);
+  const auto r = reconcileAction(grasp(1), 1, kPose, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Done);
+  EXPECT_TRUE(r.steps.empty());
+  EXPECT_NE(r.why.find("already in the gripper"), std::string::npos) << r.why;
+}
+
+TEST(Reconcile, AGraspWithAnEmptyGripperRunsAsIs) {
+  const auto k = rimp::test::world();
+  const auto b = belief(1, {2.0, 7.0}, false, false, false);
+  const auto r = reconcileAction(grasp(1), 0, kPose, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
+  ASSERT_EQ(r.steps.size(), 1u);
+  EXPECT_EQ(r.steps[0].id, 7u);
+  EXPECT_EQ(r.steps[0].kind, ActionKind::Grasp);
+}
+
+TEST(Reconcile, AGraspWhileHoldingAnotherObjectPutsThatOneDownAheadFirst) {
+  const auto k = rimp::test::world();
+  const auto b = belief(1, {2.0, 7.0}, false, false);
+  const auto r = reconcileAction(grasp(1), 2, kPose, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
+  ASSERT_EQ(r.steps.size(), 2u);
+  EXPECT_EQ(r.steps[0].kind, ActionKind::Release);
+  EXPECT_EQ(r.steps[0].object, 2);
+  // Just ahead of the body: robot radius 0.25 + object radius 0.2 along the heading.
+  EXPECT_NEAR((r.steps[0].target - Vec2(3.45, 3.0)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(r.steps[1].kind, ActionKind::Grasp);
+  EXPECT_EQ(r.steps[1].object, 1);
+}
+
+TEST(Reconcile, AReleaseOfTheHeldObjectRunsAsIs) {
+  const auto k = rimp::test::world();
+  const auto b = belief(1, {3.45, 3.0}, true, false);
+  const auto r = reconcileAction(release(1, k, "r1"), 1, kPose, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
+  ASSERT_EQ(r.steps.size(), 1u);
+  EXPECT_EQ(r.steps[0].kind, ActionKind::Release);
+  EXPECT_EQ(r.steps[0].id, 8u);
+}
+
+TEST(Reconcile, AReleaseWhoseObjectAlreadyStandsInTheTargetIsDone) {
+  const auto k = rimp::test::world();
+  // Placed inside r1 ([7.5, 9] x [1, 2.5]) but 0.6 m from its centroid: the region decides.
+  const auto b = belief(1, {7.7, 1.2}, false, true);
+  const auto r = reconcileAction(release(1, k, "r1"), 0, kPose, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Done);
+  EXPECT_TRUE(r.steps.empty());
+  EXPECT_NE(r.why.find("inside r1"), std::string::npos) << r.why;
+}
+
+TEST(Reconcile, AReleaseAppliedAfterTheLastSaveOfTheBeliefsIsDone) {
+  // The gripper opened while the controller was down: the kept belief still says "held", at
+  // the place it was last carried, which is in the target region.
+  const auto k = rimp::test::world();
+  const auto b = belief(1, {8.2, 1.8}, true, false);
+  const auto r = reconcileAction(release(1, k, "r1"), 0, {{7.75, 1.8}, 0.0}, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Done);
+}
+
+TEST(Reconcile, AReleaseOfAnObjectNotInTheGripperAndElsewhereIsReplannedAsGraspThenRelease) {
+  const auto k = rimp::test::world();
+  const auto b = belief(1, {4.0, 3.0}, false, true);  // put down out of the region (Fix mode)
+  const auto r = reconcileAction(release(1, k, "r1"), 0, kPose, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
+  ASSERT_EQ(r.steps.size(), 2u);
+  EXPECT_EQ(r.steps[0].kind, ActionKind::Grasp);
+  EXPECT_EQ(r.steps[0].object, 1);
+  EXPECT_EQ(r.steps[1].kind, ActionKind::Release);
+  EXPECT_EQ(r.steps[1].region, "r1");
+}
+
+TEST(Reconcile, AReleaseWhileHoldingAnotherObjectPutsItDownThenGraspsThenReleases) {
+  const auto k = rimp::test::world();
+  // Even with object 1 in the region: the gripper holds object 2, so this is not a finished
+  // release of 1 (Fix mode carrying a blocker when the controller died).
+  const auto b = belief(1, {8.25, 1.75}, false, true);
+  const auto r = reconcileAction(release(1, k, "r1"), 2, kPose, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
+  ASSERT_EQ(r.steps.size(), 3u);
+  EXPECT_EQ(r.steps[0].kind, ActionKind::Release);
+  EXPECT_EQ(r.steps[0].object, 2);
+  EXPECT_EQ(r.steps[1].kind, ActionKind::Grasp);
+  EXPECT_EQ(r.steps[1].object, 1);
+  EXPECT_EQ(r.steps[2].kind, ActionKind::Release);
+  EXPECT_EQ(r.steps[2].object, 1);
+}
+
+TEST(Reconcile, APriorMeanInTheTargetIsNotEvidenceOfARelease) {
+  // Nothing kept of object 1 but its prior (never seen, never carried): its mean lying in the
+  // region does not say the object is there.
+  const auto k = rimp::test::world();
+  const auto b = belief(1, {8.25, 1.75}, false, false, false);
+  const auto r = reconcileAction(release(1, k, "r1"), 0, kPose, &b, k);
+  EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
+  EXPECT_EQ(r.steps.size(), 2u);
+  const auto none = reconcileAction(release(1, k, "r1"), 0, kPose, nullptr, k);
+  EXPECT_EQ(none.verdict, Reconciliation::Verdict::Run);
+  EXPECT_EQ(none.steps.size(), 2u);
+}
+
+// --- the control law without a scan ---------------------------------------------------------
+
+struct Parts {
+  explicit Parts(const rimp::scenario::Knowledge& knowledge)
+      : k(knowledge), controller(k.workspace.boundary, k.robot.radius, ReactiveParams::fromScenario(k.robot, k.controller)),
+        tracker(k, params.held_covariance), map(k, params), ctx(k, params, controller, tracker, map) {
+    std::vector<rimp::geometry::Polygon> familiar;
+    for (const auto& w : k.workspace.known) familiar.push_back(w.vertices);
+    std::vector<double> radii;
+    for (const auto& o : k.objects) radii.push_back(o.radius);
+    controller.setFamiliarPolygons(familiar, radii);
+  }
+  rimp::scenario::Knowledge k;
+  ExecutorParams params;
+  ReactiveController controller;
+  BeliefTracker tracker;
+  SensedMap map;
+  ExecutionContext ctx;
+};
+
+TEST(LawStep, WithoutAScanTheRobotStandsStillAndNothingIsJudgedBlocked) {
+  Parts p(rimp::test::world());
+  StepInput in;
+  in.pose = {{3.0, 3.0}, 0.0};
+  in.scan = rimp::test::scanOf(in.pose, {});
+  StepOutput out;
+  const Command seen = p.ctx.lawStep(in, out, Vec2(4.0, 3.0), DriveMode::kForward);
+  ASSERT_EQ(seen.status, CommandStatus::kMoving);
+  ASSERT_GT(out.v, 0.0);  // with a scan the law drives towards the target
+  in.scan.reset();        // the next step's scan has not come
+  out = StepOutput{};
+  out.v = out.omega = 1.0;
+  const Command blind = p.ctx.lawStep(in, out, Vec2(4.0, 3.0), DriveMode::kForward);
+  EXPECT_EQ(out.v, 0.0);
+  EXPECT_EQ(out.omega, 0.0);
+  EXPECT_EQ(blind.status, CommandStatus::kMoving);
+  EXPECT_EQ(blind.v, 0.0);
+  ProgressChecker progress = p.ctx.makeProgressChecker();
+  EXPECT_FALSE(p.ctx.drive(in, out, Vec2(4.0, 3.0), std::nullopt, 1.0, progress));
+  EXPECT_EQ(out.v, 0.0);
+}
+
+TEST(LawStep, ABackUpWithoutAScanHoldsStillAndGoesOnOnceScansReturn) {
+  Parts p(rimp::test::world());
+  BackUp b;
+  StepInput in;
+  in.pose = {{3.0, 3.0}, 0.0};
+  in.scan = rimp::test::scanOf(in.pose, {{Vec2(3.28, 2.0), Vec2(3.28, 4.0)}});  // 3 cm ahead
+  ASSERT_TRUE(b.startIfPressed(p.ctx, in));
+  in.scan.reset();
+  StepOutput out;
+  out.v = -1.0;
+  EXPECT_EQ(b.step(p.ctx, in, out), BackUp::State::Running);
+  EXPECT_EQ(out.v, 0.0);
+  in.scan = rimp::test::scanOf(in.pose, {{Vec2(3.28, 2.0), Vec2(3.28, 4.0)}});
+  EXPECT_EQ(b.step(p.ctx, in, out), BackUp::State::Running);
+  EXPECT_LT(out.v, 0.0);
+}
+
+}  // namespace
