@@ -6,14 +6,18 @@
 #
 # A run passes when: the task is accomplished; the simulator applied exactly the grasps and
 # releases of the undisturbed run of the same scenario (none lost, none doubled, none refused);
+# in real time, where timing changes which blockers Fix mode meets, every gripper event succeeded
+# and they pair up (grasp i, release i, ...: none doubled, none refused) and the placement check
+# holds (none lost: run.sh exits 7 otherwise);
 # no collision; and it ended within its wall-time bound (no hang). In real time, it also
 # measures how long the robot moved on after its controller (rimp-reactive) was killed
 # (target: at most 1 s of wall time).
 #
 # usage: deploy/chaos.sh [--short] [--kills K] [--seed N] [--scenarios "single_object rotation"]
 #                        [--processes "rimp-sim rimp-informative rimp-reactive rimp-symbolic"]
-#                        [--modes "lockstep realtime"] [--jobs J] [--out DIR]
+#                        [--modes "lockstep realtime"] [--jobs J] [--reuse] [--out DIR]
 #   --short   one kill per process, single_object, lockstep (what ctest runs)
+#   --reuse   take an undisturbed run already in OUT (of an earlier chaos.sh into the same folder)
 #   --jobs J  J disturbed runs at a time (default 1; each on a DDS domain of its own); a real-time
 #             rotation run takes about 8 minutes of wall time, so the full real-time half wants J > 1
 # Prints, per mode and process: runs, accomplished, passed, the extra sim time against the
@@ -23,8 +27,8 @@ set -uo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 
-usage() { sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-kills=5; seed=1; scenarios="single_object rotation"; modes="lockstep realtime"; out=""; jobs=1
+usage() { sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+kills=5; seed=1; scenarios="single_object rotation"; modes="lockstep realtime"; out=""; jobs=1; reuse=""
 processes="rimp-sim rimp-informative rimp-reactive rimp-symbolic"
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -35,6 +39,7 @@ while [[ $# -gt 0 ]]; do
     --processes) [[ $# -ge 2 ]] || usage; processes=$2; shift 2 ;;
     --modes) [[ $# -ge 2 ]] || usage; modes=$2; shift 2 ;;
     --out) [[ $# -ge 2 ]] || usage; out=$2; shift 2 ;;
+    --reuse) reuse=1; shift ;;
     --jobs) [[ $# -ge 2 && "$2" =~ ^[1-9][0-9]*$ ]] || { echo "chaos: --jobs needs a positive integer" >&2; exit 2; }; jobs=$2; shift 2 ;;
     -h|--help) usage ;;
     *) echo "chaos: unknown argument '$1'" >&2; usage ;;
@@ -73,7 +78,7 @@ log_time() { date -d "$(sed 's/^\[\([^]]*\)\].*/\1/' <<<"$1")" +%s.%N 2>/dev/nul
 # run; prints its line and writes its report row to $dir.row.
 disturbed_run() {
   local mode=$1 scenario=$2 proc=$3 ks=$4 kt=$5 dt=$6 rt=$7
-  local dir runpid start killed kill_ns step rc why collisions events sim_time extra moved line t accomplished passed at bound
+  local dir runpid start killed kill_ns step rc why collisions events paired sim_time extra moved line t accomplished passed at bound
   dir="$out/$mode-$scenario-$proc-t$kt"
   bound=$(( 4 * ${base_wall[$mode-$scenario]} + 120 ))  # wall seconds: past it, a hang
   "$top/deploy/run.sh" "$top/deploy/scenarios/$scenario.yaml" $rt --respawn 1 --out "$dir" >"$dir.log" 2>&1 &
@@ -82,7 +87,9 @@ disturbed_run() {
   while kill -0 "$runpid" 2>/dev/null; do
     if [[ -z "$killed" ]]; then
       checkpoint_step "$dir/sim_checkpoint.json"
-      if [[ -n "$step" && "$step" -ge "$ks" && -f "$dir/pids/$proc" ]]; then
+      # Only once run.sh started its monitor (every process reported ready): in real time the
+      # simulator's clock runs during a slow start-up, and a kill then is not a kill mid-task.
+      if [[ -n "$step" && "$step" -ge "$ks" && -f "$dir/pids/$proc" && -f "$dir/outcome.txt" ]]; then
         kill_ns=$(date +%s.%N); kill -KILL "$(<"$dir/pids/$proc")" 2>/dev/null && killed=$step
       fi
     fi
@@ -100,8 +107,19 @@ disturbed_run() {
   collisions=$(tr -d ' \n' <"$dir/summary.json" 2>/dev/null | grep -o '"collisions":{"count":[0-9]*' | sed 's/.*://')
   [[ "${collisions:-x}" == 0 ]] || why="${why:+$why; }collisions ${collisions:-unknown}"
   events=$(gripper_events "$dir/summary.json" 2>/dev/null)
-  [[ "$events" == "${base_events[$mode-$scenario]}" ]] ||
-    why="${why:+$why; }gripper events [$(tr '\n' ',' <<<"$events")] differ from the undisturbed [$(tr '\n' ',' <<<"${base_events[$mode-$scenario]}")]"
+  if [[ "$mode" == lockstep ]]; then
+    [[ "$events" == "${base_events[$mode-$scenario]}" ]] ||
+      why="${why:+$why; }gripper events [$(tr '\n' ',' <<<"$events")] differ from the undisturbed [$(tr '\n' ',' <<<"${base_events[$mode-$scenario]}")]"
+  else
+    paired=$(awk 'BEGIN { held = 0; bad = "" }
+      NF < 3 { next }
+      $3 != "true" { bad = bad " refused " $1 " " $2; next }
+      $1 == "grasp" { if (held) bad = bad " grasp " $2 " while holding " held; held = $2; next }
+      $1 == "release" { if (held != $2) bad = bad " release " $2 " while holding " (held ? held : "nothing"); held = 0 }
+      END { print bad }' <<<"$events")
+    [[ -z "$paired" ]] || why="${why:+$why; }gripper events do not pair up:$paired"
+    [[ -n "$events" || -z "${base_events[$mode-$scenario]}" ]] || why="${why:+$why; }no gripper event applied"
+  fi
   sim_time=$(json_number "$dir/summary.json" sim_time)
   extra=$(awk -v a="${sim_time:-0}" -v b="${base_time[$mode-$scenario]}" 'BEGIN { printf "%.1f", a - b }')
   moved=""
@@ -131,13 +149,26 @@ for mode in $modes; do
   rt=""; [[ "$mode" == realtime ]] && rt=--realtime
   for scenario in $scenarios; do
     dir="$out/$mode-$scenario-undisturbed"
-    echo "chaos: $mode $scenario: undisturbed run"
     t0=$(date +%s)
-    "$top/deploy/run.sh" "$top/deploy/scenarios/$scenario.yaml" $rt --out "$dir" >"$dir.log" 2>&1
-    rc=$?
+    if [[ -n "$reuse" && -f "$dir/outcome.json" && -f "$dir/summary.json" ]]; then
+      echo "chaos: $mode $scenario: reusing the undisturbed run in $dir"
+      rc=$(json_number "$dir/outcome.json" exit_code)
+      wall=$(json_number "$dir/outcome.json" wall_seconds)
+      t0=$(( t0 - ${wall%.*} ))
+    else
+      echo "chaos: $mode $scenario: undisturbed run"
+      "$top/deploy/run.sh" "$top/deploy/scenarios/$scenario.yaml" $rt --out "$dir" >"$dir.log" 2>&1
+      rc=$?
+    fi
     if [[ $rc -ne 0 ]]; then
-      echo "chaos: the undisturbed $mode run of $scenario did not succeed (exit $rc, see $dir.log); skipping it" >&2
-      failures=$((failures + 1)); continue
+      failures=$((failures + 1))
+      # In real time the disturbed runs are judged on their own (events pair up, placement), so
+      # a finished undisturbed run still gives the times; lockstep compares with its events.
+      if [[ "$mode" == lockstep || ! -f "$dir/summary.json" ]]; then
+        echo "chaos: the undisturbed $mode run of $scenario did not succeed (exit $rc, see $dir.log); skipping it" >&2
+        continue
+      fi
+      echo "chaos: the undisturbed $mode run of $scenario did not succeed (exit $rc, see $dir.log); its times are the baseline" >&2
     fi
     base_time[$mode-$scenario]=$(json_number "$dir/summary.json" sim_time)
     base_wall[$mode-$scenario]=$(( $(date +%s) - t0 ))

@@ -5,7 +5,8 @@
 // sim.lockstep_timeout) for the VelocityCommand stamped k, then step. While no controller is
 // matched on cmd_vel, time does not advance: the run starts when the controller is there.
 // Real time (--realtime): step every dt of wall time with the latest command; a command older
-// than kStaleCommand is replaced by zero velocity.
+// than kStaleCommand, or computed for a step more than kMaxCommandAge steps back, is replaced by
+// zero velocity (the base's watchdog: the law chose it for one step, from that step's scan).
 //
 // Restart (issue 11): with --checkpoint FILE the simulator writes its whole state (the library's
 // checkpoint plus the gripper commands handled and their answers, and the world's identity)
@@ -44,6 +45,12 @@ namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kStaleCommand = 0.5;  // [s] real-time mode: older commands count as zero
+// Real time: a command computed for step c is applied at most up to step c + kMaxCommandAge.
+// A starved controller (a loaded CPU) answers late or skips steps; driving on with its last
+// command moves the robot blind, past what the scan it was computed from showed (a chaos run at
+// load 50 on 2 cores hit a pillar at 0.4 m/s after 0.3 s without a new command). The robot
+// stops instead and goes on with the next fresh command.
+constexpr std::uint64_t kMaxCommandAge = 3;
 constexpr auto kRepublishPeriod = std::chrono::milliseconds(200);  // lockstep: repeat step k
 
 struct Options {
@@ -557,12 +564,13 @@ int main(int argc, char** argv) {
         logCommand(node, k, sim.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0));
       } else {
         const auto& latest = process.latest();
-        const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand);
+        const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand) &&
+                           latest->step() + kMaxCommandAge >= sim.robotState().step;
         if (!fresh && was_fresh) {
           // deploy/chaos.sh reads this line's wall-clock stamp: how long the robot moved on after
           // its controller died.
-          spdlog::warn("rimp-sim: no velocity command for {} s at t = {:.2f} s: the robot stops", kStaleCommand,
-                       sim.robotState().time);
+          spdlog::warn("rimp-sim: no velocity command newer than {} s and {} steps at t = {:.2f} s: the robot stops",
+                       kStaleCommand, kMaxCommandAge, sim.robotState().time);
         }
         was_fresh = fresh;
         logCommand(node, sim.robotState().step,
