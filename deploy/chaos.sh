@@ -9,7 +9,7 @@
 # in real time, where timing changes which blockers Fix mode meets, every gripper event succeeded
 # and they pair up (grasp i, release i, ...: none doubled, none refused) and the placement check
 # holds (none lost: run.sh exits 7 otherwise);
-# no collision; and it ended within its wall-time bound (no hang). In real time, it also
+# no collision; and no hang (sim time never stood still for 240 s of wall time; a loaded machine is slow, not hung). In real time, it also
 # measures how long the robot moved on after its controller (rimp-reactive) was killed
 # (target: at most 1 s of wall time).
 #
@@ -78,12 +78,17 @@ log_time() { date -d "$(sed 's/^\[\([^]]*\)\].*/\1/' <<<"$1")" +%s.%N 2>/dev/nul
 # run; prints its line and writes its report row to $dir.row.
 disturbed_run() {
   local mode=$1 scenario=$2 proc=$3 ks=$4 kt=$5 dt=$6 rt=$7
-  local dir runpid start killed kill_ns step rc why collisions events paired sim_time extra moved line t accomplished passed at bound
+  local dir runpid start killed kill_ns hung step rc why collisions events paired sim_time extra moved line t accomplished passed at bound
   dir="$out/$mode-$scenario-$proc-t$kt"
-  bound=$(( 4 * ${base_wall[$mode-$scenario]} + 120 ))  # wall seconds: past it, a hang
+  # A hang: sim time (the checkpoint's step) stands still for $stall s of wall time, or the run
+  # takes more than $bound s. Progress, not total wall time, decides: on a loaded machine a
+  # lockstep run is slow, not hung.
+  bound=$(( 10 * ${base_wall[$mode-$scenario]} + 600 ))
+  local stall=240 last_step="" last_move
+  last_move=$(date +%s)
   "$top/deploy/run.sh" "$top/deploy/scenarios/$scenario.yaml" $rt --respawn 1 --out "$dir" >"$dir.log" 2>&1 &
   runpid=$!
-  start=$(date +%s); killed=""; kill_ns=""
+  start=$(date +%s); killed=""; kill_ns=""; hung=""
   while kill -0 "$runpid" 2>/dev/null; do
     if [[ -z "$killed" ]]; then
       checkpoint_step "$dir/sim_checkpoint.json"
@@ -93,16 +98,18 @@ disturbed_run() {
         kill_ns=$(date +%s.%N); kill -KILL "$(<"$dir/pids/$proc")" 2>/dev/null && killed=$step
       fi
     fi
-    if (( $(date +%s) - start > bound )); then
-      echo "chaos: $dir: no end within $bound s of wall time: a hang; stopping it" >&2
-      kill -TERM "$runpid" 2>/dev/null; break
+    checkpoint_step "$dir/sim_checkpoint.json"
+    if [[ -n "$step" && "$step" != "$last_step" ]]; then last_step=$step; last_move=$(date +%s); fi
+    if (( $(date +%s) - start > bound || $(date +%s) - last_move > stall )); then
+      echo "chaos: $dir: no end within $bound s, or no sim step for $stall s, of wall time: a hang; stopping it" >&2
+      hung=1; kill -TERM "$runpid" 2>/dev/null; break
     fi
     sleep 0.02
   done
   rc=0; wait "$runpid" || rc=$?
   why=""
   [[ -n "$killed" ]] || why="never killed (the run ended before sim step $ks)"
-  (( $(date +%s) - start > bound )) && why="${why:+$why; }hang"
+  [[ -z "$hung" ]] || why="${why:+$why; }hang"
   [[ $rc -eq 0 ]] || why="${why:+$why; }exit $rc ($(tail -1 "$dir.log"))"
   collisions=$(tr -d ' \n' <"$dir/summary.json" 2>/dev/null | grep -o '"collisions":{"count":[0-9]*' | sed 's/.*://')
   [[ "${collisions:-x}" == 0 ]] || why="${why:+$why; }collisions ${collisions:-unknown}"
