@@ -1,8 +1,9 @@
 // rimp-sim: the simulator process. Owns the ground truth; publishes the robot state and the
 // sensors, applies velocity and gripper commands, and writes a JSON summary at the end.
 //
-// Lockstep (default, RIMP_CLOCK_MODE=lockstep): publish the sensors of step k, wait (bounded by
-// sim.lockstep_timeout) for the VelocityCommand stamped k, then step. While no controller is
+// Lockstep (default, RIMP_CLOCK_MODE=lockstep): publish the sensors of step k (one SensorBundle),
+// wait (bounded by sim.lockstep_timeout) for the VelocityCommand stamped k, then step; the step
+// and the next sensors run on the thread that received the command. While no controller is
 // matched on cmd_vel, time does not advance: the run starts when the controller is there.
 // Real time (--realtime): step every dt of wall time with the latest command; a command older
 // than kStaleCommand is replaced by zero velocity.
@@ -20,10 +21,12 @@
 #include "rimp/sim/placement.hpp"
 #include "rimp/sim/randomize.hpp"
 #include "rimp/sim/simulator.hpp"
+#include "rimp/sim/to_msg.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -91,20 +94,23 @@ struct StepTiming {
 
 double secondsBetween(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
+void logCommand(rd::Node& node, std::uint64_t step, const rimp::sim::CommandResult& result);
+
 // The DDS edge of the simulator: converts library results to messages.
 class SimProcess {
  public:
   SimProcess(rimp::sim::Simulator& sim, rd::Node& node, std::string checkpoint_path)
       : sim_(sim), node_(node), checkpoint_path_(std::move(checkpoint_path)), world_(node.incarnation()) {
-    state_ = node_.createWriter(rd::topics::kRobotState);
-    clock_ = node_.createWriter(rd::topics::kClock);
-    scan_ = node_.createWriter(rd::topics::kScan);
-    objects_ = node_.createWriter(rd::topics::kObjects);
-    obstacles_ = node_.createWriter(rd::topics::kObstacles);
+    bundle_ = node_.createWriter(rd::topics::kSensorBundle);
+    state_.writer = node_.createWriter(rd::topics::kRobotState);
+    clock_.writer = node_.createWriter(rd::topics::kClock);
+    scan_.writer = node_.createWriter(rd::topics::kScan);
+    objects_.writer = node_.createWriter(rd::topics::kObjects);
+    obstacles_.writer = node_.createWriter(rd::topics::kObstacles);
     gripper_result_ = node_.createWriter(rd::topics::kGripperResult);
     // Object ids in commands must name objects of this scenario (ids 1..N).
     node_.setValidation(rd::ValidationContext{static_cast<int>(sim_.knowledge().objects.size())});
-    node_.subscribeWithInfo(
+    cmd_reader_ = node_.subscribeWithInfo(
         rd::topics::kCmdVel,
         std::function<void(const msg::VelocityCommand&, const fdds::SampleInfo&)>(
             [this](const msg::VelocityCommand& c, const fdds::SampleInfo& info) {
@@ -142,6 +148,10 @@ class SimProcess {
 
   StepTiming timing;
 
+  // Step k as one SensorBundle: the one sample every rimp process reads (issue 14: one write
+  // per step instead of five). The parts' own topics go out too, every step while a reader
+  // other than a recorder (which takes the bundle) is matched on them, and otherwise once per
+  // wall second, within their deadline QoS: a tool that subscribes finds them alive.
   void publishSensors() {
     const auto t0 = Clock::now();
     double in_dds = 0.0;
@@ -150,55 +160,73 @@ class SimProcess {
       writer->publish(message);
       in_dds += secondsBetween(p0, Clock::now());
     };
-    const auto s = sim_.robotState();
-    node_.setSimTime(s.time);
-
-    msg::SimClock clock;
-    clock.step(s.step);
-    clock.time(s.time);
-    clock.dt(sim_.knowledge().sim.dt);
-    clock.mode(node_.settings().lockstep ? msg::CLOCK_MODE_LOCKSTEP : msg::CLOCK_MODE_REALTIME);
-    clock.world(world_);
-    publish(clock_, clock);
-
-    msg::RobotState state;
-    state.step(s.step);
-    state.pose(rd::toMsg(s.pose));
-    state.v(s.v);
-    state.omega(s.omega);
-    state.gripper(s.gripper == rimp::sim::GripperState::Holding ? msg::GRIPPER_CLOSED : msg::GRIPPER_OPEN);
-    state.held_object(s.held_object);
-    state.collisions(static_cast<uint32_t>(sim_.collisionCount()));
-    publish(state_, state);
-
-    const auto scan = sim_.scan();
-    msg::LaserScan m;
-    m.step(scan.step);
-    m.pose(rd::toMsg(scan.pose));
-    m.angle_min(static_cast<float>(scan.angle_min));
-    m.angle_increment(static_cast<float>(scan.angle_increment));
-    m.range_max(static_cast<float>(scan.range_max));
-    m.ranges().assign(scan.ranges.begin(), scan.ranges.end());
-    publish(scan_, m);
-
-    msg::ObjectMeasurements objects;
-    objects.step(s.step);
-    objects.pose(rd::toMsg(s.pose));
-    for (const auto& y : sim_.cameraMeasurements()) {
-      msg::ObjectMeasurement om;
-      om.object_id(y.object_id);
-      om.y(rd::toMsg(y.y));
-      om.covariance(rd::toRowMajor(y.covariance));
-      objects.measurements().push_back(om);
-    }
-    publish(objects_, objects);
-
-    msg::ObstacleDetections obstacles;
-    obstacles.step(s.step);
-    for (const auto& p : sim_.recognizedPolygons()) obstacles.polygons().push_back(rd::toMsg(p.vertices, p.name));
-    publish(obstacles_, obstacles);
+    node_.setSimTime(sim_.robotState().time);
+    msg::SensorBundle bundle = rimp::sim::bundleMsg(
+        sim_, {node_.settings().lockstep ? msg::CLOCK_MODE_LOCKSTEP : msg::CLOCK_MODE_REALTIME, world_});
+    publish(bundle_, bundle);
+    const auto now = Clock::now();
+    const auto part = [&](auto& p, const auto& message) {
+      if (!p.due(node_, now)) return;
+      auto copy = message;
+      publish(p.writer, copy);
+    };
+    part(clock_, bundle.clock());
+    part(state_, bundle.state());
+    part(scan_, bundle.scan());
+    part(objects_, bundle.objects());
+    part(obstacles_, bundle.obstacles());
     timing.publish += in_dds;
     timing.compute += secondsBetween(t0, Clock::now()) - in_dds;
+  }
+
+  /// One sim step with the command already set: physics, timing, collision log, the
+  /// checkpoint of each sim second.
+  void stepOnce(std::uint64_t steps_per_checkpoint) {
+    const auto step_start = Clock::now();
+    const auto report = sim_.step();
+    timing.compute += secondsBetween(step_start, Clock::now());
+    ++timing.steps;
+    if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
+    if (sim_.robotState().step % steps_per_checkpoint == 0) writeCheckpoint();  // each sim second
+  }
+
+  /// Lockstep until stopped: publish step k's sensors, wait (bounded) for the VelocityCommand
+  /// stamped k, step, and so on. The command's arrival runs the step and the next sensors on
+  /// the thread that received it (Node::deliverOnReceive): no thread hand-off in the round
+  /// trip (issue 14). This thread keeps the rest: repeating step k's sensors, the bounded
+  /// wait, the time limit, and every other callback.
+  void runLockstep(std::chrono::duration<double> timeout, std::uint64_t steps_per_checkpoint) {
+    {
+      auto lock = node_.lock();
+      lockstep_ = Lockstep{timeout, steps_per_checkpoint};
+      beginStep();
+    }
+    node_.deliverOnReceive(cmd_reader_);
+    while (node_.spinOnce(std::chrono::milliseconds(limit_logged_ ? 100 : 20))) {
+      auto lock = node_.lock();
+      if (limit_logged_) continue;
+      const auto now = Clock::now();
+      // Repeat step k's sensors now and then: a controller whose reader matched after the
+      // first publication (volatile QoS) would otherwise never answer this step.
+      if (now - lockstep_->last_publish > kRepublishPeriod) {
+        publishSensors();
+        lockstep_->last_publish = Clock::now();
+      }
+      // The bounded wait counts from when a controller is there: the time before its writer
+      // matched is start-up, not a controller failing to answer.
+      if (!controllerPresent()) {
+        lockstep_->start = now;
+        continue;
+      }
+      if (now - lockstep_->start > lockstep_->timeout) {
+        ++missed;
+        spdlog::warn("rimp-sim: no command for step {} within {} s; applying zero velocity", sim_.robotState().step,
+                     lockstep_->timeout.count());
+        advance(std::nullopt);
+      }
+    }
+    auto lock = node_.lock();
+    lockstep_.reset();  // no more steps from commands that still come in
   }
 
   /// A controller is up when the run's controller (or, before it is chosen, a candidate)
@@ -213,15 +241,6 @@ class SimProcess {
 
   /// Samples refused because they came from another writer than the run's controller.
   std::uint64_t foreign_commands{0};
-
-  std::optional<msg::VelocityCommand> takeCommandFor(std::uint64_t step) {
-    if (pending_ && pending_->step() == step) {
-      auto c = pending_;
-      pending_.reset();
-      return c;
-    }
-    return std::nullopt;
-  }
 
   /// The simulator's state plus ours (handled gripper commands, missed steps, world id), written
   /// atomically: a reader never sees half a file.
@@ -338,8 +357,39 @@ class SimProcess {
   void onCommand(const msg::VelocityCommand& c) {
     latest_ = c;
     latest_at_ = Clock::now();
-    if (c.step() == sim_.robotState().step) pending_ = c;
     // Commands for other steps are late or early answers: lockstep ignores them.
+    if (lockstep_ && !limit_logged_ && c.step() == sim_.robotState().step) advance(c);
+  }
+
+  // Lockstep: step k with this command (none: zero velocity), then step k+1's sensors.
+  void advance(const std::optional<msg::VelocityCommand>& command) {
+    const auto k = sim_.robotState().step;
+    if (!active_) {
+      node_.setState(msg::NODE_ACTIVE, "stepping");
+      active_ = true;
+    } else {
+      timing.wait += secondsBetween(lockstep_->wait_start, Clock::now());  // not the start-up wait
+    }
+    logCommand(node_, k, sim_.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0));
+    stepOnce(lockstep_->steps_per_checkpoint);
+    beginStep();
+  }
+
+  // Lockstep: publishes the sensors of the step now due and starts waiting for its command; at
+  // the time limit, the final state once, then holding.
+  void beginStep() {
+    if (sim_.timeLimitReached()) {
+      if (limit_logged_) return;
+      // The final state too, so observers (rimp monitor) see the limit's time itself.
+      publishSensors();
+      spdlog::info("rimp-sim: time limit {} s reached; holding", sim_.knowledge().sim.time_limit);
+      node_.setState(msg::NODE_READY, "time limit reached");
+      limit_logged_ = true;
+      return;
+    }
+    publishSensors();
+    const auto now = Clock::now();
+    lockstep_->start = lockstep_->wait_start = lockstep_->last_publish = now;
   }
 
   // A command with NaN or infinity (rejected by validate()) answers its step with zero
@@ -347,11 +397,11 @@ class SimProcess {
   // instead of the lockstep waiting its timeout for a command that will not come.
   void onBadCommand(const msg::VelocityCommand& c) {
     ++rejected_commands;
-    if (c.step() != sim_.robotState().step) return;
+    if (!lockstep_ || limit_logged_ || c.step() != sim_.robotState().step) return;
     msg::VelocityCommand zero;
     zero.header(c.header());
     zero.step(c.step());
-    pending_ = zero;
+    advance(zero);
   }
 
   void onGripper(const msg::GripperCommand& c) {
@@ -400,11 +450,36 @@ class SimProcess {
 
   rimp::sim::Simulator& sim_;
   rd::Node& node_;
-  std::shared_ptr<rd::Writer<msg::RobotState>> state_;
-  std::shared_ptr<rd::Writer<msg::SimClock>> clock_;
-  std::shared_ptr<rd::Writer<msg::LaserScan>> scan_;
-  std::shared_ptr<rd::Writer<msg::ObjectMeasurements>> objects_;
-  std::shared_ptr<rd::Writer<msg::ObstacleDetections>> obstacles_;
+  // A topic whose message is also a part of every SensorBundle.
+  template <class T>
+  struct PartWriter {
+    std::shared_ptr<rd::Writer<T>> writer;
+    int matched{-1};    // matched readers when `wanted` was last decided
+    bool wanted{false};  // a reader other than a recorder is matched
+    Clock::time_point last{};
+    // Whether to write this step. The matched count is cheap to read; who the readers are is
+    // looked up only when it changes.
+    bool due(const rd::Node& node, Clock::time_point now) {
+      const int count = rd::Node::matchedReaders(writer->raw());
+      if (count != matched) {
+        matched = count;
+        const auto names = node.matchedReaderParticipants(writer->raw());
+        wanted = !names || std::any_of(names->begin(), names->end(),
+                                       [](const std::string& n) { return n != kRecorder; });
+      }
+      if (!wanted && now - last < kPartPeriod) return false;
+      last = now;
+      return true;
+    }
+  };
+  static constexpr const char* kRecorder = "rimp-record";
+  static constexpr auto kPartPeriod = std::chrono::seconds(1);  // below the state QoS deadlines
+  std::shared_ptr<rd::Writer<msg::SensorBundle>> bundle_;
+  PartWriter<msg::RobotState> state_;
+  PartWriter<msg::SimClock> clock_;
+  PartWriter<msg::LaserScan> scan_;
+  PartWriter<msg::ObjectMeasurements> objects_;
+  PartWriter<msg::ObstacleDetections> obstacles_;
   std::shared_ptr<rd::Writer<msg::GripperResult>> gripper_result_;
   static constexpr const char* kController = "rimp-reactive";
   std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> controller_;
@@ -412,7 +487,18 @@ class SimProcess {
   std::set<eprosima::fastrtps::rtps::GUID_t> foreign_writers_;
   Clock::time_point last_foreign_log_{};
   Clock::time_point last_controller_sample_{};
-  std::optional<msg::VelocityCommand> pending_;
+  // Lockstep's wait for the command of the step due.
+  struct Lockstep {
+    std::chrono::duration<double> timeout;
+    std::uint64_t steps_per_checkpoint{1};
+    Clock::time_point start{};         // of the bounded wait (reset while no controller is there)
+    Clock::time_point wait_start{};    // when the step's sensors went out
+    Clock::time_point last_publish{};  // of the step's sensors
+  };
+  std::optional<Lockstep> lockstep_;  // set by runLockstep()
+  bool active_{false};                // a first step was made
+  std::atomic<bool> limit_logged_{false};  // lockstep: at the time limit, holding
+  rimp::dds::fdds::DataReader* cmd_reader_{nullptr};
   std::optional<msg::VelocityCommand> latest_;
   Clock::time_point latest_at_{};
   // (incarnation, command id) -> the answer given (accepted, reason).
@@ -498,11 +584,12 @@ int main(int argc, char** argv) {
 
     const double dt = scenario.knowledge.sim.dt;
     const auto timeout = std::chrono::duration<double>(scenario.knowledge.sim.lockstep_timeout);
+    if (settings.lockstep) process.runLockstep(timeout, steps_per_checkpoint);
     bool active = false;
     bool limit_logged = false;
     bool was_fresh = false;
     auto next_tick = Clock::now();
-    while (!node.stopRequested()) {
+    while (!settings.lockstep && !node.stopRequested()) {
       if (sim.timeLimitReached()) {
         if (!limit_logged) {
           // The final state too, so observers (rimp monitor) see the limit's time itself.
@@ -515,72 +602,28 @@ int main(int argc, char** argv) {
         continue;
       }
       process.publishSensors();
-      if (settings.lockstep) {
-        // Wait for the command of this step; without a controller, hold time still.
-        const auto k = sim.robotState().step;
-        auto start = Clock::now();
-        const auto wait_start = start;
-        auto last_publish = start;
-        std::optional<msg::VelocityCommand> command;
-        while (!node.stopRequested()) {
-          node.spinOnce(std::chrono::milliseconds(2));
-          if ((command = process.takeCommandFor(k))) break;
-          // Repeat step k's sensors now and then: a controller whose reader matched after the
-          // first publication (volatile QoS) would otherwise never answer this step.
-          if (Clock::now() - last_publish > kRepublishPeriod) {
-            process.publishSensors();
-            last_publish = Clock::now();
-          }
-          // The bounded wait counts from when a controller is there: the time before its
-          // writer matched is start-up, not a controller failing to answer.
-          if (!process.controllerPresent()) {
-            start = Clock::now();
-            continue;
-          }
-          if (Clock::now() - start > timeout) {
-            ++process.missed;
-            spdlog::warn("rimp-sim: no command for step {} within {} s; applying zero velocity", k,
-                         timeout.count());
-            break;
-          }
-        }
-        if (node.stopRequested()) break;
-        if (!active) {
-          node.setState(msg::NODE_ACTIVE, "stepping");
-          active = true;
-        } else {
-          process.timing.wait += secondsBetween(wait_start, Clock::now());  // not the start-up wait
-        }
-        logCommand(node, k, sim.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0));
-      } else {
-        const auto& latest = process.latest();
-        const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand);
-        if (!fresh && was_fresh) {
-          // deploy/chaos.sh reads this line's wall-clock stamp: how long the robot moved on after
-          // its controller died.
-          spdlog::warn("rimp-sim: no velocity command for {} s at t = {:.2f} s: the robot stops", kStaleCommand,
-                       sim.robotState().time);
-        }
-        was_fresh = fresh;
-        logCommand(node, sim.robotState().step,
-                   sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0));
-        next_tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
-        while (!node.stopRequested() && Clock::now() < next_tick) {
-          node.spinOnce(std::chrono::duration_cast<std::chrono::nanoseconds>(next_tick - Clock::now()));
-        }
-        if (!active) {
-          node.setState(msg::NODE_ACTIVE, "stepping");
-          active = true;
-        }
+      const auto& latest = process.latest();
+      const bool fresh = latest && Clock::now() - process.latestAt() < std::chrono::duration<double>(kStaleCommand);
+      if (!fresh && was_fresh) {
+        // deploy/chaos.sh reads this line's wall-clock stamp: how long the robot moved on after
+        // its controller died.
+        spdlog::warn("rimp-sim: no velocity command for {} s at t = {:.2f} s: the robot stops", kStaleCommand,
+                     sim.robotState().time);
       }
-      const auto step_start = Clock::now();
-      const auto report = sim.step();
-      process.timing.compute += secondsBetween(step_start, Clock::now());
-      ++process.timing.steps;
-      if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
-      if (sim.robotState().step % steps_per_checkpoint == 0) process.writeCheckpoint();  // each sim second
+      was_fresh = fresh;
+      logCommand(node, sim.robotState().step, sim.setCommand(fresh ? latest->v() : 0.0, fresh ? latest->omega() : 0.0));
+      next_tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
+      while (!node.stopRequested() && Clock::now() < next_tick) {
+        node.spinOnce(std::chrono::duration_cast<std::chrono::nanoseconds>(next_tick - Clock::now()));
+      }
+      if (!active) {
+        node.setState(msg::NODE_ACTIVE, "stepping");
+        active = true;
+      }
+      process.stepOnce(steps_per_checkpoint);
     }
 
+    auto lock = node.lock();  // lockstep: no callback of a late command runs meanwhile
     process.writeCheckpoint();
     auto summary = sim.summaryJson();
     summary["scenario"] = scenario.knowledge.name;

@@ -76,7 +76,7 @@ ssl smime -sign -text -in "$dir/governance.xml" -out "$dir/governance.smime" \
 # rimp topic; a process without a publish rule for a topic cannot create a writer on it.
 status=rt/rimp/node/status
 declare -A publish=(
-  [sim]="rt/rimp/robot/state rt/rimp/sensor/scan rt/rimp/sensor/objects rt/rimp/sensor/obstacles rt/rimp/sim/clock rt/rimp/robot/gripper_result $status"
+  [sim]="rt/rimp/sensor/bundle rt/rimp/robot/state rt/rimp/sensor/scan rt/rimp/sensor/objects rt/rimp/sensor/obstacles rt/rimp/sim/clock rt/rimp/robot/gripper_result $status"
   [reactive]="rt/rimp/robot/cmd_vel rt/rimp/robot/gripper rt/rimp/plan/request rt/rimp/belief rt/rimp/map rt/rimp/task/result $status"
   [symbolic]="rt/rimp/task/action rt/rimp/task/status $status"
   [informative]="rt/rimp/plan/waypoints $status"

@@ -12,7 +12,7 @@ if(RIMP_FUZZ)
   # One libFuzzer target per message type (CDR bytes -> deserialize -> validate -> JSON), and the
   # tool that writes their seed corpora from real messages (deploy/fuzz.sh runs both).
   foreach(message RobotState VelocityCommand GripperCommand GripperResult LaserScan ObjectMeasurements
-                  ObstacleDetections SimClock SymbolicAction ActionResult TaskStatus PlanRequest
+                  ObstacleDetections SimClock SensorBundle SymbolicAction ActionResult TaskStatus PlanRequest
                   WaypointBundle ObjectBelief MapUpdate NodeStatus)
     add_executable(fuzz_msg_${message} fuzz_message.cpp)
     target_compile_definitions(fuzz_msg_${message} PRIVATE RIMP_FUZZ_MESSAGE=${message})
@@ -26,7 +26,7 @@ if(RIMP_FUZZ)
   # runtime without libFuzzer's main.
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libclang_rt.fuzzer_no_main-x86_64.a
                   OUTPUT_VARIABLE rimp_fuzzer_no_main OUTPUT_STRIP_TRAILING_WHITESPACE)
-  target_link_libraries(fuzz_seeds PRIVATE rimp::dds rimp::scenario rimp::sim ${rimp_fuzzer_no_main} rimp_warnings)
+  target_link_libraries(fuzz_seeds PRIVATE rimp::dds rimp::scenario rimp::sim rimp::sim_msg ${rimp_fuzzer_no_main} rimp_warnings)
 endif()
 
 if(RIMP_BUILD_BENCHMARKS)

@@ -6,6 +6,8 @@
 #include "rimp/dds/validate.hpp"
 #include "rimp/scenario/scenario.hpp"
 #include "rimp/sim/simulator.hpp"
+#include "rimp/sim/to_msg.hpp"
+#include "rimp/dds/node.hpp"
 
 #include <Eigen/LU>
 #include <fastdds/rtps/common/SerializedPayload.h>
@@ -60,47 +62,28 @@ int main(int argc, char** argv) {
     sim.step();
     if (step % 60 != 0) continue;
     ++seq;
-    const auto s = sim.robotState();
-    msg::RobotState state;
-    state.step(s.step);
-    state.pose(rd::toMsg(s.pose));
-    state.v(s.v);
-    state.omega(s.omega);
-    state.collisions(static_cast<uint32_t>(sim.collisionCount()));
+    // rimp-sim's own message assembly (rimp/sim/to_msg.hpp).
+    msg::SensorBundle bundle = rimp::sim::bundleMsg(sim, {msg::CLOCK_MODE_LOCKSTEP, 0x5eed});
+    // A bundle's parts carry its header (Writer::publish copies it in).
+    bundle.header().seq(seq);
+    bundle.header().stamp(0.05 * static_cast<double>(seq));
+    rd::propagateHeader(bundle);
+    seed(bundle, seq);
+    msg::RobotState state = bundle.state();
     seed(state, seq);
     msg::VelocityCommand cmd;
-    cmd.step(s.step);
+    cmd.step(bundle.step());
     cmd.v(0.3);
     cmd.omega(-0.3);
     seed(cmd, seq);
-    msg::SimClock clock;
-    clock.step(s.step);
-    clock.time(s.time);
-    clock.dt(k.sim.dt);
+    msg::SimClock clock = bundle.clock();
     seed(clock, seq);
-    const auto scan = sim.scan();
-    msg::LaserScan m;
-    m.step(scan.step);
-    m.pose(rd::toMsg(scan.pose));
-    m.angle_min(static_cast<float>(scan.angle_min));
-    m.angle_increment(static_cast<float>(scan.angle_increment));
-    m.range_max(static_cast<float>(scan.range_max));
-    m.ranges().assign(scan.ranges.begin(), scan.ranges.end());
+    msg::LaserScan m = bundle.scan();
     seed(m, seq);
-    msg::ObjectMeasurements objects;
-    objects.step(s.step);
-    objects.pose(rd::toMsg(s.pose));
-    for (const auto& y : sim.cameraMeasurements()) {
-      msg::ObjectMeasurement om;
-      om.object_id(y.object_id);
-      om.y(rd::toMsg(y.y));
-      om.covariance(rd::toRowMajor(y.covariance));
-      objects.measurements().push_back(om);
-    }
+    msg::ObjectMeasurements objects = bundle.objects();
     seed(objects, seq);
-    msg::ObstacleDetections obstacles;
-    obstacles.step(s.step);
-    for (const auto& p : sim.recognizedPolygons()) obstacles.polygons().push_back(rd::toMsg(p.vertices, p.name));
+    // Beyond what the simulator recognized: the known polygons too, for longer sequences.
+    msg::ObstacleDetections obstacles = bundle.obstacles();
     for (const auto& p : k.workspace.known) obstacles.polygons().push_back(rd::toMsg(p.vertices, p.name));
     seed(obstacles, seq);
   }

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <mutex>
 #include <cstdlib>
 #include <thread>
 
@@ -132,6 +134,65 @@ TEST(DdsNode, NodeStatusReportsReadyWithHeartbeats) {
   }));
   EXPECT_EQ(got.back().node(), "test-worker");
   EXPECT_GT(got.back().heartbeat(), got.front().heartbeat());
+}
+
+// deliverOnReceive(): samples reach the callback while nobody spins, on Fast DDS's thread, in
+// order, and never while the process holds lock() (the callbacks' one mutex).
+TEST(DdsNode, DeliverOnReceiveRunsWithoutSpinAndUnderTheNodesLock) {
+  rd::Node sender("test-sender", settingsFor(6));
+  rd::Node receiver("test-receiver", settingsFor(6));
+  std::mutex seen_mutex;
+  std::vector<std::uint64_t> steps;
+  std::vector<std::thread::id> threads;
+  std::atomic<bool> held{false};
+  std::atomic<int> overlaps{0};
+  auto* reader = receiver.subscribe(rd::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>(
+                                                                   [&](const msg::SensorBundle& b) {
+    if (held.load()) ++overlaps;
+    std::lock_guard<std::mutex> lock(seen_mutex);
+    steps.push_back(b.step());
+    threads.push_back(std::this_thread::get_id());
+  }));
+  receiver.deliverOnReceive(reader);
+  auto writer = sender.createWriter(rd::topics::kSensorBundle);
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
+  const auto publish = [&](std::uint64_t k) {
+    msg::SensorBundle b;
+    b.step(k);
+    b.clock().step(k);
+    b.clock().dt(0.05);
+    b.state().step(k);
+    b.scan().step(k);
+    b.scan().range_max(3.0f);
+    b.objects().step(k);
+    b.obstacles().step(k);
+    ASSERT_TRUE(writer->publish(b));
+  };
+  for (std::uint64_t k = 1; k <= 5; ++k) publish(k);
+  // No spinOnce() on the receiver from here on.
+  const auto count = [&] {
+    std::lock_guard<std::mutex> lock(seen_mutex);
+    return steps.size();
+  };
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (count() < 5 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  ASSERT_EQ(count(), 5u);
+  {
+    // While the process holds the lock, a sample waits: the callback runs after it is released.
+    auto lock = receiver.lock();
+    held = true;
+    publish(6);
+    std::this_thread::sleep_for(200ms);
+    EXPECT_EQ(count(), 5u);
+    held = false;
+  }
+  const auto deadline2 = std::chrono::steady_clock::now() + 5s;
+  while (count() < 6 && std::chrono::steady_clock::now() < deadline2) std::this_thread::sleep_for(5ms);
+  ASSERT_EQ(count(), 6u);
+  EXPECT_EQ(overlaps.load(), 0);
+  std::lock_guard<std::mutex> lock(seen_mutex);
+  EXPECT_EQ(steps, (std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6}));
+  for (const auto& id : threads) EXPECT_NE(id, std::this_thread::get_id());
 }
 
 TEST(DdsSettings, MalformedEnvironmentIsReportedByName) {

@@ -281,6 +281,47 @@ TEST(ValidateObstacleDetections, PolygonsFiniteAndBounded) {
   EXPECT_EQ(verdict(m), rd::kReasonTooLarge);
 }
 
+// A bundle is each of its parts validated as on its own topic, the field named with its part,
+// and all of one step.
+TEST(ValidateSensorBundle, EveryPartValidatedAndOfTheBundlesStep) {
+  msg::SensorBundle m;
+  m.header(header());
+  m.step(7);
+  m.clock().step(7);
+  m.clock().dt(0.05);
+  m.state().step(7);
+  m.scan().step(7);
+  m.scan().range_max(3.0f);
+  m.scan().ranges({1.0f, 3.0f});
+  m.objects().step(7);
+  m.obstacles().step(7);
+  EXPECT_EQ(verdict(m), "ok");
+  m.state().gripper(static_cast<msg::GripperState>(7));
+  EXPECT_EQ(verdict(m), rd::kReasonBadEnum);
+  EXPECT_EQ(why(m).rfind("state.gripper is 7", 0), 0u) << why(m);
+  m.state().gripper(msg::GRIPPER_OPEN);
+  m.scan().ranges()[1] = 4.0f;
+  EXPECT_EQ(verdict(m), rd::kReasonOutOfRange);
+  EXPECT_EQ(why(m).rfind("scan.ranges[1]", 0), 0u) << why(m);
+  m.scan().ranges()[1] = 3.0f;
+  msg::ObjectMeasurement y;
+  y.object_id(4);  // the scenario has 3
+  m.objects().measurements().push_back(y);
+  EXPECT_EQ(verdict(m), rd::kReasonBadId);
+  EXPECT_EQ(why(m).rfind("objects.measurements[0].object_id", 0), 0u) << why(m);
+  m.objects().measurements().clear();
+  m.clock().dt(0.0);
+  EXPECT_EQ(verdict(m), rd::kReasonOutOfRange);
+  EXPECT_EQ(why(m).rfind("clock.dt", 0), 0u) << why(m);
+  m.clock().dt(0.05);
+  m.obstacles().step(6);
+  EXPECT_EQ(verdict(m), rd::kReasonOutOfRange);
+  EXPECT_NE(why(m).find("obstacles.step is 6; the bundle is of step 7"), std::string::npos) << why(m);
+  m.obstacles().step(7);
+  m.header().stamp(kNaN);
+  EXPECT_EQ(verdict(m), rd::kReasonNonFinite);
+}
+
 TEST(ValidateSimClock, PositiveDtKnownModeNonNegativeTime) {
   msg::SimClock m;
   m.header(header());

@@ -156,28 +156,29 @@ TEST(ValidationProcess, ReactiveRejectsBadSensorsAndActionsAndAnswersTheAction) 
   peer.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>(
                                           [&](const msg::ActionResult& r) { got[r.action_id()] = r; }));
   auto actions = peer.createWriter(rd::topics::kAction);
-  auto states = peer.createWriter(rd::topics::kRobotState);
-  auto objects = peer.createWriter(rd::topics::kObjects);
-  ASSERT_TRUE(matched(peer, states));
-  ASSERT_TRUE(matched(peer, objects));
+  auto bundles = peer.createWriter(rd::topics::kSensorBundle);
+  ASSERT_TRUE(matched(peer, bundles));
   msg::SymbolicAction a;
   a.action_id(1);
   a.kind(static_cast<msg::ActionKind>(9));
   a.object_id(1);
   actions->publish(a);
-  msg::RobotState s;
-  s.gripper(static_cast<msg::GripperState>(0xFFFFFFFFu));
-  states->publish(s);
-  msg::ObjectMeasurements m;
+  // Two bundles, each valid but for one part: the rejection names the part and its field.
+  msg::SensorBundle b;
+  b.clock().dt(0.05);
+  b.scan().range_max(3.0f);
+  b.state().gripper(static_cast<msg::GripperState>(0xFFFFFFFFu));
+  bundles->publish(b);
+  b.state().gripper(msg::GRIPPER_OPEN);
   msg::ObjectMeasurement y;
   y.object_id(1);
   y.covariance({0.01, 0.0, 0.0, kNaN});
-  m.measurements().push_back(y);
-  objects->publish(m);
+  b.objects().measurements().push_back(y);
+  bundles->publish(b);
   ASSERT_TRUE(spinUntil(peer, [&] {
     return got.count(1) && status.rejected("rimp-reactive", "rt/rimp/task/action", "bad_enum") == 1 &&
-           status.rejected("rimp-reactive", "rt/rimp/robot/state", "bad_enum") == 1 &&
-           status.rejected("rimp-reactive", "rt/rimp/sensor/objects", "non_finite") == 1;
+           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "bad_enum") == 1 &&
+           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "non_finite") == 1;
   }));
   EXPECT_EQ(got[1].reason(), msg::FAILURE_INVALID_ACTION);
   EXPECT_NE(got[1].message().find("kind is 9"), std::string::npos) << got[1].message();
@@ -191,10 +192,11 @@ TEST(ValidationProcess, ReactiveRejectsBadSensorsAndActionsAndAnswersTheAction) 
   reactive.signal(SIGTERM);
   EXPECT_EQ(reactive.waitExit(10s).value_or(-1), 0);
   const std::string text = slurp(log);
-  EXPECT_NE(text.find("rejected a sample on rt/rimp/sensor/objects (non_finite): measurements[0].covariance[3]"),
+  EXPECT_NE(text.find("rejected a sample on rt/rimp/sensor/bundle (non_finite): objects.measurements[0].covariance[3]"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("rejected a sample on rt/rimp/robot/state (bad_enum): gripper is 4294967295"), std::string::npos)
+  EXPECT_NE(text.find("rejected a sample on rt/rimp/sensor/bundle (bad_enum): state.gripper is 4294967295"),
+            std::string::npos)
       << text;
 }
 #endif

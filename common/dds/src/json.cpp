@@ -199,6 +199,11 @@ json toJson(const msg::SimClock& m) {
           {"dt", number(m.dt())}, {"mode", toString(m.mode())},
           {"world", m.world()}};
 }
+json toJson(const msg::SensorBundle& m) {
+  return {{"header", toJson(m.header())}, {"step", m.step()},       {"clock", toJson(m.clock())},
+          {"state", toJson(m.state())},   {"scan", toJson(m.scan())}, {"objects", toJson(m.objects())},
+          {"obstacles", toJson(m.obstacles())}};
+}
 json toJson(const msg::SymbolicAction& m) {
   return {{"header", toJson(m.header())}, {"action_id", m.action_id()}, {"kind", toString(m.kind())},
           {"object_id", m.object_id()}, {"region", str(m.region())}, {"target", toJson(m.target())},

@@ -278,6 +278,13 @@ Node::~Node() {
   fdds::ConditionSeq attached;
   waitset_.get_conditions(attached);
   for (auto* c : attached) waitset_.detach_condition(*c);
+  if (!receive_listeners_.empty()) {
+    stop_.store(true);
+    std::lock_guard<std::recursive_mutex> lock(dispatch_);  // a listener's callback has ended
+    for (auto& [entity, handler] : handlers_) {
+      if (handler->receive) static_cast<fdds::DataReader*>(entity)->set_listener(nullptr);
+    }
+  }
   handlers_.clear();
   status_writer_.reset();
   if (participant_ != nullptr) {
@@ -420,6 +427,14 @@ std::vector<RemoteWriter> Node::remoteWriters(const std::string& topic) const {
   return discovery_->writers(topic);
 }
 
+std::optional<std::vector<std::string>> Node::matchedReaderParticipants(fdds::DataWriter* writer) const {
+  std::vector<fdds::InstanceHandle_t> handles;
+  if (writer->get_matched_subscriptions(handles) != kOk) return std::nullopt;
+  std::vector<std::string> names;
+  for (const auto& h : handles) names.push_back(participantName(eprosima::fastrtps::rtps::iHandle2GUID(h).guidPrefix));
+  return names;
+}
+
 void Node::checkWriters(fdds::DataReader* reader, Handler& handler) {
   // Reading the status also resets it, which would otherwise keep waking the wait set.
   fdds::SubscriptionMatchedStatus s;
@@ -488,6 +503,43 @@ void Node::handleEvents(fdds::Entity* entity, Handler& handler) {
   }
 }
 
+// Runs a reader's data callback on the thread that received the sample (Fast DDS's), under the
+// node's dispatch mutex. Holds its own copy of the callback: the handler map may change on the
+// spin() thread meanwhile.
+class Node::ReceiveListener : public fdds::DataReaderListener {
+ public:
+  ReceiveListener(Node& node, std::function<void()> on_data) : node_(node), on_data_(std::move(on_data)) {}
+  void on_data_available(fdds::DataReader*) override {
+    std::lock_guard<std::recursive_mutex> lock(node_.dispatch_);
+    if (node_.stop_.load()) return;  // under the mutex: ~Node waits for a callback under way
+    on_data_();
+  }
+
+ private:
+  Node& node_;
+  std::function<void()> on_data_;
+};
+
+void Node::deliverOnReceive(fdds::DataReader* reader) {
+  const auto it = handlers_.find(reader);
+  if (it == handlers_.end() || !it->second->on_data) {
+    throw DdsError("deliverOnReceive: not a reader of this node's subscribe*() (" + name_ + ")");
+  }
+  auto listener = std::make_unique<ReceiveListener>(*this, it->second->on_data);
+  it->second->on_data = nullptr;  // the spin() thread no longer takes its samples
+  it->second->receive = true;
+  fdds::StatusMask events = readerEvents();
+  events >> fdds::StatusMask::data_available();
+  reader->get_statuscondition().set_enabled_statuses(events);
+  if (reader->set_listener(listener.get(), fdds::StatusMask::data_available()) != kOk) {
+    throw DdsError("deliverOnReceive: Fast DDS refused the listener of " + it->second->what);
+  }
+  receive_listeners_.push_back(std::move(listener));
+  // Samples that came before the listener: take them now.
+  std::lock_guard<std::recursive_mutex> lock(dispatch_);
+  receive_listeners_.back()->on_data_available(reader);
+}
+
 void Node::addTimer(std::chrono::nanoseconds period, std::function<void()> callback) {
   timers_.push_back(Timer{period, std::chrono::steady_clock::now() + period, std::move(callback)});
 }
@@ -517,8 +569,11 @@ bool Node::spinOnce(std::chrono::nanoseconds timeout) {
     if (it == handlers_.end()) continue;
     const fdds::StatusMask changes = entity->get_status_changes();
     if (it->second->on_data && changes.is_active(fdds::StatusMask::data_available())) {
+      std::lock_guard<std::recursive_mutex> lock(dispatch_);
       it->second->on_data();
     }
+    // Not under the dispatch mutex: a deliverOnReceive() reader's thread may hold the reader
+    // while it waits for that mutex.
     handleEvents(entity, *it->second);
   }
   now = std::chrono::steady_clock::now();
@@ -527,13 +582,14 @@ bool Node::spinOnce(std::chrono::nanoseconds timeout) {
   if (now >= next_writer_check_) {
     next_writer_check_ = now + std::chrono::seconds(1);
     for (auto& [entity, handler] : handlers_) {
-      if (!handler->on_data || !singleWriterTopic(handler->what)) continue;
+      if ((!handler->on_data && !handler->receive) || !singleWriterTopic(handler->what)) continue;
       if (auto* reader = dynamic_cast<fdds::DataReader*>(entity)) checkWriters(reader, *handler);
     }
   }
   for (auto& t : timers_) {
     if (t.next <= now) {
       t.next = now + t.period;
+      std::lock_guard<std::recursive_mutex> lock(dispatch_);
       t.callback();
       if (stop_.load()) return false;
     }

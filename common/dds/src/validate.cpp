@@ -212,6 +212,27 @@ std::optional<Rejection> validate(const msg::SimClock& m, const ValidationContex
   return enumeration(m.mode(), 2, "mode");
 }
 
+// Each part as if it came on its own topic, its field paths prefixed with the part's name
+// ("state.gripper is 4294967295 ..."), and every part of step k: a bundle is one step.
+std::optional<Rejection> validate(const msg::SensorBundle& m, const ValidationContext& c) {
+  if (auto r = header(m.header())) return r;
+  const auto part = [&m](const char* name, std::uint64_t step, Result r) -> Result {
+    if (r) {
+      r->message = std::string(name) + "." + r->message;
+      return r;
+    }
+    if (step != m.step())
+      return reject(kReasonOutOfRange, std::string(name) + ".step is " + std::to_string(step) +
+                                           "; the bundle is of step " + std::to_string(m.step()));
+    return std::nullopt;
+  };
+  if (auto r = part("clock", m.clock().step(), validate(m.clock(), c))) return r;
+  if (auto r = part("state", m.state().step(), validate(m.state(), c))) return r;
+  if (auto r = part("scan", m.scan().step(), validate(m.scan(), c))) return r;
+  if (auto r = part("objects", m.objects().step(), validate(m.objects(), c))) return r;
+  return part("obstacles", m.obstacles().step(), validate(m.obstacles(), c));
+}
+
 std::optional<Rejection> validate(const msg::SymbolicAction& m, const ValidationContext& c) {
   if (auto r = header(m.header())) return r;
   if (auto r = nonZeroId(m.action_id(), "action_id")) return r;

@@ -62,7 +62,11 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
   std::uint64_t world = 0;
   std::string last_message;
   std::uint32_t collisions = 0;  // the simulator's count, from RobotState
-  node.subscribe(dds::topics::kClock, std::function<void(const msg::SimClock&)>([&](const msg::SimClock& c) {
+  // The clock and the collision count come in the simulator's SensorBundle (its parts' own
+  // topics are written every step only while someone reads them there).
+  node.subscribe(dds::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>([&](const msg::SensorBundle& b) {
+    collisions = b.state().collisions();
+    const auto& c = b.clock();
     sim_time = c.time();
     // Another world id: a simulator that restarted without --resume. Its world is reset (the
     // robot back at the start, objects where the scenario puts them): the run cannot go on.
@@ -108,8 +112,6 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
       node.requestStop();
     }
   }));
-  node.subscribe(dds::topics::kRobotState, std::function<void(const msg::RobotState&)>(
-                                               [&](const msg::RobotState& r) { collisions = r.collisions(); }));
   node.subscribe(dds::topics::kAction, std::function<void(const msg::SymbolicAction&)>(
                                            [&](const msg::SymbolicAction& a) { progress.target = a.object_id(); }));
   node.subscribe(dds::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(

@@ -87,8 +87,16 @@ int runRecord(const RecordOptions& options) {
     }
     const auto schema = writer->addSchema(type, "omgidl", idl);
     const auto channel = writer->addChannel(schema, t.name, "cdr", metadata);
-    node.subscribeRaw(t, [&, channel](const dds::RawSample& m, const dds::fdds::SampleInfo&) {
+    // rimp-sim's samples on the topics that are parts of its SensorBundle are copies of the
+    // bundle's parts (written while some tool reads them, and once a second): the bundle is
+    // recorded, they are not. Other writers' samples there are kept.
+    const bool part = dds::partOfSensorBundle(t.name);
+    node.subscribeRaw(t, [&, channel, part](const dds::RawSample& m, const dds::fdds::SampleInfo& info) {
       if (!failure.empty()) return;
+      if (part &&
+          node.participantName(eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle).guidPrefix) ==
+              "rimp-sim")
+        return;
       // Only the header is read (log time and sequence); the bytes go to the file unchanged.
       dds::RawHeader header;
       if (!dds::peekHeader(m, header)) ++malformed;

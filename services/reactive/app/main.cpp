@@ -1,9 +1,9 @@
 // rimp-reactive: the reactive controller process (paper §V). Executes SymbolicActions with the
 // action executor, one control step per simulator step, and reports each action's outcome.
 //
-// Lockstep: the step for sim step k runs once RobotState, LaserScan, ObjectMeasurements and
-// ObstacleDetections of step k are all in; its VelocityCommand is stamped k. Real time: a step
-// per RobotState with the latest sensors, and zero velocity whenever the state goes stale.
+// Lockstep: the step for sim step k runs when step k's SensorBundle (clock, RobotState,
+// LaserScan, ObjectMeasurements, ObstacleDetections) is in; its VelocityCommand is stamped k.
+// Real time: a step per bundle, and zero velocity whenever the bundles stop coming.
 //
 // Restart-safe (issue 11): actions are identified by (the symbolic controller's incarnation,
 // action_id) and each result names the action it answers that way. With --state FILE the online
@@ -13,9 +13,9 @@
 // object not in the gripper first grasps it again (after putting down whatever else is held);
 // a grasp of the object already held is done. A re-sent action equal to the one running (a
 // restarted rimp-symbolic sends its pending action again) is adopted, not restarted. A
-// restarted rimp-sim (a new incarnation on robot/state) resets the lockstep bookkeeping, so
+// restarted rimp-sim (a new incarnation on sensor/bundle) resets the lockstep bookkeeping, so
 // the controller follows the new incarnation's step counter; one that did not resume (another
-// world id on sim/clock) is a reset world: the controller stops and says so.
+// world id in the bundle's clock) is a reset world: the controller stops and says so.
 #include "rimp/app/cli.hpp"
 #include "convert.hpp"
 #include "rimp/dds/node.hpp"
@@ -96,41 +96,10 @@ class ReactiveProcess {
       executor_.onGripperResult(r.command_id(), r.accepted(), r.reason());
       releaseHold();
     }));
-    node_.subscribe(rd::topics::kClock, std::function<void(const msg::SimClock&)>([this](const msg::SimClock& c) {
-      if (world_ == 0) world_ = c.world();
-      if (c.world() != world_ && !world_reset_) {
-        world_reset_ = true;
-        spdlog::error("rimp-reactive: the simulator restarted without resuming (world {:016x}, was {:016x}): "
-                      "a reset world; this controller stops (zero velocity) and takes no more actions",
-                      c.world(), world_);
-        node_.setState(msg::NODE_ERROR, "world reset: the simulator restarted without --resume");
-      }
-    }));
-    node_.subscribe(rd::topics::kScan, std::function<void(const msg::LaserScan&)>([this](const msg::LaserScan& m) {
-      if (!fromCurrentSim(m.header().incarnation())) return;
-      scans_[m.step()] = m;
-      tryStep();
-    }));
-    node_.subscribe(rd::topics::kObjects, std::function<void(const msg::ObjectMeasurements&)>(
-                                              [this](const msg::ObjectMeasurements& m) {
-      if (!fromCurrentSim(m.header().incarnation())) return;
-      objects_[m.step()] = m;
-      tryStep();
-    }));
-    node_.subscribe(rd::topics::kObstacles, std::function<void(const msg::ObstacleDetections&)>(
-                                                [this](const msg::ObstacleDetections& m) {
-      if (!fromCurrentSim(m.header().incarnation())) return;
-      obstacles_[m.step()] = m;
-      tryStep();
-    }));
-    node_.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>(
-                                                 [this](const msg::RobotState& s) {
-      followSimulator(s.header().incarnation(), s.step());
-      latest_state_ = s;
-      states_[s.step()] = s;
-      last_state_at_ = Clock::now();
-      tryStep();
-    }));
+    // Step k's clock, state and sensors come in one SensorBundle (issue 14): one sample, one
+    // wake-up per step.
+    bundle_reader_ = node_.subscribe(rd::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>(
+                                                                    [this](const msg::SensorBundle& b) { onBundle(b); }));
     if (!node_.settings().lockstep) {
       node_.addTimer(std::chrono::milliseconds(100), [this] {
         if (cmd_ && Clock::now() - last_state_at_ > kStaleState) publishCommand(last_step_, 0.0, 0.0);
@@ -153,6 +122,10 @@ class ReactiveProcess {
       belief_->publish(m);
     }
   }
+
+  /// From now on each step runs on the thread that receives its bundle (Node::deliverOnReceive):
+  /// the lockstep round trip wakes no other thread here. Called once set-up is done.
+  void stepOnReceive() { node_.deliverOnReceive(bundle_reader_); }
 
  private:
   void engage() {
@@ -308,18 +281,33 @@ class ReactiveProcess {
 
   // --- following the simulator -------------------------------------------------------------
 
-  // A new rimp-sim incarnation on robot/state: it resumed from a checkpoint (or the world was
-  // reset, see sim/clock), so its steps start again below ours. Forget the old bookkeeping.
+  void onBundle(const msg::SensorBundle& b) {
+    const auto& c = b.clock();
+    if (world_ == 0) world_ = c.world();
+    if (c.world() != world_ && !world_reset_) {
+      world_reset_ = true;
+      spdlog::error("rimp-reactive: the simulator restarted without resuming (world {:016x}, was {:016x}): "
+                    "a reset world; this controller stops (zero velocity) and takes no more actions",
+                    c.world(), world_);
+      node_.setState(msg::NODE_ERROR, "world reset: the simulator restarted without --resume");
+    }
+    followSimulator(b.header().incarnation(), b.step());
+    latest_state_ = b.state();
+    last_state_at_ = Clock::now();
+    if (!node_.settings().lockstep) bundles_.clear();  // real time: only the latest counts
+    bundles_[b.step()] = b;
+    tryStep();
+  }
+
+  // A new rimp-sim incarnation on sensor/bundle: it resumed from a checkpoint (or the world was
+  // reset, see the bundle's clock), so its steps start again below ours. Forget the old bookkeeping.
   void followSimulator(std::uint64_t incarnation, std::uint64_t step) {
     if (sim_incarnation_ == incarnation) return;
     if (sim_incarnation_ != 0) {
       spdlog::warn("rimp-reactive: rimp-sim restarted (incarnation {:016x}, was {:016x}); following its step "
                    "counter from step {} (we were at {})",
                    incarnation, sim_incarnation_, step, last_step_);
-      states_.clear();
-      scans_.clear();
-      objects_.clear();
-      obstacles_.clear();
+      bundles_.clear();
       last_step_ = 0;
       answered_ = false;
       holding_ = false;
@@ -395,38 +383,24 @@ class ReactiveProcess {
   }
 
   void tryStep() {
-    if (states_.empty() || !cmd_) return;
+    if (bundles_.empty() || !cmd_) return;
     if (node_.settings().lockstep) {
-      // The oldest step with every sensor in.
-      for (auto it = states_.begin(); it != states_.end();) {
+      // Every step not yet answered, oldest first (a bundle holds all of a step's sensors).
+      for (auto it = bundles_.begin(); it != bundles_.end(); it = bundles_.erase(it)) {
         const auto k = it->first;
         if (answered_ && k <= last_step_) {
           if (k == last_step_ && !holding_) publishCommand(k, last_v_, last_omega_);  // the sim asks again
-          it = states_.erase(it);
           continue;
         }
-        if (!scans_.count(k) || !objects_.count(k) || !obstacles_.count(k)) return;
-        runStep(it->second, &scans_[k], &objects_[k], &obstacles_[k]);
-        it = states_.erase(it);
+        const auto& b = it->second;
+        runStep(b.state(), &b.scan(), &b.objects(), &b.obstacles());
       }
     } else {
-      const auto& state = states_.rbegin()->second;
-      const msg::LaserScan* scan = scans_.empty() ? nullptr : &scans_.rbegin()->second;
-      const msg::ObjectMeasurements* objects = objects_.empty() ? nullptr : &objects_.rbegin()->second;
-      const msg::ObstacleDetections* obstacles = obstacles_.empty() ? nullptr : &obstacles_.rbegin()->second;
-      if (scan != nullptr && scan->step() + 2 < state.step()) scan = nullptr;  // stale scan: stop
-      if (scan == nullptr) {
-        // No scan yet (just restarted) or a stale one: stand still without stepping the executor.
-        // Its control law needs a scan (ActionExecutor::lawStep reads *in.scan), and a step
-        // without one must not count towards its stall timers.
-        publishCommand(state.step(), 0.0, 0.0);
-        states_.clear();
-        return;
-      }
-      runStep(state, scan, objects, obstacles);
-      states_.clear();
+      // The latest step only; its own scan, so a stale scan cannot happen.
+      const auto& b = bundles_.rbegin()->second;
+      runStep(b.state(), &b.scan(), &b.objects(), &b.obstacles());
+      bundles_.clear();
     }
-    prune();
   }
 
   void runStep(const msg::RobotState& state, const msg::LaserScan* scan, const msg::ObjectMeasurements* objects,
@@ -516,16 +490,6 @@ class ReactiveProcess {
     last_omega_ = omega;
   }
 
-  void prune() {
-    // Sensor samples older than the last answered step are of no further use.
-    auto drop = [this](auto& m) {
-      while (!m.empty() && answered_ && m.begin()->first + 2 < last_step_) m.erase(m.begin());
-    };
-    drop(scans_);
-    drop(objects_);
-    drop(obstacles_);
-  }
-
   const rimp::scenario::Knowledge& knowledge_;
   rd::Node& node_;
   rimp::reactive::ActionExecutor executor_;
@@ -535,10 +499,8 @@ class ReactiveProcess {
   std::shared_ptr<rd::Writer<msg::ObjectBelief>> belief_;
   std::shared_ptr<rd::Writer<msg::MapUpdate>> map_;
   std::shared_ptr<rd::Writer<msg::ActionResult>> result_;
-  std::map<std::uint64_t, msg::RobotState> states_;
-  std::map<std::uint64_t, msg::LaserScan> scans_;
-  std::map<std::uint64_t, msg::ObjectMeasurements> objects_;
-  std::map<std::uint64_t, msg::ObstacleDetections> obstacles_;
+  rimp::dds::fdds::DataReader* bundle_reader_{nullptr};
+  std::map<std::uint64_t, msg::SensorBundle> bundles_;  // by step; only unanswered ones are kept
   std::set<std::pair<std::uint64_t, std::uint64_t>> handled_actions_;  // (incarnation, action id)
   // The SymbolicAction being served and the executor actions it takes, the last one itself.
   struct Served {
@@ -613,6 +575,7 @@ int main(int argc, char** argv) {
     ReactiveProcess process(knowledge, node, params, state_file);
     node.enableStatus();
     node.setState(msg::NODE_READY, "controller for scenario " + knowledge.name);
+    process.stepOnReceive();
     node.spin();
   } catch (const rd::DdsError& e) {
     std::cerr << "rimp-reactive: " << e.what() << "\n";

@@ -58,12 +58,6 @@ class SymbolicProcess {
                                                  [this](const msg::TaskStatus& s) { onPreviousStatus(s); }));
     result_reader_ = node_.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>(
                                              [this](const msg::ActionResult& r) { onResult(r); }));
-    node_.subscribe(rd::topics::kRobotState, std::function<void(const msg::RobotState&)>(
-                                                 [this](const msg::RobotState& s) {
-      robot_ = rd::fromMsg(s.pose()).position;
-      held_ = s.held_object();
-      node_.setSimTime(s.header().stamp());
-    }));
     node_.subscribe(rd::topics::kBelief, std::function<void(const msg::ObjectBelief&)>(
                                              [this](const msg::ObjectBelief& b) {
       means_[b.object_id()] = rd::fromMsg(b.mean());
@@ -73,7 +67,14 @@ class SymbolicProcess {
     // model, so what failed before may work now.
     // A simulator that restarted without resuming is another world (SimClock.world): the
     // automaton state no longer describes it. Say so and stop, instead of waiting for results.
-    node_.subscribe(rd::topics::kClock, std::function<void(const msg::SimClock&)>([this](const msg::SimClock& c) {
+    // The robot state and the clock come in the simulator's SensorBundle (one sample per step).
+    node_.subscribe(rd::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>(
+                                                   [this](const msg::SensorBundle& b) {
+      const auto& state = b.state();
+      robot_ = rd::fromMsg(state.pose()).position;
+      held_ = state.held_object();
+      node_.setSimTime(state.header().stamp());
+      const auto& c = b.clock();
       if (world_ == 0) world_ = c.world();
       if (c.world() == world_ || stopped_) return;
       stopped_ = true;

@@ -29,6 +29,7 @@ nlohmann::json toJson(const msg::LaserScan& m);
 nlohmann::json toJson(const msg::ObjectMeasurements& m);
 nlohmann::json toJson(const msg::ObstacleDetections& m);
 nlohmann::json toJson(const msg::SimClock& m);
+nlohmann::json toJson(const msg::SensorBundle& m);
 nlohmann::json toJson(const msg::SymbolicAction& m);
 nlohmann::json toJson(const msg::ActionResult& m);
 nlohmann::json toJson(const msg::TaskStatus& m);

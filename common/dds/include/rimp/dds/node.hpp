@@ -31,6 +31,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -200,6 +201,21 @@ class Node {
   std::string participantName(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
   /// The remote writers of a topic that discovery reports alive, in discovery order.
   std::vector<RemoteWriter> remoteWriters(const std::string& topic) const;
+  /// The participant names of the remote readers matched with one of our writers ("" for a
+  /// participant not yet announced); nullopt when the middleware cannot say.
+  std::optional<std::vector<std::string>> matchedReaderParticipants(fdds::DataWriter* writer) const;
+
+  /// Moves a reader made by subscribe*() from the spin() thread to the thread that receives
+  /// its samples (a DataReaderListener): the callback runs as soon as a sample is in, without
+  /// waking the spin() thread, which saves a thread hand-off per sample (issue 14: the lockstep
+  /// round trip). Callbacks never run concurrently: every callback, timer and the code a
+  /// process runs under lock() holds one mutex. The reader's other events (deadline,
+  /// liveliness, matching) stay on the spin() thread. The callback must not wait for another
+  /// sample of the same process (it would wait on the thread that delivers it).
+  void deliverOnReceive(fdds::DataReader* reader);
+  /// The callbacks' mutex, for a process's own code outside callbacks once deliverOnReceive()
+  /// is used (its main loop): while held, no callback runs.
+  std::unique_lock<std::recursive_mutex> lock() { return std::unique_lock<std::recursive_mutex>(dispatch_); }
 
   /// A periodic callback on the spin() thread (wall-clock period).
   void addTimer(std::chrono::nanoseconds period, std::function<void()> callback);
@@ -249,6 +265,9 @@ class Node {
   fdds::WaitSet waitset_;
   fdds::GuardCondition stop_guard_;
   std::map<fdds::Entity*, std::unique_ptr<Handler>> handlers_;
+  class ReceiveListener;
+  std::vector<std::unique_ptr<ReceiveListener>> receive_listeners_;  // deliverOnReceive()
+  std::recursive_mutex dispatch_;  // held while any callback or timer runs
   struct Timer {
     std::chrono::nanoseconds period;
     std::chrono::steady_clock::time_point next;
@@ -293,13 +312,27 @@ struct Node::Handler {
   std::function<void()> on_data;
   std::string what;
   int matched_writers{0};  // readers: the matched-publication count last seen
+  bool receive{false};     // deliverOnReceive(): on_data runs on the receiving thread
 };
+
+/// After publish() has filled a message's header: a SensorBundle's parts get the same header,
+/// so each is the message its own topic would carry. Other messages have no parts.
+inline void propagateHeader(msg::SensorBundle& b) {
+  b.clock().header(b.header());
+  b.state().header(b.header());
+  b.scan().header(b.header());
+  b.objects().header(b.header());
+  b.obstacles().header(b.header());
+}
+template <class T>
+void propagateHeader(T&) {}
 
 template <class T>
 bool Writer<T>::publish(T& message) {
   message.header().seq(++seq_);
   message.header().stamp(node_.simTime());
   message.header().incarnation(node_.incarnation());
+  propagateHeader(message);
   if (!writer_->write(&message)) {
     return false;
   }

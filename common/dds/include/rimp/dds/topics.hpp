@@ -40,6 +40,7 @@ RIMP_DDS_MESSAGE(LaserScan)
 RIMP_DDS_MESSAGE(ObjectMeasurements)
 RIMP_DDS_MESSAGE(ObstacleDetections)
 RIMP_DDS_MESSAGE(SimClock)
+RIMP_DDS_MESSAGE(SensorBundle)
 RIMP_DDS_MESSAGE(SymbolicAction)
 RIMP_DDS_MESSAGE(ActionResult)
 RIMP_DDS_MESSAGE(TaskStatus)
@@ -69,6 +70,8 @@ inline constexpr Topic<msg::ObjectMeasurements> kObjects{"rt/rimp/sensor/objects
 inline constexpr Topic<msg::ObstacleDetections> kObstacles{"rt/rimp/sensor/obstacles",
                                                            QosKind::State};
 inline constexpr Topic<msg::SimClock> kClock{"rt/rimp/sim/clock", QosKind::State};
+/// Step k's clock, state and sensors in one sample: what every rimp process reads.
+inline constexpr Topic<msg::SensorBundle> kSensorBundle{"rt/rimp/sensor/bundle", QosKind::State};
 inline constexpr Topic<msg::SymbolicAction> kAction{"rt/rimp/task/action", QosKind::Command};
 inline constexpr Topic<msg::ActionResult> kResult{"rt/rimp/task/result", QosKind::Command};
 inline constexpr Topic<msg::TaskStatus> kTaskStatus{"rt/rimp/task/status", QosKind::Command};
@@ -89,6 +92,16 @@ inline bool singleWriterTopic(const std::string& name) {
   return false;
 }
 
+/// The topics whose messages are also parts of every SensorBundle. rimp-sim writes them only
+/// while a reader is matched, so a recorder records the bundle instead and leaves them alone.
+inline bool partOfSensorBundle(const std::string& name) {
+  for (const char* t : {topics::kRobotState.name, topics::kScan.name, topics::kObjects.name, topics::kObstacles.name,
+                        topics::kClock.name}) {
+    if (name == t) return true;
+  }
+  return false;
+}
+
 /// Calls f(topic) for every topic of the contract (tools that handle all of them: echo, record).
 template <class F>
 void forEachTopic(F&& f) {
@@ -100,6 +113,7 @@ void forEachTopic(F&& f) {
   f(topics::kObjects);
   f(topics::kObstacles);
   f(topics::kClock);
+  f(topics::kSensorBundle);
   f(topics::kAction);
   f(topics::kResult);
   f(topics::kTaskStatus);

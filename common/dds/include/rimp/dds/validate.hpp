@@ -67,6 +67,7 @@ std::optional<Rejection> validate(const msg::LaserScan& m, const ValidationConte
 std::optional<Rejection> validate(const msg::ObjectMeasurements& m, const ValidationContext& context = {});
 std::optional<Rejection> validate(const msg::ObstacleDetections& m, const ValidationContext& context = {});
 std::optional<Rejection> validate(const msg::SimClock& m, const ValidationContext& context = {});
+std::optional<Rejection> validate(const msg::SensorBundle& m, const ValidationContext& context = {});
 std::optional<Rejection> validate(const msg::SymbolicAction& m, const ValidationContext& context = {});
 std::optional<Rejection> validate(const msg::ActionResult& m, const ValidationContext& context = {});
 std::optional<Rejection> validate(const msg::TaskStatus& m, const ValidationContext& context = {});
