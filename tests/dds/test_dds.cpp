@@ -168,7 +168,11 @@ TEST(DdsNode, DeliverOnReceiveRunsWithoutSpinAndUnderTheNodesLock) {
     b.obstacles().step(k);
     ASSERT_TRUE(writer->publish(b));
   };
-  for (std::uint64_t k = 1; k <= 5; ++k) publish(k);
+  // From a thread of its own: two nodes in one process may get Fast DDS's intra-process
+  // delivery, which runs the reader's callback on the writer's thread.
+  std::thread([&] {
+    for (std::uint64_t k = 1; k <= 5; ++k) publish(k);
+  }).join();
   // No spinOnce() on the receiver from here on.
   const auto count = [&] {
     std::lock_guard<std::mutex> lock(seen_mutex);
@@ -177,15 +181,17 @@ TEST(DdsNode, DeliverOnReceiveRunsWithoutSpinAndUnderTheNodesLock) {
   const auto deadline = std::chrono::steady_clock::now() + 5s;
   while (count() < 5 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
   ASSERT_EQ(count(), 5u);
+  std::thread late;
   {
     // While the process holds the lock, a sample waits: the callback runs after it is released.
     auto lock = receiver.lock();
     held = true;
-    publish(6);
+    late = std::thread([&] { publish(6); });
     std::this_thread::sleep_for(200ms);
     EXPECT_EQ(count(), 5u);
     held = false;
   }
+  late.join();
   const auto deadline2 = std::chrono::steady_clock::now() + 5s;
   while (count() < 6 && std::chrono::steady_clock::now() < deadline2) std::this_thread::sleep_for(5ms);
   ASSERT_EQ(count(), 6u);

@@ -74,7 +74,7 @@ TEST(BridgeProcess, FoxgloveClientDecodesRobotStateAndTheScene) {
   if (code == 0) {
     const auto j = nlohmann::json::parse(slurp(report));
     EXPECT_EQ(j.at("server"), "rimp bridge");
-    EXPECT_EQ(j.at("channels").get<int>(), 17);  // 16 topics of the contract and the scene
+    EXPECT_EQ(j.at("channels").get<int>(), 18);  // 17 topics of the contract and the scene
     const auto& state = j.at("topics").at("rt/rimp/robot/state");
     EXPECT_GE(state.at("decoded").get<int>(), 5);  // it keeps counting until the scene has 5 too
     EXPECT_GT(state.at("first").at("header").at("seq").get<int>(), 0);

@@ -376,10 +376,10 @@ TEST(ValidationProcess, ScenarioLimitsAndNonUtf8NamesExitTwoWithLineAndColumn) {
 namespace {
 // RobotState samples whose encapsulation (the payload's first two bytes) is no CDR
 // representation: fastddsgen's deserialize() let Fast CDR's BadParamException escape on these.
-class BadEncapsulation : public msg::RobotStatePubSubType {
+class BadEncapsulation : public msg::SensorBundlePubSubType {
  public:
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
-    if (!msg::RobotStatePubSubType::serialize(data, payload)) return false;
+    if (!msg::SensorBundlePubSubType::serialize(data, payload)) return false;
     payload->data[0] = 0x7f;
     payload->data[1] = 0x7f;
     return true;
@@ -401,7 +401,8 @@ TEST(ValidationProcess, ASampleWithABadEncapsulationIsDroppedAndTheReceiversLive
   type->auto_fill_type_object(false);
   type->auto_fill_type_information(false);
   ASSERT_EQ(type.register_type(evil.participant()), eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
-  fdds::Topic* topic = evil.participant()->create_topic(rd::topics::kRobotState.name, type.get_type_name(),
+  // The bundle: both read it (rimp-reactive on the thread that receives it).
+  fdds::Topic* topic = evil.participant()->create_topic(rd::topics::kSensorBundle.name, type.get_type_name(),
                                                         fdds::TOPIC_QOS_DEFAULT);
   ASSERT_NE(topic, nullptr);
   fdds::Publisher* publisher = evil.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -411,7 +412,7 @@ TEST(ValidationProcess, ASampleWithABadEncapsulationIsDroppedAndTheReceiversLive
   fdds::DataWriter* writer = publisher->create_datawriter(topic, qos);
   ASSERT_NE(writer, nullptr);
   ASSERT_TRUE(spinUntil(evil, [&] { return rd::Node::matchedReaders(writer) >= 2; }));
-  msg::RobotState s;
+  msg::SensorBundle s;
   for (std::uint64_t k = 1; k <= 5; ++k) {
     s.header().seq(k);
     ASSERT_TRUE(writer->write(&s));

@@ -109,7 +109,7 @@ void recordSession(const fs::path& out, const std::vector<std::string>& extra, c
   rec.file = rimp::mcap::readFile(out.string());  // throws if not finalized
   EXPECT_FALSE(rec.file.truncated);
   for (const auto& [id, ch] : rec.file.channels) rec.channel[ch.topic] = id;
-  EXPECT_EQ(rec.channel.size(), 16U);  // every topic of the contract
+  EXPECT_EQ(rec.channel.size(), 17U);  // every topic of the contract
 }
 
 // tools/mcap-check (Foxglove's @mcap/core and omgidl-serialization) on the file; its --json
