@@ -199,9 +199,14 @@ class SimProcess {
     {
       auto lock = node_.lock();
       lockstep_ = Lockstep{timeout, steps_per_checkpoint};
+    }
+    // Before the first sensors go out: a command already in the reader would only be taken
+    // with the next one.
+    node_.deliverOnReceive(cmd_reader_);
+    {
+      auto lock = node_.lock();
       beginStep();
     }
-    node_.deliverOnReceive(cmd_reader_);
     while (node_.spinOnce(std::chrono::milliseconds(limit_logged_ ? 100 : 20))) {
       auto lock = node_.lock();
       if (limit_logged_) continue;

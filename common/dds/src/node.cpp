@@ -535,9 +535,9 @@ void Node::deliverOnReceive(fdds::DataReader* reader) {
     throw DdsError("deliverOnReceive: Fast DDS refused the listener of " + it->second->what);
   }
   receive_listeners_.push_back(std::move(listener));
-  // Samples that came before the listener: take them now.
-  std::lock_guard<std::recursive_mutex> lock(dispatch_);
-  receive_listeners_.back()->on_data_available(reader);
+  // Samples that came before the listener are taken with the next one. Not here: taking them
+  // under the dispatch mutex while Fast DDS's thread holds the reader and waits for that mutex
+  // (a sample arriving now) deadlocks (seen in CliAgainstSim.PubDrives...).
 }
 
 void Node::addTimer(std::chrono::nanoseconds period, std::function<void()> callback) {

@@ -211,7 +211,8 @@ class Node {
   /// round trip). Callbacks never run concurrently: every callback, timer and the code a
   /// process runs under lock() holds one mutex. The reader's other events (deadline,
   /// liveliness, matching) stay on the spin() thread. The callback must not wait for another
-  /// sample of the same process (it would wait on the thread that delivers it).
+  /// sample of the same process (it would wait on the thread that delivers it). Samples already
+  /// in the reader when this is called are taken with the next one that arrives.
   void deliverOnReceive(fdds::DataReader* reader);
   /// The callbacks' mutex, for a process's own code outside callbacks once deliverOnReceive()
   /// is used (its main loop): while held, no callback runs.
