@@ -288,7 +288,7 @@ class SimProcess {
  private:
   // The run's controller: the participant named rimp-reactive whose cmd_vel or gripper writer
   // was discovered first. Without a rimp-reactive on the domain (a person driving with `rimp
-  // pub`, a test's own controller), the first participant whose command arrives; a
+  // pub`, a test's own controller), the first participant whose command arrives (after 0.5 s); a
   // rimp-reactive that turns up later takes over, and so does a second rimp-reactive once the
   // controller has been silent for the lockstep timeout (a restart). Samples of every other writer are dropped
   // and logged: without DDS Security anyone on the domain can write these topics.
@@ -331,8 +331,20 @@ class SimProcess {
   bool fromController(const fdds::SampleInfo& info, const char* topic) {
     const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
     updateController();
-    if (!controller_) choose(guid.guidPrefix, node_.participantName(guid.guidPrefix));
     const auto now = Clock::now();
+    if (!controller_) {
+      // A writer not named rimp-reactive is adopted only once none has turned up for a while:
+      // discovery announces writers one by one, and a step runs as soon as its command is in,
+      // so adopting the first command's writer at once let another participant drive the first
+      // steps before rimp-reactive's writer was known.
+      // (cmd_vel only: a gripper command comes once and is answered, never dropped.)
+      const std::string name = node_.participantName(guid.guidPrefix);
+      if (name != kController && std::string(topic) == rd::topics::kCmdVel.name) {
+        if (!first_foreign_command_) first_foreign_command_ = now;
+        if (now - *first_foreign_command_ < kAdoptAfter) return false;
+      }
+      choose(guid.guidPrefix, name);
+    }
     // A restarted rimp-reactive writes while its crashed predecessor still counts as alive
     // (until its lease ends): once the controller has been silent for the lockstep timeout, the
     // new rimp-reactive takes over rather than wait out the lease.
@@ -487,6 +499,8 @@ class SimProcess {
   PartWriter<msg::ObstacleDetections> obstacles_;
   std::shared_ptr<rd::Writer<msg::GripperResult>> gripper_result_;
   static constexpr const char* kController = "rimp-reactive";
+  static constexpr auto kAdoptAfter = std::chrono::milliseconds(500);  // see fromController()
+  std::optional<Clock::time_point> first_foreign_command_;
   std::optional<eprosima::fastrtps::rtps::GuidPrefix_t> controller_;
   std::string controller_name_;
   std::set<eprosima::fastrtps::rtps::GUID_t> foreign_writers_;

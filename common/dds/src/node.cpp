@@ -525,6 +525,14 @@ void Node::deliverOnReceive(fdds::DataReader* reader) {
   if (it == handlers_.end() || !it->second->on_data) {
     throw DdsError("deliverOnReceive: not a reader of this node's subscribe*() (" + name_ + ")");
   }
+  // Samples already in: taken here, before the listener exists. Not after: taking under the
+  // dispatch mutex while Fast DDS's thread holds the reader and waits for that mutex (a sample
+  // arriving then) deadlocks (seen in CliAgainstSim.PubDrives...). A sample that comes between
+  // this and set_listener is taken with the next one.
+  {
+    std::lock_guard<std::recursive_mutex> lock(dispatch_);
+    it->second->on_data();
+  }
   auto listener = std::make_unique<ReceiveListener>(*this, it->second->on_data);
   it->second->on_data = nullptr;  // the spin() thread no longer takes its samples
   it->second->receive = true;
@@ -535,9 +543,6 @@ void Node::deliverOnReceive(fdds::DataReader* reader) {
     throw DdsError("deliverOnReceive: Fast DDS refused the listener of " + it->second->what);
   }
   receive_listeners_.push_back(std::move(listener));
-  // Samples that came before the listener are taken with the next one. Not here: taking them
-  // under the dispatch mutex while Fast DDS's thread holds the reader and waits for that mutex
-  // (a sample arriving now) deadlocks (seen in CliAgainstSim.PubDrives...).
 }
 
 void Node::addTimer(std::chrono::nanoseconds period, std::function<void()> callback) {

@@ -212,7 +212,8 @@ class Node {
   /// process runs under lock() holds one mutex. The reader's other events (deadline,
   /// liveliness, matching) stay on the spin() thread. The callback must not wait for another
   /// sample of the same process (it would wait on the thread that delivers it). Samples already
-  /// in the reader when this is called are taken with the next one that arrives.
+  /// in the reader when this is called are taken by this call (one arriving during it, with the
+  /// next one).
   void deliverOnReceive(fdds::DataReader* reader);
   /// The callbacks' mutex, for a process's own code outside callbacks once deliverOnReceive()
   /// is used (its main loop): while held, no callback runs.
