@@ -141,28 +141,29 @@ TEST(ValidationProcess, ReactiveRejectsBadSensorsAndActionsAndAnswersTheAction) 
   peer.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>(
                                           [&](const msg::ActionResult& r) { got[r.action_id()] = r; }));
   auto actions = peer.createWriter(rd::topics::kAction);
-  auto states = peer.createWriter(rd::topics::kRobotState);
-  auto objects = peer.createWriter(rd::topics::kObjects);
-  ASSERT_TRUE(matched(peer, states));
-  ASSERT_TRUE(matched(peer, objects));
+  auto bundles = peer.createWriter(rd::topics::kSensorBundle);
+  ASSERT_TRUE(matched(peer, bundles));
   msg::SymbolicAction a;
   a.action_id(1);
   a.kind(static_cast<msg::ActionKind>(9));
   a.object_id(1);
   actions->publish(a);
-  msg::RobotState s;
-  s.gripper(static_cast<msg::GripperState>(0xFFFFFFFFu));
-  states->publish(s);
-  msg::ObjectMeasurements m;
+  // Two bundles, each valid but for one part: the rejection names the part and its field.
+  msg::SensorBundle b;
+  b.clock().dt(0.05);
+  b.scan().range_max(3.0f);
+  b.state().gripper(static_cast<msg::GripperState>(0xFFFFFFFFu));
+  bundles->publish(b);
+  b.state().gripper(msg::GRIPPER_OPEN);
   msg::ObjectMeasurement y;
   y.object_id(1);
   y.covariance({0.01, 0.0, 0.0, kNaN});
-  m.measurements().push_back(y);
-  objects->publish(m);
+  b.objects().measurements().push_back(y);
+  bundles->publish(b);
   ASSERT_TRUE(spinUntil(peer, [&] {
     return got.count(1) && status.rejected("rimp-reactive", "rt/rimp/task/action", "bad_enum") == 1 &&
-           status.rejected("rimp-reactive", "rt/rimp/robot/state", "bad_enum") == 1 &&
-           status.rejected("rimp-reactive", "rt/rimp/sensor/objects", "non_finite") == 1;
+           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "bad_enum") == 1 &&
+           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "non_finite") == 1;
   }));
   EXPECT_EQ(got[1].reason(), msg::FAILURE_INVALID_ACTION);
   EXPECT_NE(got[1].message().find("kind is 9"), std::string::npos) << got[1].message();
@@ -176,10 +177,11 @@ TEST(ValidationProcess, ReactiveRejectsBadSensorsAndActionsAndAnswersTheAction) 
   reactive.signal(SIGTERM);
   EXPECT_EQ(reactive.waitExit(10s).value_or(-1), 0);
   const std::string text = slurp(log);
-  EXPECT_NE(text.find("rejected a sample on rt/rimp/sensor/objects (non_finite): measurements[0].covariance[3]"),
+  EXPECT_NE(text.find("rejected a sample on rt/rimp/sensor/bundle (non_finite): objects.measurements[0].covariance[3]"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("rejected a sample on rt/rimp/robot/state (bad_enum): gripper is 4294967295"), std::string::npos)
+  EXPECT_NE(text.find("rejected a sample on rt/rimp/sensor/bundle (bad_enum): state.gripper is 4294967295"),
+            std::string::npos)
       << text;
 }
 #endif
@@ -359,10 +361,10 @@ TEST(ValidationProcess, ScenarioLimitsAndNonUtf8NamesExitTwoWithLineAndColumn) {
 namespace {
 // RobotState samples whose encapsulation (the payload's first two bytes) is no CDR
 // representation: fastddsgen's deserialize() let Fast CDR's BadParamException escape on these.
-class BadEncapsulation : public msg::RobotStatePubSubType {
+class BadEncapsulation : public msg::SensorBundlePubSubType {
  public:
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
-    if (!msg::RobotStatePubSubType::serialize(data, payload)) return false;
+    if (!msg::SensorBundlePubSubType::serialize(data, payload)) return false;
     payload->data[0] = 0x7f;
     payload->data[1] = 0x7f;
     return true;
@@ -384,7 +386,8 @@ TEST(ValidationProcess, ASampleWithABadEncapsulationIsDroppedAndTheReceiversLive
   type->auto_fill_type_object(false);
   type->auto_fill_type_information(false);
   ASSERT_EQ(type.register_type(evil.participant()), eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
-  fdds::Topic* topic = evil.participant()->create_topic(rd::topics::kRobotState.name, type.get_type_name(),
+  // The bundle: both read it (rimp-reactive on the thread that receives it).
+  fdds::Topic* topic = evil.participant()->create_topic(rd::topics::kSensorBundle.name, type.get_type_name(),
                                                         fdds::TOPIC_QOS_DEFAULT);
   ASSERT_NE(topic, nullptr);
   fdds::Publisher* publisher = evil.participant()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -394,7 +397,7 @@ TEST(ValidationProcess, ASampleWithABadEncapsulationIsDroppedAndTheReceiversLive
   fdds::DataWriter* writer = publisher->create_datawriter(topic, qos);
   ASSERT_NE(writer, nullptr);
   ASSERT_TRUE(spinUntil(evil, [&] { return rd::Node::matchedReaders(writer) >= 2; }));
-  msg::RobotState s;
+  msg::SensorBundle s;
   for (std::uint64_t k = 1; k <= 5; ++k) {
     s.header().seq(k);
     ASSERT_TRUE(writer->write(&s));
