@@ -84,7 +84,10 @@ def row_of(d, family):
         row.update({"outcome": "no result", "failure": "no result (stopped: hung or crashed)" if evidence else "no result",
                     "evidence": evidence or "no summary.json/outcome.json (see the run's log)"})
         return row
-    read = lambda name: open(os.path.join(d, name)).read() if os.path.exists(os.path.join(d, name)) else ""
+    # A process's log is evidence, not input: bytes that are not UTF-8 (a crashed process's
+    # last line, say) must not stop the table.
+    read = lambda name: (open(os.path.join(d, name), encoding="utf-8", errors="replace").read()
+                         if os.path.exists(os.path.join(d, name)) else "")
     log, outcome_txt = read("rimp-reactive.log"), read("outcome.txt")
     judged = o.get("judged") or {"outcome": o["outcome"], "reasons": []}
     placement = s.get("placement") or {}

@@ -105,8 +105,10 @@ if [[ -n "${RIMP_DOMAIN_ID:-}" ]]; then
 else
   # A free domain: one no other run holds and where nothing answers discovery. A refusal of the
   # settings themselves (exit 2 from rimp topics: profile, server) is reported once, not retried.
-  for try in $(seq 0 60); do
-    candidate=$(( 100 + ( $$ + try * 7 ) % 130 ))
+  # Domains 100-149: the tests pin theirs outside this range (0-99, 150-232), so a test's
+  # own participants never share a domain with a run that a test (or anyone) started.
+  for try in $(seq 0 49); do
+    candidate=$(( 100 + ( $$ + try * 7 ) % 50 ))
     hold_domain "$candidate" || continue
     answer=$(RIMP_DOMAIN_ID=$candidate RIMP_DDS_PROFILE=$probe_profile RIMP_DDS_SECURITY=0 "$rimp" topics --timeout 0.6 2>&1); rc=$?
     [[ $rc -eq 2 ]] && refuse "${answer#rimp topics: }"
@@ -115,7 +117,7 @@ else
     fi
     exec 9>&-
   done
-  [[ -n "${RIMP_DOMAIN_ID:-}" ]] || { echo "run: no free DDS domain found (61 tried)" >&2; exit $EXIT_NO_DOMAIN; }
+  [[ -n "${RIMP_DOMAIN_ID:-}" ]] || { echo "run: no free DDS domain found (domains 100-149 tried)" >&2; exit $EXIT_NO_DOMAIN; }
 fi
 
 name=$(basename "$scenario" .yaml)
