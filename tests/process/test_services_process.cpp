@@ -173,6 +173,39 @@ TEST(SymbolicProcess, ASecondResultWriterIsLoggedAsAnError) {
   EXPECT_NE(text.find("rimp-intruder"), std::string::npos) << text;
 }
 
+// The first decision weighs candidates by the robot's distance to them (symbolic.md): before
+// any robot state has arrived, a fresh task takes the scenario's start pose, so of two grasps
+// that advance the task equally the nearer one comes first (here object 2, next to the robot),
+// not the first one listed.
+TEST(SymbolicProcess, TheFirstDecisionWeighsTheRobotsStartPose) {
+  const std::string two = ::testing::TempDir() + "/two_objects.yaml";
+  {
+    std::ifstream in(kSingle);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string object1 = "objects:\n  - id: 1\n";
+    const auto at = text.find(object1);
+    ASSERT_NE(at, std::string::npos);
+    text.insert(at + std::string("objects:\n").size(),
+                "  - id: 2\n    radius: 0.25\n    prior:\n      mean: [1.8, 1.2]\n"
+                "      covariance: [[0.05, 0.0], [0.0, 0.05]]\n");
+    const std::string task = "task: F(grasp_1 && F release_1_r1)";
+    ASSERT_NE(text.find(task), std::string::npos);
+    text.replace(text.find(task), task.size(), "task: F(grasp_1 && F release_1_r1) && F(grasp_2 && F release_2_r1)");
+    const std::string truth = "    - id: 1\n      position: [2.5, 7.5]\n";
+    ASSERT_NE(text.find(truth), std::string::npos);
+    text.insert(text.find(truth) + truth.size(), "    - id: 2\n      position: [1.9, 1.3]\n");
+    std::ofstream(two) << text;
+  }
+  const int domain = 163;
+  ReactivePeer fake(domain);
+  rimp::test::Child symbolic(RIMP_SYMBOLIC_EXE, {two}, envFor(domain));
+  ASSERT_TRUE(spinUntil(fake.node, [&] { return !fake.actions.empty(); })) << "no first action";
+  EXPECT_EQ(fake.actions[0].kind(), msg::ACTION_GRASP_OBJECT);
+  EXPECT_EQ(fake.actions[0].object_id(), 2) << "object 2 is 0.8 m from the start pose, object 1 6.2 m";
+  symbolic.signal(SIGTERM);
+  EXPECT_EQ(symbolic.waitExit(2s).value_or(-1), 0);
+}
+
 TEST(SymbolicProcess, UnknownPredicateInTheTaskExitsWithTwo) {
   const std::string bad = ::testing::TempDir() + "/bad_task.yaml";
   {

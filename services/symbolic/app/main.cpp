@@ -139,6 +139,19 @@ class SymbolicProcess {
         if (!matched_at_) matched_at_ = Clock::now();
         if (Clock::now() - *matched_at_ < kHistoryGrace) return;
       }
+      // The cost of a candidate is the robot's distance to it (symbolic.md), so the first
+      // decision needs the robot's position. A fresh task starts where the scenario puts the
+      // robot; a restarted process waits (bounded) for the simulator's bundle: the robot may be
+      // anywhere by now.
+      if (!robot_ && previous_ && Clock::now() - started_at_ < kInFlightWindow) return;
+      if (!robot_) {
+        if (previous_) {
+          spdlog::warn("rimp-symbolic: no robot state within {} s of starting; deciding with the robot at the "
+                       "scenario's start pose",
+                       std::chrono::duration_cast<std::chrono::seconds>(kInFlightWindow).count());
+        }
+        robot_ = knowledge_.robot.initial_pose.position;
+      }
       if (previous_) resume(*previous_);
       decided_once_ = true;
       if (!reconcile()) decide();
