@@ -8,4 +8,5 @@ if(TARGET rimp-symbolic AND TARGET rimp-informative AND TARGET rimp-reactive AND
   set_tests_properties(bar_subset PROPERTIES LABELS "process;bar" TIMEOUT 3600
                        ENVIRONMENT "RIMP_BUILD_DIR=${CMAKE_BINARY_DIR}")
   add_test(NAME judge_outcomes COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_judge.py ${CMAKE_SOURCE_DIR}/deploy/judge.py)
+  add_test(NAME batch_table_logs COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_batch_table.py ${CMAKE_SOURCE_DIR}/deploy/batch_table.py)
 endif()
