@@ -4,7 +4,7 @@
 # fuzz_msg_<Type> per message of the contract (CDR bytes -> the generated deserialize ->
 # rimp::dds::validate -> JSON), seeded with real serialized messages written by fuzz_seeds.
 # Two targets run at a time (the machine has two cores), so the wall time is about
-# SECONDS_PER_TARGET x 9 for the 18 targets. A crash, a sanitizer report or a hang fails the
+# SECONDS_PER_TARGET x 10 for the 19 targets. A crash, a sanitizer report or a hang fails the
 # run; every target prints the number of inputs it ran. CI runs it after the tests.
 #   deploy/fuzz.sh [SECONDS_PER_TARGET]   (default 60)
 set -euo pipefail
@@ -16,7 +16,7 @@ RIMP_EXTRA_PACKAGES="clang libclang-rt-14-dev" "$top/deploy/setup.sh"
 build=${RIMP_FUZZ_BUILD_DIR:-$top/build-fuzz}
 parallel=${RIMP_FUZZ_PARALLEL:-2}
 messages="RobotState VelocityCommand GripperCommand GripperResult LaserScan ObjectMeasurements
-          ObstacleDetections SimClock SymbolicAction ActionResult TaskStatus PlanRequest
+          ObstacleDetections SimClock SensorBundle SymbolicAction ActionResult TaskStatus PlanRequest
           WaypointBundle ObjectBelief MapUpdate NodeStatus"
 targets="fuzz_ltl fuzz_scenario"
 for m in $messages; do targets="$targets fuzz_msg_$m"; done
