@@ -1,5 +1,6 @@
 // The behaviours alone, on a context built from the parts (no executor, no simulator): what
 // each one asks for (plans, gripper commands, motion) and how it ends.
+#include "context_parts.hpp"
 #include "world.hpp"
 
 #include "rimp/reactive/behaviours/carry_release.hpp"
@@ -17,18 +18,9 @@ using rimp::geometry::Pose2;
 using rimp::geometry::Vec2;
 using namespace rimp::reactive;
 
-struct Parts {
+struct Parts : rimp::test::ContextParts {
   explicit Parts(const rimp::scenario::Knowledge& knowledge, ExecutorParams p = {})
-      : k(knowledge), params(std::move(p)),
-        controller(k.workspace.boundary, k.robot.radius, ReactiveParams::fromScenario(k.robot, k.controller)),
-        tracker(k, params.held_covariance, MissPolicy::fromSettings(params, k.sensor)), map(k, params),
-        ctx(k, params, controller, tracker, map) {
-    std::vector<rimp::geometry::Polygon> familiar;
-    for (const auto& w : k.workspace.known) familiar.push_back(w.vertices);
-    std::vector<double> radii;
-    for (const auto& o : k.objects) radii.push_back(o.radius);
-    controller.setFamiliarPolygons(familiar, radii);
-  }
+      : ContextParts(knowledge, std::move(p), Misses::kFromSettings) {}
   StepInput input(const Pose2& pose, int held = 0, double t = 0.0) const {
     StepInput in;
     in.time = t;
@@ -37,12 +29,6 @@ struct Parts {
     in.scan = rimp::test::scanOf(pose, {});
     return in;
   }
-  rimp::scenario::Knowledge k;
-  ExecutorParams params;
-  ReactiveController controller;
-  BeliefTracker tracker;
-  SensedMap map;
-  ExecutionContext ctx;
 };
 
 TEST(GraspBehaviour, AsksForAPlanThenFailsWithTheplannersReason) {
@@ -372,6 +358,25 @@ BehaviourState tickAll(GraspBehaviour& g, ExecutionContext& ctx, const StepInput
   return s;
 }
 
+// A found plan for the grasp of object 1 from (1, 1): w(0) there, w(1) `w1_below` m straight
+// below the mean `mu`, x* 0.48 m below it; every waypoint predicts det Sigma 0.01 about `mu`
+// (after one reading from about 2.8 m, sigma 0.14 m: det about 4e-4).
+rimp::plan::PlanResult planBelow(const Vec2& mu, double w1_below) {
+  rimp::plan::PlanResult plan;
+  plan.outcome = rimp::plan::PlanOutcome::found;
+  rimp::plan::PlannedWaypoint w0, w1, xs;
+  w0.position = Vec2(1.0, 1.0);
+  w1.position = mu - Vec2(0.0, w1_below);
+  xs.position = mu - Vec2(0.0, 0.48);
+  xs.is_grasp_point = true;
+  for (auto* w : {&w0, &w1, &xs}) {
+    w->mu_offline = mu;
+    w->det_sigma_offline = 0.01;
+  }
+  plan.waypoints = {w0, w1, xs};
+  return plan;
+}
+
 // Issue 10, problem 2: 0.19 m short of w(1) (inside waypoint_tolerance) the robot is 3.02 m from
 // the prior mean, beyond the 3 m range the planner's measurement from w(1) (2.83 m) counted on.
 // Today's executor called w(1) visited there and fired condition (i) in an empty room with the
@@ -383,23 +388,13 @@ TEST(GraspBehaviour, AWaypointCountsAsVisitedOnlyWhereItsPredictedMeasurementIsT
   StepOutput out;
   tickAll(g, p.ctx, p.input({{1.0, 1.0}, M_PI / 2}), out);
   ASSERT_TRUE(out.plan_request);
-  rimp::plan::PlanResult plan;
-  plan.outcome = rimp::plan::PlanOutcome::found;
-  rimp::plan::PlannedWaypoint w0, w1, xs;
-  w0.position = Vec2(1.0, 1.0);
-  w1.position = mu - Vec2(0.0, 2.83);
-  xs.position = mu - Vec2(0.0, 0.48);
-  xs.is_grasp_point = true;
-  for (auto* w : {&w0, &w1, &xs}) {
-    w->mu_offline = mu;
-    w->det_sigma_offline = 0.01;  // after one reading from 2.83 m (sigma 0.14 m): det about 4e-4
-  }
-  w0.det_sigma_offline = p.tracker.belief(1)->covariance.determinant();
-  plan.waypoints = {w0, w1, xs};
+  rimp::plan::PlanResult plan = planBelow(mu, 2.83);
+  plan.waypoints[0].det_sigma_offline = p.tracker.belief(1)->covariance.determinant();
+  const Vec2 w1 = plan.waypoints[1].position;
   g.onPlan(p.ctx, out.plan_request->request_id, plan);
 
   const Pose2 short_of{mu - Vec2(0.0, 3.02), M_PI / 2};
-  ASSERT_LE((short_of.position - w1.position).norm(), p.k.controller.waypoint_tolerance);
+  ASSERT_LE((short_of.position - w1).norm(), p.k.controller.waypoint_tolerance);
   StepOutput o1;
   EXPECT_EQ(tickAll(g, p.ctx, p.input(short_of, 0, 0.1), o1), BehaviourState::Running);
   EXPECT_FALSE(o1.plan_request) << "a replanning condition fired at w(1) before its measurement was taken";
@@ -433,21 +428,11 @@ TEST(GraspBehaviour, AWaypointWhoseMeasurementCannotBeTakenIsRecordedAndTheCondi
   StepOutput out;
   tickAll(g, p.ctx, p.input({{1.0, 1.0}, M_PI / 2}), out);
   ASSERT_TRUE(out.plan_request);
-  rimp::plan::PlanResult plan;
-  plan.outcome = rimp::plan::PlanOutcome::found;
-  rimp::plan::PlannedWaypoint w0, w1, xs;
-  w0.position = Vec2(1.0, 1.0);
-  w1.position = mu - Vec2(0.0, 2.5);
-  xs.position = mu - Vec2(0.0, 0.48);
-  xs.is_grasp_point = true;
-  for (auto* w : {&w0, &w1, &xs}) {
-    w->mu_offline = mu;
-    w->det_sigma_offline = 0.01;
-  }
-  plan.waypoints = {w0, w1, xs};
+  const rimp::plan::PlanResult plan = planBelow(mu, 2.5);
+  const Vec2 w1 = plan.waypoints[1].position;
   g.onPlan(p.ctx, out.plan_request->request_id, plan);
   // A wall across the line of sight, 1 m ahead, seen by the scan.
-  const Pose2 at{w1.position, M_PI / 2};
+  const Pose2 at{w1, M_PI / 2};
   StepInput in = p.input(at, 0, 0.1);
   in.scan = rimp::test::scanOf(at, {{at.position + Vec2(-1.5, 1.0), at.position + Vec2(1.5, 1.0)}});
   p.map.update(at, *in.scan, 0.1, p.tracker.beliefs());

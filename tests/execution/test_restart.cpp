@@ -1,6 +1,7 @@
 // Restart safety of the executor (issue 11): the reconciliation of a symbolic action with the
 // world that a restarted rimp-reactive runs before the action, and the control law's guard
 // against a step without a scan (the first steps after a restart, a late sample in real time).
+#include "context_parts.hpp"
 #include "world.hpp"
 
 #include "rimp/reactive/behaviours/recovery.hpp"
@@ -151,23 +152,7 @@ TEST(Reconcile, APriorMeanInTheTargetIsNotEvidenceOfARelease) {
 
 // --- the control law without a scan ---------------------------------------------------------
 
-struct Parts {
-  explicit Parts(const rimp::scenario::Knowledge& knowledge)
-      : k(knowledge), controller(k.workspace.boundary, k.robot.radius, ReactiveParams::fromScenario(k.robot, k.controller)),
-        tracker(k, params.held_covariance), map(k, params), ctx(k, params, controller, tracker, map) {
-    std::vector<rimp::geometry::Polygon> familiar;
-    for (const auto& w : k.workspace.known) familiar.push_back(w.vertices);
-    std::vector<double> radii;
-    for (const auto& o : k.objects) radii.push_back(o.radius);
-    controller.setFamiliarPolygons(familiar, radii);
-  }
-  rimp::scenario::Knowledge k;
-  ExecutorParams params;
-  ReactiveController controller;
-  BeliefTracker tracker;
-  SensedMap map;
-  ExecutionContext ctx;
-};
+using Parts = rimp::test::ContextParts;
 
 TEST(LawStep, WithoutAScanTheRobotStandsStillAndNothingIsJudgedBlocked) {
   Parts p(rimp::test::world());

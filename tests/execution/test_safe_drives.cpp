@@ -4,6 +4,7 @@
 // closed-loop test steps the executor's law with a simulated scanner of a 180 deg field of view
 // (the sector behind the robot is never seen) and integrates the unicycle exactly, as rimp-sim
 // does; the obstacle was seen earlier, so it is one the executor knows.
+#include "context_parts.hpp"
 #include "world.hpp"
 
 #include "rimp/reactive/behaviours/grasp.hpp"
@@ -73,17 +74,8 @@ double clearanceOverStep(const Pose2& from, double v, double w, double rho) {
   return c;
 }
 
-struct Parts {
-  explicit Parts(ExecutorParams p = {})
-      : k(rimp::test::world()), params(std::move(p)),
-        controller(k.workspace.boundary, k.robot.radius, ReactiveParams::fromScenario(k.robot, k.controller)),
-        tracker(k, params.held_covariance), map(k, params), ctx(k, params, controller, tracker, map) {
-    std::vector<rimp::geometry::Polygon> familiar;
-    for (const auto& w : k.workspace.known) familiar.push_back(w.vertices);
-    std::vector<double> radii;
-    for (const auto& o : k.objects) radii.push_back(o.radius);
-    controller.setFamiliarPolygons(familiar, radii);
-  }
+struct Parts : rimp::test::ContextParts {
+  explicit Parts(ExecutorParams p = {}) : ContextParts(rimp::test::world(), std::move(p)) {}
   /// The robot saw the pillar on its way here (a full turn from `seen_from`).
   void sawPillarFrom(const Pose2& seen_from) {
     map.update(seen_from, scanOf(seen_from, {kPillar}, 2.0 * M_PI, 360), 0.0, tracker.beliefs());
@@ -98,12 +90,6 @@ struct Parts {
     map.update(pose, *in.scan, t, tracker.beliefs());
     return in;
   }
-  rimp::scenario::Knowledge k;
-  ExecutorParams params;
-  ReactiveController controller;
-  BeliefTracker tracker;
-  SensedMap map;
-  ExecutionContext ctx;
 };
 
 // The pillar lies 0.25 m behind the robot, outside a 180 deg field of view; the target of the
