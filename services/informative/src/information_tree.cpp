@@ -2,6 +2,7 @@
 
 #include "rimp/estimation/spd.hpp"
 #include "rimp/informative/sampling.hpp"
+#include "tree_data.hpp"
 
 #include <nlohmann/json.hpp>
 #include <ompl/base/PlannerData.h>
@@ -396,29 +397,15 @@ ompl::base::PlannerStatus InformationTree::solve(const ompl::base::PlannerTermin
   return ompl::base::PlannerStatus::EXACT_SOLUTION;
 }
 
-std::vector<int> InformationTree::bestPath() const {
-  std::vector<int> path;
-  for (int id = best_; id >= 0; id = nodes_[id].parent) path.push_back(id);
-  std::reverse(path.begin(), path.end());
-  return path;
-}
+std::vector<int> InformationTree::bestPath() const { return detail::pathTo(nodes_, best_); }
 
 void InformationTree::getPlannerData(ompl::base::PlannerData& data) const {
   ompl::base::Planner::getPlannerData(data);
-  // One state per node: PlannerData identifies vertices by state, and a group holds many nodes.
-  while (export_states_.size() < nodes_.size()) export_states_.push_back(si_->allocState());
-  for (std::size_t id = 0; id < nodes_.size(); ++id) {
-    si_->copyState(export_states_[id], groups_[nodes_[id].group].state);
-    const ompl::base::PlannerDataVertex vertex(export_states_[id], static_cast<int>(id));
-    if (nodes_[id].parent < 0) {
-      data.addStartVertex(vertex);
-    } else {
-      const ompl::base::PlannerDataVertex parent(export_states_[nodes_[id].parent], nodes_[id].parent);
-      data.addEdge(parent, vertex, ompl::base::PlannerDataEdge(), ompl::base::Cost(nodes_[id].det));
-    }
-    if (nodes_[id].solution) data.tagState(export_states_[id], static_cast<int>(id));
-  }
-  if (best_ >= 0) data.markGoalState(export_states_[best_]);
+  // One state per node: a group's state is shared by its nodes.
+  detail::addTree(
+      data, *si_, nodes_, best_, export_states_,
+      [this](std::size_t id, ompl::base::State* state) { si_->copyState(state, groups_[nodes_[id].group].state); },
+      [this](std::size_t id) { return nodes_[id].solution; });
 }
 
 void InformationTree::exportCsv(std::ostream& out) const {

@@ -2,6 +2,7 @@
 
 #include "rimp/estimation/spd.hpp"
 #include "rimp/informative/sampling.hpp"
+#include "tree_data.hpp"
 
 #include <ompl/base/PlannerData.h>
 #include <ompl/base/ProblemDefinition.h>
@@ -272,27 +273,14 @@ ompl::base::PlannerStatus RigTree::solve(const ompl::base::PlannerTerminationCon
   return ompl::base::PlannerStatus::EXACT_SOLUTION;
 }
 
-std::vector<int> RigTree::bestPath() const {
-  std::vector<int> path;
-  for (int id = best_; id >= 0; id = nodes_[id].parent) path.push_back(id);
-  std::reverse(path.begin(), path.end());
-  return path;
-}
+std::vector<int> RigTree::bestPath() const { return detail::pathTo(nodes_, best_); }
 
 void RigTree::getPlannerData(ompl::base::PlannerData& data) const {
   ompl::base::Planner::getPlannerData(data);
-  while (export_states_.size() < nodes_.size()) export_states_.push_back(si_->allocState());
-  for (std::size_t id = 0; id < nodes_.size(); ++id) {
-    fromVec2(nodes_[id].position, export_states_[id]);
-    const ompl::base::PlannerDataVertex vertex(export_states_[id], static_cast<int>(id));
-    if (nodes_[id].parent < 0) {
-      data.addStartVertex(vertex);
-    } else {
-      const ompl::base::PlannerDataVertex parent(export_states_[nodes_[id].parent], nodes_[id].parent);
-      data.addEdge(parent, vertex, ompl::base::PlannerDataEdge(), ompl::base::Cost(nodes_[id].det));
-    }
-  }
-  if (best_ >= 0) data.markGoalState(export_states_[best_]);
+  detail::addTree(
+      data, *si_, nodes_, best_, export_states_,
+      [this](std::size_t id, ompl::base::State* state) { fromVec2(nodes_[id].position, state); },
+      [](std::size_t) { return false; });
 }
 
 }  // namespace rimp::informative
