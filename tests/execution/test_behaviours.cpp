@@ -485,51 +485,25 @@ TEST(GraspBehaviour, NotSeeingTheObjectFromXStarMovesTheBeliefAndTheNextPlanUses
 
 }  // namespace
 
-namespace fixmode {
-
-// Three objects and two regions (r1 holds two objects side by side, r2 only one); object 1 is
-// the carried one, object 2 stands on r1's centre, object 3 at `third`.
-rimp::scenario::Knowledge world(const std::string& third) {
-  return rimp::scenario::parseKnowledge(R"(
-robot: {radius: 0.25, v_max: 0.4, omega_max: 1.0, initial_pose: [1.0, 1.0, 0.0]}
-sensor: {range: 3.0, rays: 101}
-workspace:
-  boundary: [[0, 0], [10, 0], [10, 10], [0, 10]]
-regions:
-  - {name: r1, polygon: [[2.2, 2.2], [3.8, 2.2], [3.8, 3.0], [2.2, 3.0]]}
-  - {name: r2, polygon: [[7.8, 7.8], [8.3, 7.8], [8.3, 8.3], [7.8, 8.3]]}
-objects:
-  - {id: 1, radius: 0.2, prior: {mean: [5, 5], covariance: [[1e-6, 0], [0, 1e-6]]}}
-  - {id: 2, radius: 0.2, prior: {mean: [3.0, 2.6], covariance: [[1e-6, 0], [0, 1e-6]]}}
-  - {id: 3, radius: 0.2, prior: {mean: )" + third + R"(, covariance: [[1e-6, 0], [0, 1e-6]]}}
-task: F(grasp_1 && F release_1_r2)
-truth:
-  objects: [{id: 1, position: [5, 5]}, {id: 2, position: [3.0, 2.6]}, {id: 3, position: )" + third + R"(}]
-)",
-                                        "fixmode.yaml");
-}
-
-}  // namespace fixmode
-
 TEST(Disassemble, AStalledCarryBlamesAnObjectTheTaskPlacedOnlyWhenNoOtherIsNear) {
   // The carried body's centre at (3.0, 3.3): object 2 at a gap of 0.3 m, object 3 at 0.35 m.
   const Vec2 centre(3.0, 3.3), goal(8.05, 8.05);
   {
-    Parts p(fixmode::world("[3.0, 4.05]"));
+    Parts p(rimp::test::fixModeWorld("[3.0, 4.05]"));
     EXPECT_EQ(blockerOf(p.ctx, 1, goal, centre, true), 2) << "the nearest, nothing placed";
     p.tracker.setTaskRegion(2, "r1");
     EXPECT_EQ(blockerOf(p.ctx, 1, goal, centre, true), 3) << "2 stands where the task put it; 3 is near too";
     EXPECT_FALSE(blockerOf(p.ctx, 1, goal, centre, false)) << "no stall, nothing on the target";
   }
   {
-    Parts p(fixmode::world("[6.0, 3.0]"));  // 3 far away
+    Parts p(rimp::test::fixModeWorld("[6.0, 3.0]"));  // 3 far away
     p.tracker.setTaskRegion(2, "r1");
     EXPECT_EQ(blockerOf(p.ctx, 1, goal, centre, true), 2) << "the only object near, settled or not";
   }
 }
 
 TEST(CarryRelease, AnObjectTheTaskPutOnTheTargetStaysAndTheReleaseGoesToAnotherSpotOfTheRegion) {
-  Parts p(fixmode::world("[6.0, 3.0]"));
+  Parts p(rimp::test::fixModeWorld("[6.0, 3.0]"));
   p.tracker.setTaskRegion(2, "r1");  // object 2 was released on r1's centre by the task
   const Vec2 centroid = p.k.region("r1")->centroid();
   CarryReleaseBehaviour b(1, centroid, true);
@@ -546,7 +520,7 @@ TEST(CarryRelease, AnObjectTheTaskPutOnTheTargetStaysAndTheReleaseGoesToAnotherS
 }
 
 TEST(CarryRelease, AnObjectTheTaskPutOnATargetWithNoOtherSpotIsNotMovedTheReleaseIsBlocked) {
-  Parts p(fixmode::world("[6.0, 3.0]"));
+  Parts p(rimp::test::fixModeWorld("[6.0, 3.0]"));
   // Object 3 released by the task on r2's centre; r2 has room for one object only.
   p.tracker.update({{7.6, 8.05}, 0.0}, 3, {});  // held: in front of the gripper
   p.tracker.update({{7.6, 8.05}, 0.0}, 0, {});  // released there

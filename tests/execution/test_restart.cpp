@@ -4,6 +4,7 @@
 #include "context_parts.hpp"
 #include "world.hpp"
 
+#include "rimp/reactive/action_executor.hpp"
 #include "rimp/reactive/behaviours/recovery.hpp"
 #include "rimp/reactive/execution_context.hpp"
 #include "rimp/reactive/reconcile.hpp"
@@ -148,6 +149,81 @@ TEST(Reconcile, APriorMeanInTheTargetIsNotEvidenceOfARelease) {
   const auto none = reconcileAction(release(1, k, "r1"), 0, kPose, nullptr, k);
   EXPECT_EQ(none.verdict, Reconciliation::Verdict::Run);
   EXPECT_EQ(none.steps.size(), 2u);
+}
+
+// --- the put-backs Fix mode owes --------------------------------------------------------------
+
+StepInput standing(const Pose2& pose, int held, double t) {
+  StepInput in;
+  in.time = t;
+  in.pose = pose;
+  in.held_object = held;
+  in.scan = rimp::test::scanOf(pose, {});
+  return in;
+}
+
+// A rimp-reactive restarted while it owes a put-back (its state file: the beliefs and the
+// put-backs) puts the object back, with the re-sent release or alone when the release is found
+// done. Object 2 was put in r1 by the task; object 1, carried to r2, stalls next to it, so Fix
+// mode moves 2 and owes putting it back at (3.0, 2.6) once 1 is released.
+TEST(Restart, ThePutBacksFixModeOwesAreKeptAcrossARestart) {
+  const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
+  const Vec2 home(3.0, 2.6);
+  // The carried body's centre 0.15 m from object 2, the robot held in place (a stall).
+  const Pose2 stuck{{3.0, 3.6}, -M_PI / 2};
+  ActionExecutor before(k);
+  before.recordTaskRelease(2, "r1");
+  before.step(standing(stuck, 1, 0.0));
+  before.startAction(release(1, k, "r2"));
+  double t = 0.0;
+  for (int i = 0; i < 600 && before.putBacks().empty(); ++i) before.step(standing(stuck, 1, t += 0.05));
+  const auto owed = before.putBacks();
+  ASSERT_EQ(owed.size(), 1u) << "Fix mode took object 2 after " << t << " s";
+  EXPECT_EQ(owed[0].first, 2);
+  EXPECT_NEAR((owed[0].second - home).norm(), 0.0, 1e-9);
+
+  // Killed once Fix mode had carried 2 to x**: what the state file keeps.
+  std::vector<ObjectBeliefState> kept = before.beliefs();
+  for (auto& b : kept)
+    if (b.id == 2) b = belief(2, {1.0, 4.5}, false, true);
+  for (auto& b : kept)
+    if (b.id == 2) b.task_region = "r1";
+  {
+    // The release is sent again with 1 in the gripper: it takes the put-back on.
+    ActionExecutor after(k);
+    after.restoreBeliefs(kept);
+    after.restorePutBacks(owed);
+    EXPECT_EQ(after.putBacks(), owed);
+    after.step(standing(stuck, 1, 0.0));
+    after.startAction(release(1, k, "r2"));
+    after.step(standing(stuck, 1, 0.05));
+    EXPECT_EQ(after.putBacks(), owed) << "the release puts 2 back once it is done";
+  }
+  // Object 1 stands in r2 (the release was done): the put-back runs alone, and a grasp that
+  // comes first does it before its own grasp.
+  for (auto& b : kept)
+    if (b.id == 1) b = belief(1, k.region("r2")->centroid(), false, true);
+  const Pose2 there{{7.0, 7.0}, 0.0};
+  for (const bool alone : {true, false}) {
+    ActionExecutor after(k);
+    after.restoreBeliefs(kept);
+    after.restorePutBacks(owed);
+    after.step(standing(there, 0, 0.0));
+    if (alone) after.startPutBacks(9, 1);
+    else after.startAction(grasp(1));
+    const StepOutput out = after.step(standing(there, 0, 0.05));
+    ASSERT_TRUE(out.plan_request) << (alone ? "put-backs alone" : "grasp");
+    EXPECT_EQ(out.plan_request->request.object_id, 2) << "the grasp of the put-back";
+    EXPECT_EQ(out.plan_request->reason, PlanReason::FixMode);
+    EXPECT_TRUE(after.putBacks().size() == 1u && after.putBacks()[0].first == 2);
+  }
+  // Saved just as the put-back released 2 at its place: nothing is owed.
+  for (auto& b : kept)
+    if (b.id == 2) b.mean = home + Vec2(0.03, 0.0);
+  ActionExecutor after(k);
+  after.restoreBeliefs(kept);
+  after.restorePutBacks(owed);
+  EXPECT_TRUE(after.putBacks().empty());
 }
 
 // --- the control law without a scan ---------------------------------------------------------

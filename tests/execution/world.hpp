@@ -1,5 +1,6 @@
-// A small world for the executor's unit tests, written here (not a shipped scenario): a 10 m
-// square, one known wall, two objects and a region; and synthetic scans of straight segments.
+// Small worlds for the executor's unit tests, written here (not shipped scenarios): a 10 m
+// square, one known wall, two objects and a region; the Fix-mode world (three objects, two
+// regions); and synthetic scans of straight segments.
 #pragma once
 
 #include "rimp/reactive/local_free_space.hpp"
@@ -33,6 +34,28 @@ truth:
 
 inline scenario::Knowledge world(const std::string& extra = "") {
   return scenario::parseKnowledge(worldYaml(extra), "world.yaml");
+}
+
+// The Fix-mode world: three objects and two regions (r1 holds two objects side by side, r2 only
+// one); object 1 is the carried one, object 2 stands on r1's centre, object 3 at `third`.
+inline scenario::Knowledge fixModeWorld(const std::string& third) {
+  return scenario::parseKnowledge(R"(
+robot: {radius: 0.25, v_max: 0.4, omega_max: 1.0, initial_pose: [1.0, 1.0, 0.0]}
+sensor: {range: 3.0, rays: 101}
+workspace:
+  boundary: [[0, 0], [10, 0], [10, 10], [0, 10]]
+regions:
+  - {name: r1, polygon: [[2.2, 2.2], [3.8, 2.2], [3.8, 3.0], [2.2, 3.0]]}
+  - {name: r2, polygon: [[7.8, 7.8], [8.3, 7.8], [8.3, 8.3], [7.8, 8.3]]}
+objects:
+  - {id: 1, radius: 0.2, prior: {mean: [5, 5], covariance: [[1e-6, 0], [0, 1e-6]]}}
+  - {id: 2, radius: 0.2, prior: {mean: [3.0, 2.6], covariance: [[1e-6, 0], [0, 1e-6]]}}
+  - {id: 3, radius: 0.2, prior: {mean: )" + third + R"(, covariance: [[1e-6, 0], [0, 1e-6]]}}
+task: F(grasp_1 && F release_1_r2)
+truth:
+  objects: [{id: 1, position: [5, 5]}, {id: 2, position: [3.0, 2.6]}, {id: 3, position: )" + third + R"(}]
+)",
+                                        "fixmode.yaml");
 }
 
 using Segment = std::pair<geometry::Vec2, geometry::Vec2>;

@@ -210,6 +210,19 @@ class ReactiveProcess {
       spdlog::info("rimp-reactive: action {} reconciled with the world: {}; reporting it done", a.action_id(), r.why);
       // A release found done still records the task's placement (Fix mode then leaves it alone).
       if (a.kind() == msg::ACTION_RELEASE_OBJECT) executor_.recordTaskRelease(main.object, a.region());
+      if (a.kind() == msg::ACTION_RELEASE_OBJECT && !executor_.putBacks().empty()) {
+        // Killed while putting back what Fix mode moved for this release: those put-backs
+        // first, then the release is reported done.
+        Served s;
+        s.action = a;
+        rimp::reactive::Action put_backs = main;
+        put_backs.id = next_exec_id_++;
+        s.steps.push_back(put_backs);
+        s.running = put_backs.id;
+        served_ = std::move(s);
+        executor_.startPutBacks(put_backs.id, main.object);
+        return;
+      }
       publishResult(a, true, msg::FAILURE_NONE, r.why + " (reconciled with the world)");
       return;
     }
@@ -312,7 +325,17 @@ class ReactiveProcess {
         saved.push_back(b);
       }
       executor_.restoreBeliefs(saved);
-      spdlog::info("rimp-reactive: resuming with the {} beliefs kept in {}", saved.size(), state_file_);
+      // The put-backs owed (objects the task had placed that Fix mode moved): after the beliefs,
+      // which say whether each is still away from its place.
+      std::vector<std::pair<int, rimp::geometry::Vec2>> owed;
+      for (const auto& e : j.value("put_backs", nlohmann::json::array())) {
+        const rimp::geometry::Vec2 home{e.at("home").at(0).get<double>(), e.at("home").at(1).get<double>()};
+        if (!home.allFinite()) throw std::invalid_argument("non-finite put-back place");
+        owed.emplace_back(e.at("object").get<int>(), home);
+      }
+      executor_.restorePutBacks(owed);
+      spdlog::info("rimp-reactive: resuming with the {} beliefs and {} owed put-backs kept in {}", saved.size(),
+                   executor_.putBacks().size(), state_file_);
     } catch (const std::exception& e) {
       spdlog::warn("rimp-reactive: ignoring unreadable state file {}: {}", state_file_, e.what());
     }
@@ -331,10 +354,13 @@ class ReactiveProcess {
                          {"placed", b.placed},
                          {"task_region", b.task_region}});
     }
+    nlohmann::json put_backs = nlohmann::json::array();
+    for (const auto& [object, home] : executor_.putBacks())
+      put_backs.push_back({{"object", object}, {"home", {home.x(), home.y()}}});
     const std::string tmp = state_file_ + ".tmp";
     {
       std::ofstream out(tmp);
-      out << nlohmann::json{{"beliefs", beliefs}}.dump() << "\n";
+      out << nlohmann::json{{"beliefs", beliefs}, {"put_backs", put_backs}}.dump() << "\n";
       if (!out) {
         spdlog::error("rimp-reactive: cannot write {}", tmp);
         return;

@@ -75,7 +75,38 @@ const std::vector<plan::PlannedWaypoint>& ActionExecutor::waypoints() const {
   return current_->agenda.front()->waypoints();
 }
 
-void ActionExecutor::startAction(const Action& action) {
+std::vector<std::pair<int, Vec2>> ActionExecutor::putBacks() const {
+  std::vector<std::pair<int, Vec2>> all = owed_put_backs_;
+  if (current_)
+    for (const auto& b : current_->agenda)
+      if (const auto* release = dynamic_cast<const CarryReleaseBehaviour*>(b.get()))
+        for (const auto& d : release->displaced())
+          if (std::none_of(all.begin(), all.end(), [&](const auto& e) { return e.first == d.first; })) all.push_back(d);
+  return all;
+}
+
+void ActionExecutor::restorePutBacks(const std::vector<std::pair<int, Vec2>>& put_backs) {
+  for (const auto& [object, home] : put_backs) {
+    const ObjectBeliefState* b = tracker_->belief(object);
+    if (b == nullptr) continue;
+    // Saved just before its put-back ended (the state is written when the gripper opens).
+    if (!b->held && (b->mean - home).norm() <= knowledge_.controller.goal_tolerance) continue;
+    if (std::none_of(owed_put_backs_.begin(), owed_put_backs_.end(), [&](const auto& e) { return e.first == object; }))
+      owed_put_backs_.emplace_back(object, home);
+  }
+}
+
+void ActionExecutor::startPutBacks(std::uint64_t id, int object) {
+  Action a;
+  a.id = id;
+  a.kind = ActionKind::Release;  // no region: finish() records no placement
+  a.object = object;
+  begin(a, true);
+}
+
+void ActionExecutor::startAction(const Action& action) { begin(action, false); }
+
+void ActionExecutor::begin(const Action& action, bool put_backs_only) {
   if (!seen_actions_.insert(action.id).second) return;  // a transient-local resend
   if (current_) {
     pending_outcome_ = ActionOutcome{current_->action.id, false, FailureReason::Aborted,
@@ -86,10 +117,28 @@ void ActionExecutor::startAction(const Action& action) {
   ctx_->status = ExecutorStatus{};
   ctx_->plans = 0;
   ctx_->avoid.clear();
+  // Put-backs owed from before a restart go with the first action that can do them: a task
+  // release after its own release, a grasp before it (the gripper is empty then). A set-down (a
+  // release without a region: something is held) leaves them owed.
+  if (put_backs_only) {
+    spdlog::info("reactive: action {}: the put-backs owed from before the restart ({})", action.id,
+                 owed_put_backs_.size());
+    current_->agenda.push_back(CarryReleaseBehaviour::putBacks(action.object, std::move(owed_put_backs_)));
+    owed_put_backs_.clear();
+    return;
+  }
   if (action.kind == ActionKind::Grasp) {
+    if (!owed_put_backs_.empty())
+      current_->agenda.push_back(CarryReleaseBehaviour::putBacks(action.object, std::move(owed_put_backs_)));
+    owed_put_backs_.clear();
     current_->agenda.push_back(std::make_unique<GraspBehaviour>(action.object));
   } else {
-    current_->agenda.push_back(std::make_unique<CarryReleaseBehaviour>(action.object, action.target, true));
+    auto release = std::make_unique<CarryReleaseBehaviour>(action.object, action.target, true);
+    if (!action.region.empty()) {
+      release->owe(owed_put_backs_);
+      owed_put_backs_.clear();
+    }
+    current_->agenda.push_back(std::move(release));
   }
   spdlog::info("reactive: action {} {}({}{}{})", action.id,
                action.kind == ActionKind::Grasp ? "GraspObject" : "ReleaseObject", action.object,

@@ -21,6 +21,22 @@ std::string CarryReleaseBehaviour::name() const {
                  : "set down " + std::to_string(object_);
 }
 
+std::unique_ptr<CarryReleaseBehaviour> CarryReleaseBehaviour::putBacks(int object,
+                                                                       std::vector<std::pair<int, Vec2>> displaced) {
+  auto b = std::make_unique<CarryReleaseBehaviour>(object, std::nullopt, false);
+  b->phase_ = Phase::PutBack;
+  b->displaced_ = std::move(displaced);
+  return b;
+}
+
+void CarryReleaseBehaviour::owe(const std::vector<std::pair<int, Vec2>>& displaced) {
+  for (const auto& d : displaced) {
+    bool known = false;
+    for (const auto& e : displaced_) known = known || e.first == d.first;
+    if (!known) displaced_.push_back(d);
+  }
+}
+
 void CarryReleaseBehaviour::start(ExecutionContext& ctx, const StepInput& in) {
   guide_ = ctx.makeGuide();
   progress_ = ctx.makeProgressChecker();

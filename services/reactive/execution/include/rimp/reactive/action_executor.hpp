@@ -28,6 +28,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rimp::reactive {
@@ -61,6 +62,17 @@ class ActionExecutor {
   const ObjectBeliefState* belief(int id) const;
   /// Replaces the beliefs of the objects listed (a restarted rimp-reactive resuming its run).
   void restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs);
+  /// Objects the task had placed that Fix mode moved out of their region, each with where the
+  /// task had released it: the running release puts them back once it is done. With the beliefs,
+  /// what a restarted rimp-reactive must keep (its state file).
+  std::vector<std::pair<int, Vec2>> putBacks() const;
+  /// Put-backs owed from before a restart (call after restoreBeliefs; one whose object already
+  /// stands at its place is dropped). The next task release does them after its own release, the
+  /// next grasp before its grasp; startPutBacks does them alone.
+  void restorePutBacks(const std::vector<std::pair<int, Vec2>>& put_backs);
+  /// Runs the owed put-backs alone as action `id` (a release of `object` found done after a
+  /// restart): it succeeds once each was tried. Nothing owed: it succeeds at once.
+  void startPutBacks(std::uint64_t id, int object);
   /// A task release of `object` in `region` done without an action (the object already stood
   /// at the target): recorded as if the release had run, so Fix mode leaves it there.
   void recordTaskRelease(int object, const std::string& region);
@@ -83,6 +95,7 @@ class ActionExecutor {
     Action action;
     std::deque<std::unique_ptr<Behaviour>> agenda;
   };
+  void begin(const Action& action, bool put_backs_only);
   void updateFamiliar(const StepInput& in);
   void runAgenda(const StepInput& in, StepOutput& out);
   void finish(StepOutput& out, bool ok, FailureReason reason, const std::string& message);
@@ -96,6 +109,7 @@ class ActionExecutor {
   std::set<std::uint64_t> seen_actions_;
   std::unique_ptr<Current> current_;  ///< the running action, or null
   std::optional<ActionOutcome> pending_outcome_;
+  std::vector<std::pair<int, Vec2>> owed_put_backs_;  ///< restored, not yet handed to a behaviour
   geometry::Pose2 last_pose_;
   bool familiar_built_{false};
 };

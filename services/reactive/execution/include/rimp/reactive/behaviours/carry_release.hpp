@@ -29,6 +29,10 @@ class CarryReleaseBehaviour final : public Behaviour {
   static std::unique_ptr<CarryReleaseBehaviour> setDown(int object) {
     return std::make_unique<CarryReleaseBehaviour>(object, std::nullopt, false);
   }
+  /// Only the put-backs of `displaced` (object, where the task had released it), with the
+  /// gripper empty: what a restarted executor still owes from a release of `object` that ran
+  /// before the restart. Succeeds when each was tried (a failed one is logged, as after a release).
+  static std::unique_ptr<CarryReleaseBehaviour> putBacks(int object, std::vector<std::pair<int, Vec2>> displaced);
   std::string name() const override;
   int object() const override { return object_; }
   void start(ExecutionContext& ctx, const StepInput& in) override;
@@ -47,6 +51,8 @@ class CarryReleaseBehaviour final : public Behaviour {
   /// Objects the task had placed that Fix mode moved during this release, with where they were:
   /// put back once the release is done.
   const std::vector<std::pair<int, Vec2>>& displaced() const { return displaced_; }
+  /// Put-backs owed from before a restart: done with this release's own once it is done.
+  void owe(const std::vector<std::pair<int, Vec2>>& displaced);
 
  private:
   BehaviourState carry(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
