@@ -255,16 +255,22 @@ if [[ -n "$failed" ]]; then
 fi
 # Per-step timing (rimp-reactive --timing): the control step's p50/p99/max and the planner's
 # setup and search time per request go into summary.json ("control_step", "planner") and one line.
+# After a respawn the file holds every incarnation of rimp-reactive: the figures are over all of
+# them, and summary.json's "control_step_by_incarnation" has each one's (up to its last write).
 if [[ -f "$out/reactive_timing.json" && -f "$out/summary.json" ]]; then
   python3 - "$out/summary.json" "$out/reactive_timing.json" <<'PY' || echo "run: could not merge $out/reactive_timing.json" >&2
 import json, sys
 summary_path, timing_path = sys.argv[1], sys.argv[2]
 s, t = json.load(open(summary_path)), json.load(open(timing_path))
 s["control_step"], s["planner"] = t["control_step"], t["planner"]
+incarnations = t.get("incarnations", [])
+s["control_step_by_incarnation"] = [dict(e["control_step"], incarnation=e["incarnation"]) for e in incarnations]
 json.dump(s, open(summary_path, "w"), indent=2)
 c, p = t["control_step"], t["planner"]
 line = (f"run: control step (last sensor message to cmd_vel, wall) p50 {c['p50_ms']:.2f} ms, p99 {c['p99_ms']:.2f} ms, "
         f"max {c['max_ms']:.2f} ms over {c['steps']} steps")
+if len(incarnations) > 1:
+    line += f" of {len(incarnations)} rimp-reactive incarnations (" + " + ".join(str(e["control_step"]["steps"]) for e in incarnations) + ")"
 if p:
     setup = sorted(r["setup_seconds"] for r in p); search = sorted(r["search_seconds"] for r in p)
     line += (f"; planner {len(p)} requests, setup median {1000 * setup[len(setup) // 2]:.0f} ms (max {1000 * setup[-1]:.0f}), "

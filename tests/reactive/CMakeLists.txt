@@ -34,3 +34,11 @@ if(RIMP_BUILD_BENCHMARKS)
   add_executable(bench_reactive bench_reactive.cpp)
   target_link_libraries(bench_reactive PRIVATE rimp_reactive_test_support rimp::reactive rimp_warnings)
 endif()
+
+# rimp-reactive's --timing file across a respawn (services/reactive/app/timing.cpp).
+if(TARGET rimp-reactive)
+  add_executable(test_reactive_timing test_timing.cpp ${CMAKE_SOURCE_DIR}/services/reactive/app/timing.cpp)
+  target_include_directories(test_reactive_timing PRIVATE ${CMAKE_SOURCE_DIR}/services/reactive/app)
+  target_link_libraries(test_reactive_timing PRIVATE rimp::dds nlohmann_json::nlohmann_json GTest::gtest_main rimp_warnings)
+  gtest_discover_tests(test_reactive_timing DISCOVERY_TIMEOUT 60)
+endif()

@@ -46,6 +46,7 @@ constexpr auto kStaleState = std::chrono::milliseconds(500);  // real time: no s
 constexpr std::uint64_t kBeliefEvery = 10;                    // steps between belief samples
 constexpr auto kPeerWait = std::chrono::seconds(5);  // lockstep: longest hold for a peer's answer
 constexpr std::uint64_t kMapEvery = 20;                       // steps between map samples
+constexpr auto kTimingEvery = std::chrono::seconds(2);  // wall time between writes of --timing
 
 class ReactiveProcess {
  public:
@@ -467,6 +468,10 @@ class ReactiveProcess {
       spdlog::info("rimp-reactive: {}", phase.empty() ? "idle" : phase);
       last_phase_ = phase;
     }
+    if (!timing_file_.empty() && Clock::now() - timing_written_ > kTimingEvery) {
+      if (!timing_.write(timing_file_)) spdlog::error("rimp-reactive: cannot write {}", timing_file_);
+      timing_written_ = Clock::now();
+    }
     last_step_ = state.step();
     answered_ = true;
   }
@@ -495,9 +500,18 @@ class ReactiveProcess {
   rd::Node& node_;
   rimp::reactive::ActionExecutor executor_;
   rimp::reactive_app::StepTiming timing_;
+  std::string timing_file_;
+  Clock::time_point timing_written_{Clock::now()};
 
  public:
   const rimp::reactive_app::StepTiming& timing() const { return timing_; }
+  /// --timing FILE: keeps what earlier incarnations wrote there and writes this one's now and
+  /// then (a SIGKILL leaves no chance to write at exit), and at exit (main).
+  void keepTiming(const std::string& path) {
+    timing_file_ = path;
+    const std::string problem = timing_.keepEarlier(path, node_.incarnation());
+    if (!problem.empty()) spdlog::warn("rimp-reactive: ignoring unreadable timing file {}: {}", path, problem);
+  }
 
  private:
   std::shared_ptr<rd::Writer<msg::VelocityCommand>> cmd_;
@@ -556,8 +570,9 @@ int main(int argc, char** argv) {
                    "default: the scenario's executor.guide, else grid")
         ->check(CLI::IsMember({"grid", "none"}));
     app.add_option("--timing", timing_file,
-                   "at exit, write the control step's wall time (last sensor message of step k to cmd_vel k: "
-                   "p50/p99/max) and the planner's setup and search time per request to FILE (JSON)")
+                   "write the control step's wall time (last sensor message of step k to cmd_vel k: "
+                   "p50/p99/max) and the planner's setup and search time per request to FILE (JSON), every 2 s "
+                   "and at exit; a restarted rimp-reactive keeps the earlier incarnations' figures there")
         ->option_text("FILE");
     if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
   }
@@ -584,6 +599,7 @@ int main(int argc, char** argv) {
     std::istringstream lines(params.describe());
     for (std::string line; std::getline(lines, line);) spdlog::info("  {}", line);
     ReactiveProcess process(knowledge, node, params, state_file);
+    if (!timing_file.empty()) process.keepTiming(timing_file);
     node.enableStatus();
     node.setState(msg::NODE_READY, "controller for scenario " + knowledge.name);
     process.stepOnReceive();

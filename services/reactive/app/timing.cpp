@@ -44,7 +44,50 @@ double quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
+namespace {
+
+nlohmann::json controlStep(const std::vector<double>& ms, std::uint64_t held) {
+  const double max = ms.empty() ? 0.0 : *std::max_element(ms.begin(), ms.end());
+  return {{"steps", ms.size()},
+          {"held_steps", held},
+          {"p50_ms", quantile(ms, 0.50)},
+          {"p99_ms", quantile(ms, 0.99)},
+          {"max_ms", max}};
+}
+
+std::string hex(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+}  // namespace
+
+std::string StepTiming::keepEarlier(const std::string& path, std::uint64_t incarnation) {
+  incarnation_ = incarnation;
+  earlier_.clear();
+  std::ifstream in(path);
+  if (!in) return "";  // the first incarnation
+  try {
+    const auto j = nlohmann::json::parse(in);
+    for (const auto& e : j.at("incarnations")) {
+      Earlier x;
+      x.incarnation = e.at("incarnation").get<std::string>();
+      if (x.incarnation == hex(incarnation)) continue;
+      x.step_ms = e.at("step_ms").get<std::vector<double>>();
+      x.held = e.at("control_step").at("held_steps").get<std::uint64_t>();
+      for (const auto& p : e.at("planner")) x.plans.push_back(p.dump());
+      earlier_.push_back(std::move(x));
+    }
+  } catch (const std::exception& e) {
+    earlier_.clear();
+    return e.what();
+  }
+  return "";
+}
+
 std::string StepTiming::json() const {
+  const std::string me = hex(incarnation_);
   nlohmann::json plans = nlohmann::json::array();
   for (const auto& p : plans_)
     plans.push_back({{"request_id", p.request_id},
@@ -54,22 +97,45 @@ std::string StepTiming::json() const {
                      {"search_seconds", p.search_s},
                      {"planning_seconds", p.planning_s},
                      {"round_trip_seconds", p.round_trip_s},
-                     {"iterations", p.iterations}});
-  const double max = step_ms_.empty() ? 0.0 : *std::max_element(step_ms_.begin(), step_ms_.end());
-  nlohmann::json j = {{"control_step",
-                       {{"steps", step_ms_.size()},
-                        {"held_steps", held_},
-                        {"p50_ms", quantile(step_ms_, 0.50)},
-                        {"p99_ms", quantile(step_ms_, 0.99)},
-                        {"max_ms", max}}},
-                      {"planner", plans}};
-  return j.dump(2);
+                     {"iterations", p.iterations},
+                     {"incarnation", me}});
+  // The step times to the microsecond: the file stays small enough to write while running.
+  std::vector<double> rounded;
+  rounded.reserve(step_ms_.size());
+  for (const double ms : step_ms_) rounded.push_back(std::round(ms * 1000.0) / 1000.0);
+  nlohmann::json incarnations = nlohmann::json::array();
+  std::vector<double> all_ms;
+  std::uint64_t all_held = 0;
+  nlohmann::json all_plans = nlohmann::json::array();
+  for (const auto& e : earlier_) {
+    nlohmann::json ep = nlohmann::json::array();
+    for (const auto& p : e.plans) ep.push_back(nlohmann::json::parse(p));
+    for (const auto& p : ep) all_plans.push_back(p);
+    incarnations.push_back({{"incarnation", e.incarnation},
+                            {"control_step", controlStep(e.step_ms, e.held)},
+                            {"planner", ep},
+                            {"step_ms", e.step_ms}});
+    all_ms.insert(all_ms.end(), e.step_ms.begin(), e.step_ms.end());
+    all_held += e.held;
+  }
+  for (const auto& p : plans) all_plans.push_back(p);
+  all_ms.insert(all_ms.end(), step_ms_.begin(), step_ms_.end());
+  all_held += held_;
+  incarnations.push_back(
+      {{"incarnation", me}, {"control_step", controlStep(step_ms_, held_)}, {"planner", plans}, {"step_ms", rounded}});
+  nlohmann::json j = {
+      {"control_step", controlStep(all_ms, all_held)}, {"planner", all_plans}, {"incarnations", incarnations}};
+  return j.dump();
 }
 
 bool StepTiming::write(const std::string& path) const {
-  std::ofstream out(path);
-  out << json() << "\n";
-  return static_cast<bool>(out);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << json() << "\n";
+    if (!out) return false;
+  }
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
 }
 
 }  // namespace rimp::reactive_app

@@ -5,6 +5,10 @@
 // whose command is held in lockstep while a peer answers (a plan, a gripper result) is measured
 // up to the hold: the wait is the peer's time, reported per request as the round trip. deploy/
 // run.sh merges the file into summary.json ("control_step", "planner").
+// A respawned rimp-reactive (deploy/run.sh --respawn) keeps what its earlier incarnations wrote
+// to the file: one entry per incarnation with its own step times, and "control_step" and
+// "planner" over all of them. The file is written now and then while running (a process killed
+// with SIGKILL writes nothing at exit), atomically.
 #pragma once
 
 #include "rimp/dds/topics.hpp"
@@ -26,8 +30,14 @@ class StepTiming {
   void stepDone(std::uint64_t step, bool held);
   void requested(std::uint64_t request_id);
   void onPlan(const msg::WaypointBundle& bundle);
-  /// {"control_step": {steps, held_steps, p50_ms, p99_ms, max_ms}, "planner": [per request]}.
+  /// Keeps the entries of the other incarnations that `path` holds (a respawn of the same run);
+  /// this one is `incarnation`. Returns what was wrong with the file ("" when it was fine or absent).
+  std::string keepEarlier(const std::string& path, std::uint64_t incarnation);
+  /// {"control_step": {steps, held_steps, p50_ms, p99_ms, max_ms}, "planner": [per request],
+  /// "incarnations": [{incarnation, control_step, planner, step_ms}]}: the first two over every
+  /// incarnation kept and this one.
   std::string json() const;
+  /// Written to path.tmp, then renamed: never half a file.
   bool write(const std::string& path) const;
 
  private:
@@ -43,6 +53,14 @@ class StepTiming {
   std::uint64_t held_{0};
   std::map<std::uint64_t, Clock::time_point> requested_;
   std::vector<Plan> plans_;
+  std::uint64_t incarnation_{0};
+  struct Earlier {
+    std::string incarnation;
+    std::vector<double> step_ms;
+    std::uint64_t held{0};
+    std::vector<std::string> plans;  // each a JSON object, as written
+  };
+  std::vector<Earlier> earlier_;
 };
 
 /// The q-quantile (0..1) of `values` by the nearest-rank rule; 0 when empty.
