@@ -21,7 +21,8 @@ struct ContextParts {
       : k(knowledge), params(std::move(p)),
         controller(k.workspace.boundary, k.robot.radius, reactive::ReactiveParams::fromScenario(k.robot, k.controller)),
         tracker(k, params.held_covariance,
-                misses == Misses::kFromSettings ? reactive::MissPolicy::fromSettings(params, k.sensor) : reactive::MissPolicy{}),
+                misses == Misses::kFromSettings ? reactive::MissPolicy::fromSettings(params, k.sensor)
+                                                : reactive::MissPolicy{}),
         map(k, params), ctx(k, params, controller, tracker, map) {
     std::vector<geometry::Polygon> familiar;
     for (const auto& w : k.workspace.known) familiar.push_back(w.vertices);

@@ -21,14 +21,7 @@ using namespace rimp::reactive;
 struct Parts : rimp::test::ContextParts {
   explicit Parts(const rimp::scenario::Knowledge& knowledge, ExecutorParams p = {})
       : ContextParts(knowledge, std::move(p), Misses::kFromSettings) {}
-  StepInput input(const Pose2& pose, int held = 0, double t = 0.0) const {
-    StepInput in;
-    in.time = t;
-    in.pose = pose;
-    in.held_object = held;
-    in.scan = rimp::test::scanOf(pose, {});
-    return in;
-  }
+  StepInput input(const Pose2& pose, int held = 0, double t = 0.0) const { return rimp::test::inputAt(pose, held, t); }
 };
 
 TEST(GraspBehaviour, AsksForAPlanThenFailsWithTheplannersReason) {

@@ -153,15 +153,6 @@ TEST(Reconcile, APriorMeanInTheTargetIsNotEvidenceOfARelease) {
 
 // --- the put-backs Fix mode owes --------------------------------------------------------------
 
-StepInput standing(const Pose2& pose, int held, double t) {
-  StepInput in;
-  in.time = t;
-  in.pose = pose;
-  in.held_object = held;
-  in.scan = rimp::test::scanOf(pose, {});
-  return in;
-}
-
 // A rimp-reactive restarted while it owes a put-back (its state file: the beliefs and the
 // put-backs) puts the object back, with the re-sent release or alone when the release is found
 // done. Object 2 was put in r1 by the task; object 1, carried to r2, stalls next to it, so Fix
@@ -173,10 +164,10 @@ TEST(Restart, ThePutBacksFixModeOwesAreKeptAcrossARestart) {
   const Pose2 stuck{{3.0, 3.6}, -M_PI / 2};
   ActionExecutor before(k);
   before.recordTaskRelease(2, "r1");
-  before.step(standing(stuck, 1, 0.0));
+  before.step(rimp::test::inputAt(stuck, 1, 0.0));
   before.startAction(release(1, k, "r2"));
   double t = 0.0;
-  for (int i = 0; i < 600 && before.putBacks().empty(); ++i) before.step(standing(stuck, 1, t += 0.05));
+  for (int i = 0; i < 600 && before.putBacks().empty(); ++i) before.step(rimp::test::inputAt(stuck, 1, t += 0.05));
   const auto owed = before.putBacks();
   ASSERT_EQ(owed.size(), 1u) << "Fix mode took object 2 after " << t << " s";
   EXPECT_EQ(owed[0].first, 2);
@@ -194,9 +185,9 @@ TEST(Restart, ThePutBacksFixModeOwesAreKeptAcrossARestart) {
     after.restoreBeliefs(kept);
     after.restorePutBacks(owed);
     EXPECT_EQ(after.putBacks(), owed);
-    after.step(standing(stuck, 1, 0.0));
+    after.step(rimp::test::inputAt(stuck, 1, 0.0));
     after.startAction(release(1, k, "r2"));
-    after.step(standing(stuck, 1, 0.05));
+    after.step(rimp::test::inputAt(stuck, 1, 0.05));
     EXPECT_EQ(after.putBacks(), owed) << "the release puts 2 back once it is done";
   }
   // Object 1 stands in r2 (the release was done): the put-back runs alone, and a grasp that
@@ -208,10 +199,10 @@ TEST(Restart, ThePutBacksFixModeOwesAreKeptAcrossARestart) {
     ActionExecutor after(k);
     after.restoreBeliefs(kept);
     after.restorePutBacks(owed);
-    after.step(standing(there, 0, 0.0));
+    after.step(rimp::test::inputAt(there, 0, 0.0));
     if (alone) after.startPutBacks(9, 1);
     else after.startAction(grasp(1));
-    const StepOutput out = after.step(standing(there, 0, 0.05));
+    const StepOutput out = after.step(rimp::test::inputAt(there, 0, 0.05));
     ASSERT_TRUE(out.plan_request) << (alone ? "put-backs alone" : "grasp");
     EXPECT_EQ(out.plan_request->request.object_id, 2) << "the grasp of the put-back";
     EXPECT_EQ(out.plan_request->reason, PlanReason::FixMode);

@@ -3,6 +3,7 @@
 // regions); and synthetic scans of straight segments.
 #pragma once
 
+#include "rimp/reactive/execution_types.hpp"
 #include "rimp/reactive/local_free_space.hpp"
 #include "rimp/scenario/scenario.hpp"
 
@@ -81,6 +82,16 @@ inline reactive::Scan scanOf(const geometry::Pose2& pose, const std::vector<Segm
     s.ranges.push_back(range);
   }
   return s;
+}
+
+/// One step's input at `pose` with `held` in the gripper at time t; its scan sees nothing.
+inline reactive::StepInput inputAt(const geometry::Pose2& pose, int held = 0, double t = 0.0) {
+  reactive::StepInput in;
+  in.time = t;
+  in.pose = pose;
+  in.held_object = held;
+  in.scan = scanOf(pose, {});
+  return in;
 }
 
 }  // namespace rimp::test
