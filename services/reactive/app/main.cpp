@@ -46,6 +46,7 @@ constexpr auto kStaleState = std::chrono::milliseconds(500);  // real time: no s
 constexpr std::uint64_t kBeliefEvery = 10;                    // steps between belief samples
 constexpr auto kPeerWait = std::chrono::seconds(5);  // lockstep: longest hold for a peer's answer
 constexpr std::uint64_t kMapEvery = 20;                       // steps between map samples
+constexpr auto kTimingEvery = std::chrono::seconds(2);  // wall time between writes of --timing
 
 class ReactiveProcess {
  public:
@@ -210,6 +211,19 @@ class ReactiveProcess {
       spdlog::info("rimp-reactive: action {} reconciled with the world: {}; reporting it done", a.action_id(), r.why);
       // A release found done still records the task's placement (Fix mode then leaves it alone).
       if (a.kind() == msg::ACTION_RELEASE_OBJECT) executor_.recordTaskRelease(main.object, a.region());
+      if (a.kind() == msg::ACTION_RELEASE_OBJECT && !executor_.putBacks().empty()) {
+        // Killed while putting back what Fix mode moved for this release: those put-backs
+        // first, then the release is reported done.
+        Served s;
+        s.action = a;
+        rimp::reactive::Action put_backs = main;
+        put_backs.id = next_exec_id_++;
+        s.steps.push_back(put_backs);
+        s.running = put_backs.id;
+        served_ = std::move(s);
+        executor_.startPutBacks(put_backs.id, main.object);
+        return;
+      }
       publishResult(a, true, msg::FAILURE_NONE, r.why + " (reconciled with the world)");
       return;
     }
@@ -312,7 +326,17 @@ class ReactiveProcess {
         saved.push_back(b);
       }
       executor_.restoreBeliefs(saved);
-      spdlog::info("rimp-reactive: resuming with the {} beliefs kept in {}", saved.size(), state_file_);
+      // The put-backs owed (objects the task had placed that Fix mode moved): after the beliefs,
+      // which say whether each is still away from its place.
+      std::vector<std::pair<int, rimp::geometry::Vec2>> owed;
+      for (const auto& e : j.value("put_backs", nlohmann::json::array())) {
+        const rimp::geometry::Vec2 home{e.at("home").at(0).get<double>(), e.at("home").at(1).get<double>()};
+        if (!home.allFinite()) throw std::invalid_argument("non-finite put-back place");
+        owed.emplace_back(e.at("object").get<int>(), home);
+      }
+      executor_.restorePutBacks(owed);
+      spdlog::info("rimp-reactive: resuming with the {} beliefs and {} owed put-backs kept in {}", saved.size(),
+                   executor_.putBacks().size(), state_file_);
     } catch (const std::exception& e) {
       spdlog::warn("rimp-reactive: ignoring unreadable state file {}: {}", state_file_, e.what());
     }
@@ -331,10 +355,13 @@ class ReactiveProcess {
                          {"placed", b.placed},
                          {"task_region", b.task_region}});
     }
+    nlohmann::json put_backs = nlohmann::json::array();
+    for (const auto& [object, home] : executor_.putBacks())
+      put_backs.push_back({{"object", object}, {"home", {home.x(), home.y()}}});
     const std::string tmp = state_file_ + ".tmp";
     {
       std::ofstream out(tmp);
-      out << nlohmann::json{{"beliefs", beliefs}}.dump() << "\n";
+      out << nlohmann::json{{"beliefs", beliefs}, {"put_backs", put_backs}}.dump() << "\n";
       if (!out) {
         spdlog::error("rimp-reactive: cannot write {}", tmp);
         return;
@@ -441,6 +468,10 @@ class ReactiveProcess {
       spdlog::info("rimp-reactive: {}", phase.empty() ? "idle" : phase);
       last_phase_ = phase;
     }
+    if (!timing_file_.empty() && Clock::now() - timing_written_ > kTimingEvery) {
+      if (!timing_.write(timing_file_)) spdlog::error("rimp-reactive: cannot write {}", timing_file_);
+      timing_written_ = Clock::now();
+    }
     last_step_ = state.step();
     answered_ = true;
   }
@@ -469,9 +500,18 @@ class ReactiveProcess {
   rd::Node& node_;
   rimp::reactive::ActionExecutor executor_;
   rimp::reactive_app::StepTiming timing_;
+  std::string timing_file_;
+  Clock::time_point timing_written_{Clock::now()};
 
  public:
   const rimp::reactive_app::StepTiming& timing() const { return timing_; }
+  /// --timing FILE: keeps what earlier incarnations wrote there and writes this one's now and
+  /// then (a SIGKILL leaves no chance to write at exit), and at exit (main).
+  void keepTiming(const std::string& path) {
+    timing_file_ = path;
+    const std::string problem = timing_.keepEarlier(path, node_.incarnation());
+    if (!problem.empty()) spdlog::warn("rimp-reactive: ignoring unreadable timing file {}: {}", path, problem);
+  }
 
  private:
   std::shared_ptr<rd::Writer<msg::VelocityCommand>> cmd_;
@@ -530,8 +570,9 @@ int main(int argc, char** argv) {
                    "default: the scenario's executor.guide, else grid")
         ->check(CLI::IsMember({"grid", "none"}));
     app.add_option("--timing", timing_file,
-                   "at exit, write the control step's wall time (last sensor message of step k to cmd_vel k: "
-                   "p50/p99/max) and the planner's setup and search time per request to FILE (JSON)")
+                   "write the control step's wall time (last sensor message of step k to cmd_vel k: "
+                   "p50/p99/max) and the planner's setup and search time per request to FILE (JSON), every 2 s "
+                   "and at exit; a restarted rimp-reactive keeps the earlier incarnations' figures there")
         ->option_text("FILE");
     if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
   }
@@ -558,6 +599,7 @@ int main(int argc, char** argv) {
     std::istringstream lines(params.describe());
     for (std::string line; std::getline(lines, line);) spdlog::info("  {}", line);
     ReactiveProcess process(knowledge, node, params, state_file);
+    if (!timing_file.empty()) process.keepTiming(timing_file);
     node.enableStatus();
     node.setState(msg::NODE_READY, "controller for scenario " + knowledge.name);
     process.stepOnReceive();
