@@ -19,75 +19,97 @@ std::string num(double v) {
   return out.str();
 }
 
-std::string idx(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+// A field's path ("scan.ranges[17].x"), spelled out only when a rejection names it. Every sample
+// of every reader is validated, and building each element's name (a scan has 360 ranges) took
+// most of a SensorBundle's validation (issue 14). A path refers to its parent: it lives no longer
+// than the full expression that made it, or a named parent path.
+class Path {
+ public:
+  Path(const char* name) : name_(name) {}  // NOLINT: literals are paths
+  Path(const Path& parent, const char* member) : parent_(&parent), name_(member) {}
+  Path(const Path& parent, std::size_t index) : parent_(&parent), index_(index), indexed_(true) {}
+  Path operator+(const char* member) const { return Path(*this, member); }
+  std::string str() const {
+    std::string s = parent_ != nullptr ? parent_->str() : std::string();
+    return indexed_ ? s + "[" + std::to_string(index_) + "]" : s + name_;
+  }
+
+ private:
+  const Path* parent_{nullptr};
+  const char* name_{""};
+  std::size_t index_{0};
+  bool indexed_{false};
+};
+
+Path idx(const Path& path, std::size_t i) { return Path(path, i); }
 
 using Result = std::optional<Rejection>;
 
 Result reject(const char* reason, std::string message) { return Rejection{reason, std::move(message)}; }
 
-Result finite(double v, const std::string& field) {
+Result finite(double v, const Path& field) {
   if (std::isfinite(v)) return std::nullopt;
-  return reject(kReasonNonFinite, field + " is " + num(v) + "; expected a finite number");
+  return reject(kReasonNonFinite, field.str() + " is " + num(v) + "; expected a finite number");
 }
 
-Result finite(const msg::Point2& p, const std::string& field) {
+Result finite(const msg::Point2& p, const Path& field) {
   if (auto r = finite(p.x(), field + ".x")) return r;
   return finite(p.y(), field + ".y");
 }
 
-Result finite(const msg::Pose2& p, const std::string& field) {
+Result finite(const msg::Pose2& p, const Path& field) {
   if (auto r = finite(p.x(), field + ".x")) return r;
   if (auto r = finite(p.y(), field + ".y")) return r;
   return finite(p.psi(), field + ".psi");
 }
 
-Result positive(double v, const std::string& field) {
+Result positive(double v, const Path& field) {
   if (auto r = finite(v, field)) return r;
   if (v > 0.0) return std::nullopt;
-  return reject(kReasonOutOfRange, field + " is " + num(v) + "; must be positive");
+  return reject(kReasonOutOfRange, field.str() + " is " + num(v) + "; must be positive");
 }
 
-Result size(std::size_t n, std::size_t limit, const std::string& field) {
+Result size(std::size_t n, std::size_t limit, const Path& field) {
   if (n <= limit) return std::nullopt;
-  return reject(kReasonTooLarge, field + " has " + std::to_string(n) + " elements; at most " +
+  return reject(kReasonTooLarge, field.str() + " has " + std::to_string(n) + " elements; at most " +
                                      std::to_string(limit) + " are accepted");
 }
 
-Result text(const std::string& s, const std::string& field) {
+Result text(const std::string& s, const Path& field) {
   if (s.size() > lim::kStringBytes)
-    return reject(kReasonTooLarge, field + " is " + std::to_string(s.size()) + " bytes long; at most " +
+    return reject(kReasonTooLarge, field.str() + " is " + std::to_string(s.size()) + " bytes long; at most " +
                                        std::to_string(lim::kStringBytes) + " are accepted");
   // A CDR string ends at its NUL: one inside is not a string any writer of ours can send, and
   // it would not survive being passed on (found by fuzz_msg_NodeStatus).
   if (const auto nul = s.find('\0'); nul != std::string::npos)
-    return reject(kReasonOutOfRange, field + " holds a NUL byte at offset " + std::to_string(nul));
+    return reject(kReasonOutOfRange, field.str() + " holds a NUL byte at offset " + std::to_string(nul));
   return std::nullopt;
 }
 
 // An enum member decoded from CDR can hold any 32-bit value; the IDL defines 0..count-1.
 template <class E>
-Result enumeration(E value, std::uint32_t count, const std::string& field) {
+Result enumeration(E value, std::uint32_t count, const Path& field) {
   const auto raw = static_cast<std::uint32_t>(value);
   if (raw < count) return std::nullopt;
-  return reject(kReasonBadEnum, field + " is " + std::to_string(raw) + "; the IDL defines 0.." +
+  return reject(kReasonBadEnum, field.str() + " is " + std::to_string(raw) + "; the IDL defines 0.." +
                                     std::to_string(count - 1));
 }
 
-Result nonZeroId(std::uint64_t id, const std::string& field) {
+Result nonZeroId(std::uint64_t id, const Path& field) {
   if (id != 0) return std::nullopt;
-  return reject(kReasonBadId, field + " is 0, which the IDL declares invalid");
+  return reject(kReasonBadId, field.str() + " is 0, which the IDL declares invalid");
 }
 
-Result objectId(std::int32_t id, const ValidationContext& c, const std::string& field) {
+Result objectId(std::int32_t id, const ValidationContext& c, const Path& field) {
   if (id >= 1 && (c.object_count <= 0 || id <= c.object_count)) return std::nullopt;
   const std::string known = c.object_count > 0 ? "1.." + std::to_string(c.object_count) : "1 or more";
-  return reject(kReasonBadId, field + ": object " + std::to_string(id) +
+  return reject(kReasonBadId, field.str() + ": object " + std::to_string(id) +
                                   " is not an object of the scenario (ids " + known + ")");
 }
 
 Result header(const msg::Header& h) { return finite(h.stamp(), "header.stamp"); }
 
-Result polygon(const msg::Polygon& p, const std::string& field) {
+Result polygon(const msg::Polygon& p, const Path& field) {
   if (auto r = text(p.name(), field + ".name")) return r;
   if (auto r = size(p.vertices().size(), lim::kVertices, field + ".vertices")) return r;
   for (std::size_t i = 0; i < p.vertices().size(); ++i)
@@ -95,7 +117,7 @@ Result polygon(const msg::Polygon& p, const std::string& field) {
   return std::nullopt;
 }
 
-Result mapSnapshot(const msg::MapSnapshot& m, const std::string& field) {
+Result mapSnapshot(const msg::MapSnapshot& m, const Path& field) {
   if (auto r = polygon(m.boundary(), field + ".boundary")) return r;
   if (auto r = size(m.polygons().size(), lim::kPolygons, field + ".polygons")) return r;
   for (std::size_t i = 0; i < m.polygons().size(); ++i)
@@ -103,7 +125,8 @@ Result mapSnapshot(const msg::MapSnapshot& m, const std::string& field) {
   if (auto r = size(m.disks().size(), lim::kDisks, field + ".disks")) return r;
   for (std::size_t i = 0; i < m.disks().size(); ++i) {
     const auto& d = m.disks()[i];
-    const std::string at = idx(field + ".disks", i);
+    const Path disks = field + ".disks";
+    const Path at(disks, i);
     if (auto r = text(d.name(), at + ".name")) return r;
     if (auto r = finite(d.center(), at + ".center")) return r;
     if (auto r = positive(d.radius(), at + ".radius")) return r;
@@ -111,24 +134,28 @@ Result mapSnapshot(const msg::MapSnapshot& m, const std::string& field) {
   return std::nullopt;
 }
 
-}  // namespace
-
-std::optional<Rejection> validateCovariance(const std::array<double, 4>& c, const std::string& field) {
+Result covariance(const std::array<double, 4>& c, const Path& field) {
   for (std::size_t i = 0; i < 4; ++i)
     if (auto r = finite(c[i], idx(field, i))) return r;
   const double scale = std::max({1.0, std::abs(c[0]), std::abs(c[1]), std::abs(c[2]), std::abs(c[3])});
   const double tolerance = kCovarianceTolerance * scale;
   if (std::abs(c[1] - c[2]) > tolerance)
-    return reject(kReasonNotPsd, field + " is not symmetric: [0][1] = " + num(c[1]) + " but [1][0] = " + num(c[2]));
+    return reject(kReasonNotPsd, field.str() + " is not symmetric: [0][1] = " + num(c[1]) + " but [1][0] = " + num(c[2]));
   // Eigenvalues of the symmetric part [[a, b], [b, d]]: (a + d)/2 +- sqrt(((a - d)/2)^2 + b^2).
   const double b = 0.5 * (c[1] + c[2]);
   const double mean = 0.5 * (c[0] + c[3]);
   const double radius = std::hypot(0.5 * (c[0] - c[3]), b);
   const double smallest = mean - radius;
   if (smallest < -tolerance)
-    return reject(kReasonNotPsd, field + " is not positive semi-definite (eigenvalues " + num(smallest) + ", " +
+    return reject(kReasonNotPsd, field.str() + " is not positive semi-definite (eigenvalues " + num(smallest) + ", " +
                                      num(mean + radius) + ")");
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<Rejection> validateCovariance(const std::array<double, 4>& c, const std::string& field) {
+  return covariance(c, Path(field.c_str()));
 }
 
 std::optional<Rejection> validate(const msg::RobotState& m, const ValidationContext& c) {
@@ -176,7 +203,7 @@ std::optional<Rejection> validate(const msg::LaserScan& m, const ValidationConte
     const float v = m.ranges()[i];
     if (auto r = finite(v, idx("ranges", i))) return r;
     if (v < 0.0f || v > m.range_max())
-      return reject(kReasonOutOfRange, idx("ranges", i) + " is " + num(v) + "; a range lies in [0, range_max = " +
+      return reject(kReasonOutOfRange, idx("ranges", i).str() + " is " + num(v) + "; a range lies in [0, range_max = " +
                                            num(m.range_max()) + "]");
   }
   return std::nullopt;
@@ -188,10 +215,11 @@ std::optional<Rejection> validate(const msg::ObjectMeasurements& m, const Valida
   if (auto r = size(m.measurements().size(), lim::kObjects, "measurements")) return r;
   for (std::size_t i = 0; i < m.measurements().size(); ++i) {
     const auto& y = m.measurements()[i];
-    const std::string at = idx("measurements", i);
+    const Path list("measurements");
+    const Path at(list, i);
     if (auto r = objectId(y.object_id(), c, at + ".object_id")) return r;
     if (auto r = finite(y.y(), at + ".y")) return r;
-    if (auto r = validateCovariance(y.covariance(), at + ".covariance")) return r;
+    if (auto r = covariance(y.covariance(), at + ".covariance")) return r;
   }
   return std::nullopt;
 }
@@ -270,11 +298,12 @@ std::optional<Rejection> validate(const msg::PlanRequest& m, const ValidationCon
   if (auto r = size(m.priors().size(), lim::kObjects, "priors")) return r;
   for (std::size_t i = 0; i < m.priors().size(); ++i) {
     const auto& p = m.priors()[i];
-    const std::string at = idx("priors", i);
+    const Path list("priors");
+    const Path at(list, i);
     if (auto r = objectId(p.object_id(), c, at + ".object_id")) return r;
     if (auto r = positive(p.radius(), at + ".radius")) return r;
     if (auto r = finite(p.mean(), at + ".mean")) return r;
-    if (auto r = validateCovariance(p.covariance(), at + ".covariance")) return r;
+    if (auto r = covariance(p.covariance(), at + ".covariance")) return r;
   }
   if (auto r = mapSnapshot(m.world_map(), "world_map")) return r;
   return enumeration(m.reason(), 6, "reason");
@@ -293,10 +322,11 @@ std::optional<Rejection> validate(const msg::WaypointBundle& m, const Validation
   if (auto r = size(m.waypoints().size(), lim::kWaypoints, "waypoints")) return r;
   for (std::size_t i = 0; i < m.waypoints().size(); ++i) {
     const auto& w = m.waypoints()[i];
-    const std::string at = idx("waypoints", i);
+    const Path list("waypoints");
+    const Path at(list, i);
     if (auto r = finite(w.position(), at + ".position")) return r;
     if (auto r = finite(w.mu_offline(), at + ".mu_offline")) return r;
-    if (auto r = validateCovariance(w.sigma_offline(), at + ".sigma_offline")) return r;
+    if (auto r = covariance(w.sigma_offline(), at + ".sigma_offline")) return r;
     if (auto r = finite(w.det_sigma_offline(), at + ".det_sigma_offline")) return r;
   }
   const auto& s = m.statistics();
@@ -311,7 +341,7 @@ std::optional<Rejection> validate(const msg::ObjectBelief& m, const ValidationCo
   if (auto r = header(m.header())) return r;
   if (auto r = objectId(m.object_id(), c, "object_id")) return r;
   if (auto r = finite(m.mean(), "mean")) return r;
-  if (auto r = validateCovariance(m.covariance(), "covariance")) return r;
+  if (auto r = covariance(m.covariance(), "covariance")) return r;
   return finite(m.det_covariance(), "det_covariance");
 }
 
