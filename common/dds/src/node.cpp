@@ -377,7 +377,7 @@ fdds::DataWriter* Node::makeWriter(const std::string& topic_name, QosKind kind,
 }
 
 fdds::DataReader* Node::makeReader(const std::string& topic_name, QosKind kind,
-                                   fdds::TypeSupport type, int min_depth) {
+                                   fdds::TypeSupport type, int min_depth, bool latest_only) {
   fdds::Topic* topic = topicFor(topic_name, type);
   fdds::DataReaderQos qos;
   const std::string profile = profileName(kind, false);
@@ -387,6 +387,12 @@ fdds::DataReader* Node::makeReader(const std::string& topic_name, QosKind kind,
   if (settings_.monitor && kind == QosKind::State) {
     qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
     qos.deadline().period = eprosima::fastrtps::c_TimeInfinite;
+  }
+  if (latest_only) {  // subscribeLatest(): the newest sample only, taken when wanted
+    qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+    qos.deadline().period = eprosima::fastrtps::c_TimeInfinite;  // nobody listens for it
+    qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    qos.history().depth = 1;
   }
   if (min_depth > 0 && qos.history().kind == fdds::KEEP_LAST_HISTORY_QOS && qos.history().depth < min_depth) {
     // Reader-side only (history is not part of matching): a polled reader keeps what comes in

@@ -63,8 +63,13 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
   std::string last_message;
   std::uint32_t collisions = 0;  // the simulator's count, from RobotState
   // The clock and the collision count come in the simulator's SensorBundle (its parts' own
-  // topics are written every step only while someone reads them there).
-  node.subscribe(dds::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>([&](const msg::SensorBundle& b) {
+  // topics are written every step only while someone reads them there). Only the latest one
+  // counts: taken every 50 ms and before a task's end is judged, not woken per step (issue 14).
+  auto latest_bundle = node.subscribeLatest(dds::topics::kSensorBundle);
+  const auto follow = [&] {
+    const auto bundle = latest_bundle();
+    if (!bundle) return;
+    const msg::SensorBundle& b = *bundle;
     collisions = b.state().collisions();
     const auto& c = b.clock();
     sim_time = c.time();
@@ -85,7 +90,8 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
       last_message = "time limit of " + std::to_string(time_limit) + " s sim time reached";
       node.requestStop();
     }
-  }));
+  };
+  node.addTimer(std::chrono::milliseconds(50), follow);
   // The simulator holds at its own limit and says so in its status, which is reliable and
   // transient-local: a monitor that joined after the last clock sample (best-effort, volatile; in
   // lockstep the simulator can run its whole limit before the monitor has matched) learns it too.
@@ -97,6 +103,7 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
     node.requestStop();
   }));
   node.subscribe(dds::topics::kTaskStatus, std::function<void(const msg::TaskStatus&)>([&](const msg::TaskStatus& s) {
+    follow();  // the collision count as of now
     progress.action = s.current_action().empty() ? "-" : s.current_action();
     progress.distance = s.distance();
     if (s.phase() == msg::TASK_ACCOMPLISHED) {

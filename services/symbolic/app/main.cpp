@@ -63,35 +63,13 @@ class SymbolicProcess {
       means_[b.object_id()] = rd::fromMsg(b.mean());
       held_flags_[b.object_id()] = b.held();
     }));
+    // The robot state and the clock come in the simulator's SensorBundle (one sample per step),
+    // of which this process needs only the latest, and that only when it decides or reports:
+    // taken then (followSimulator(); and each tick, to notice a world reset), never per step
+    // (issue 14).
+    bundle_ = node_.subscribeLatest(rd::topics::kSensorBundle);
     // Blocks are temporary (symbolic.md §3): a newly identified obstacle changes the world
     // model, so what failed before may work now.
-    // A simulator that restarted without resuming is another world (SimClock.world): the
-    // automaton state no longer describes it. Say so and stop, instead of waiting for results.
-    // The robot state and the clock come in the simulator's SensorBundle (one sample per step).
-    node_.subscribe(rd::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>(
-                                                   [this](const msg::SensorBundle& b) {
-      const auto& state = b.state();
-      robot_ = rd::fromMsg(state.pose()).position;
-      held_ = state.held_object();
-      node_.setSimTime(state.header().stamp());
-      const auto& c = b.clock();
-      if (world_ == 0) world_ = c.world();
-      if (c.world() == world_ || stopped_) return;
-      stopped_ = true;
-      spdlog::error("rimp-symbolic: the simulator restarted without resuming (world {:016x}, was {:016x}): the "
-                    "task stops here",
-                    c.world(), world_);
-      msg::TaskStatus s;
-      s.automaton_state(static_cast<uint32_t>(std::max(0, controller_.state().automaton_state)));
-      s.distance(controller_.distance());
-      s.phase(msg::TASK_STOPPED);
-      s.current_action_id(current_action_id_);
-      s.last_result_id(last_result_id_);
-      s.message("world reset: the simulator restarted without --resume");
-      s.controller_state(controller_.state().serialize());
-      status_->publish(s);
-      node_.setState(msg::NODE_ERROR, s.message());
-    }));
     node_.subscribe(rd::topics::kMap, std::function<void(const msg::MapUpdate& m)>([this](const msg::MapUpdate& m) {
       const std::size_t polygons = m.world_map().polygons().size();
       if (polygons > known_polygons_ && !controller_.blocks().empty()) {
@@ -119,7 +97,38 @@ class SymbolicProcess {
     previous_ = s;
   }
 
+  // The newest SensorBundle, if one came since the last look: robot, held object, sim time, and
+  // the world's identity. A simulator that restarted without resuming is another world
+  // (SimClock.world): the automaton state no longer describes it. Say so and stop, instead of
+  // waiting for results.
+  void followSimulator() {
+    const auto b = bundle_();
+    if (!b) return;
+    const auto& state = b->state();
+    robot_ = rd::fromMsg(state.pose()).position;
+    held_ = state.held_object();
+    node_.setSimTime(state.header().stamp());
+    const auto& c = b->clock();
+    if (world_ == 0) world_ = c.world();
+    if (c.world() == world_ || stopped_) return;
+    stopped_ = true;
+    spdlog::error("rimp-symbolic: the simulator restarted without resuming (world {:016x}, was {:016x}): the "
+                  "task stops here",
+                  c.world(), world_);
+    msg::TaskStatus s;
+    s.automaton_state(static_cast<uint32_t>(std::max(0, controller_.state().automaton_state)));
+    s.distance(controller_.distance());
+    s.phase(msg::TASK_STOPPED);
+    s.current_action_id(current_action_id_);
+    s.last_result_id(last_result_id_);
+    s.message("world reset: the simulator restarted without --resume");
+    s.controller_state(controller_.state().serialize());
+    status_->publish(s);
+    node_.setState(msg::NODE_ERROR, s.message());
+  }
+
   void tick() {
+    followSimulator();
     if (!decided_once_ && !stopped_) {
       if (!previous_ && Clock::now() - started_at_ < kResumeWindow) return;
       // An action in flight: before deciding about it, the results rimp-reactive kept
@@ -265,6 +274,7 @@ class SymbolicProcess {
   void decide() { send(controller_.next([this](const sym::CandidateAction& a) { return cost(a); })); }
 
   void send(const sym::Decision& d) {
+    followSimulator();  // the status's stamp
     msg::TaskStatus s;
     s.automaton_state(static_cast<uint32_t>(std::max(0, controller_.state().automaton_state)));
     s.distance(d.distance);
@@ -317,6 +327,7 @@ class SymbolicProcess {
   }
 
   void onResult(const msg::ActionResult& r) {
+    followSimulator();
     if (stopped_) return;
     if (!decided_once_) {
       early_results_.push_back(r);  // reconcile() looks for the result of the inherited action
@@ -358,6 +369,7 @@ class SymbolicProcess {
   std::optional<msg::TaskStatus> previous_;
   std::optional<int> held_;                // from RobotState
   eprosima::fastdds::dds::DataReader* result_reader_{nullptr};
+  std::function<std::optional<msg::SensorBundle>()> bundle_;  // the latest SensorBundle, when wanted
   std::optional<Clock::time_point> matched_at_;
   bool window_logged_{false};
   std::uint64_t world_{0};

@@ -189,6 +189,16 @@ class Node {
                                  std::function<void(const RawSample&, const fdds::SampleInfo&)> callback,
                                  std::chrono::milliseconds poll = std::chrono::milliseconds(0));
 
+  /// For a per-step topic of which a process wants only the current value now and then (rimp-
+  /// symbolic's robot state and clock; rimp monitor's progress): the reader is best-effort with
+  /// keep-last 1 and never woken per sample; the returned function takes the newest sample that
+  /// came in since its last call, validated as subscribe() does (nullopt when none came or it
+  /// was rejected). Best-effort matches the lockstep state writers too (a reliable writer serves
+  /// best-effort readers) and spares the writer a reliable exchange with this reader per sample,
+  /// and this process a wake-up and a decode per sample (issue 14).
+  template <class T>
+  std::function<std::optional<T>()> subscribeLatest(const Topic<T>& topic);
+
   /// Like subscribe() (validated the same way), with each sample's SampleInfo
   /// (publication_handle names its writer).
   template <class T>
@@ -249,7 +259,8 @@ class Node {
   fdds::Topic* topicFor(const std::string& name, fdds::TypeSupport type);
   fdds::TypeSupport registerType(fdds::TypeSupport type);
   fdds::DataWriter* makeWriter(const std::string& topic, QosKind kind, fdds::TypeSupport type);
-  fdds::DataReader* makeReader(const std::string& topic, QosKind kind, fdds::TypeSupport type, int min_depth = 0);
+  fdds::DataReader* makeReader(const std::string& topic, QosKind kind, fdds::TypeSupport type, int min_depth = 0,
+                               bool latest_only = false);
   std::string profileName(QosKind kind, bool writer) const;
   void attach(fdds::Entity* entity, std::function<void()> on_data, const std::string& what);
   void handleEvents(fdds::Entity* entity, Handler& handler);
@@ -402,6 +413,33 @@ fdds::DataReader* Node::subscribeWithInfo(const Topic<T>& topic,
       },
       topic.name);
   return reader;
+}
+
+template <class T>
+std::function<std::optional<T>()> Node::subscribeLatest(const Topic<T>& topic) {
+  fdds::TypeSupport type(new CheckedPubSubType<T>());
+  fdds::DataReader* reader = makeReader(topic.name, topic.kind, type, 0, true);
+  auto tracker = std::make_shared<SequenceTracker>();
+  const std::string name = topic.name;
+  return [this, reader, name, tracker]() -> std::optional<T> {
+    std::optional<T> latest;
+    T sample;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (auto bad = tracker->check(detail::writerOf(info), sample.header().seq(), detail::instanceOf(info))) {
+        reject(name, *bad);
+        continue;
+      }
+      latest = std::move(sample);
+    }
+    if (!latest) return std::nullopt;
+    if (auto bad = validate(*latest, validation_)) {
+      reject(name, *bad);
+      return std::nullopt;
+    }
+    return latest;
+  };
 }
 
 template <class T>
