@@ -485,14 +485,19 @@ class SimProcess {
     bool wanted{false};  // a reader other than a recorder is matched
     Clock::time_point last{};
     // Whether to write this step. The matched count is cheap to read; who the readers are is
-    // looked up only when it changes.
+    // looked up only when it changes, and again while one of them has no name yet: a reader
+    // not yet announced counts as a tool (written every step) until its name comes. Decided
+    // once for good, a recorder matched before its name was known got every part every step
+    // (issue 14).
     bool due(const rd::Node& node, Clock::time_point now) {
       const int count = rd::Node::matchedReaders(writer->raw());
       if (count != matched) {
-        matched = count;
         const auto names = node.matchedReaderParticipants(writer->raw());
         wanted = !names || std::any_of(names->begin(), names->end(),
                                        [](const std::string& n) { return n != kRecorder; });
+        const bool named = names && static_cast<int>(names->size()) == count &&
+                           std::none_of(names->begin(), names->end(), [](const std::string& n) { return n.empty(); });
+        matched = named ? count : -1;
       }
       if (!wanted && now - last < kPartPeriod) return false;
       last = now;

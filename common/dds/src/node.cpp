@@ -89,9 +89,11 @@ class Node::Discovery : public fdds::DomainParticipantListener {
         names_[prefix] = info.info.m_participantName.to_string();
       } else {
         names_.erase(prefix);
-        for (auto& [topic, writers] : writers_) {
-          for (auto it = writers.begin(); it != writers.end();) {
-            it = it->guid.guidPrefix == prefix ? writers.erase(it) : std::next(it);
+        for (auto* endpoints : {&writers_, &readers_}) {
+          for (auto& [topic, list] : *endpoints) {
+            for (auto it = list.begin(); it != list.end();) {
+              it = it->guid.guidPrefix == prefix ? list.erase(it) : std::next(it);
+            }
           }
         }
       }
@@ -119,7 +121,32 @@ class Node::Discovery : public fdds::DomainParticipantListener {
 
   void on_subscriber_discovery(fdds::DomainParticipant* p,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      auto& readers = readers_[info.info.topicName().to_string()];
+      const auto guid = info.info.guid();
+      auto it = std::find_if(readers.begin(), readers.end(), [&](const RemoteWriter& r) { return r.guid == guid; });
+      if (info.status == Info::REMOVED_READER) {
+        if (it != readers.end()) readers.erase(it);
+      } else if (it == readers.end()) {
+        readers.push_back(RemoteWriter{guid, std::string(), ++order_});
+      }
+    }
     if (next_ != nullptr) next_->on_subscriber_discovery(p, std::move(info));
+  }
+
+  // The participant names of the remote readers of a topic ("" for one not yet announced).
+  std::vector<std::string> readerParticipants(const std::string& topic) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::string> out;
+    const auto it = readers_.find(topic);
+    if (it == readers_.end()) return out;
+    for (const auto& r : it->second) {
+      const auto n = names_.find(r.guid.guidPrefix);
+      out.push_back(n == names_.end() ? std::string() : n->second);
+    }
+    return out;
   }
 
   std::string name(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
@@ -147,6 +174,7 @@ class Node::Discovery : public fdds::DomainParticipantListener {
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> names_;
   std::map<std::string, std::vector<RemoteWriter>> writers_;
+  std::map<std::string, std::vector<RemoteWriter>> readers_;  // remote readers, same shape
   std::uint64_t order_{0};
 };
 
@@ -435,7 +463,9 @@ std::vector<RemoteWriter> Node::remoteWriters(const std::string& topic) const {
 
 std::optional<std::vector<std::string>> Node::matchedReaderParticipants(fdds::DataWriter* writer) const {
   std::vector<fdds::InstanceHandle_t> handles;
-  if (writer->get_matched_subscriptions(handles) != kOk) return std::nullopt;
+  // Fast DDS 2.9 does not implement get_matched_subscriptions (RETCODE_UNSUPPORTED): then the
+  // remote readers discovery announced on the writer's topic stand for the matched ones.
+  if (writer->get_matched_subscriptions(handles) != kOk) return discovery_->readerParticipants(writer->get_topic()->get_name());
   std::vector<std::string> names;
   for (const auto& h : handles) names.push_back(participantName(eprosima::fastrtps::rtps::iHandle2GUID(h).guidPrefix));
   return names;

@@ -212,7 +212,8 @@ class Node {
   /// The remote writers of a topic that discovery reports alive, in discovery order.
   std::vector<RemoteWriter> remoteWriters(const std::string& topic) const;
   /// The participant names of the remote readers matched with one of our writers ("" for a
-  /// participant not yet announced); nullopt when the middleware cannot say.
+  /// participant not yet announced). Fast DDS 2.9 cannot list matched readers: there, the
+  /// remote readers discovery announced on the writer's topic (compatible or not).
   std::optional<std::vector<std::string>> matchedReaderParticipants(fdds::DataWriter* writer) const;
 
   /// Moves a reader made by subscribe*() from the spin() thread to the thread that receives
