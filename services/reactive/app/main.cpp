@@ -264,9 +264,13 @@ class ReactiveProcess {
     followSimulator(b.header().incarnation(), b.step());
     latest_state_ = b.state();
     last_state_at_ = Clock::now();
+    timing_.arrived(b.step());  // the control step's clock starts with its (one) sensor message
+    if (cmd_ && bundles_.empty()) {
+      stepWith(b);  // the usual case, nothing else waiting: no copy of the bundle is kept (issue 14)
+      return;
+    }
     if (!node_.settings().lockstep) bundles_.clear();  // real time: only the latest counts
     bundles_[b.step()] = b;
-    timing_.arrived(b.step());  // the control step's clock starts with its (one) sensor message
     tryStep();
   }
 
@@ -359,21 +363,25 @@ class ReactiveProcess {
     if (bundles_.empty() || !cmd_) return;
     if (node_.settings().lockstep) {
       // Every step not yet answered, oldest first (a bundle holds all of a step's sensors).
-      for (auto it = bundles_.begin(); it != bundles_.end(); it = bundles_.erase(it)) {
-        const auto k = it->first;
-        if (answered_ && k <= last_step_) {
-          if (k == last_step_ && !holding_) publishCommand(k, last_v_, last_omega_);  // the sim asks again
-          continue;
-        }
-        const auto& b = it->second;
-        runStep(b.state(), &b.scan(), &b.objects(), &b.obstacles());
-      }
+      for (auto it = bundles_.begin(); it != bundles_.end(); it = bundles_.erase(it)) stepWith(it->second);
     } else {
       // The latest step only; its own scan, so a stale scan cannot happen.
-      const auto& b = bundles_.rbegin()->second;
-      runStep(b.state(), &b.scan(), &b.objects(), &b.obstacles());
+      stepWith(bundles_.rbegin()->second);
       bundles_.clear();
     }
+  }
+
+  // One bundle's step. Lockstep: a step already answered is only answered again (the sim asks
+  // again), never run twice.
+  void stepWith(const msg::SensorBundle& b) {
+    if (node_.settings().lockstep) {
+      const auto k = b.step();
+      if (answered_ && k <= last_step_) {
+        if (k == last_step_ && !holding_) publishCommand(k, last_v_, last_omega_);  // the sim asks again
+        return;
+      }
+    }
+    runStep(b.state(), &b.scan(), &b.objects(), &b.obstacles());
   }
 
   void runStep(const msg::RobotState& state, const msg::LaserScan* scan, const msg::ObjectMeasurements* objects,
