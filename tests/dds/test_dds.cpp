@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <mutex>
@@ -199,6 +200,66 @@ TEST(DdsNode, DeliverOnReceiveRunsWithoutSpinAndUnderTheNodesLock) {
   std::lock_guard<std::mutex> lock(seen_mutex);
   EXPECT_EQ(steps, (std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6}));
   for (const auto& id : threads) EXPECT_NE(id, std::this_thread::get_id());
+}
+
+// rimp-sim writes the SensorBundle's part topics every step only while a tool other than the
+// recorder reads them: it asks who its matched readers are (Fast DDS 2.9 cannot list them, so
+// discovery answers).
+TEST(DdsNode, MatchedReaderParticipantsNamesTheReadersProcesses) {
+  rd::Node sender("test-sender", settingsFor(9));
+  rd::Node recorder("rimp-record", settingsFor(9));
+  rd::Node tool("rimp-echo", settingsFor(9));
+  auto writer = sender.createWriter(rd::topics::kRobotState);
+  const auto none = std::function<void(const msg::RobotState&)>([](const msg::RobotState&) {});
+  recorder.subscribe(rd::topics::kRobotState, none);
+  const auto names = [&] {
+    auto n = sender.matchedReaderParticipants(writer->raw()).value_or(std::vector<std::string>{});
+    std::sort(n.begin(), n.end());
+    return n;
+  };
+  ASSERT_TRUE(spinUntil(sender, recorder, [&] { return names() == std::vector<std::string>{"rimp-record"}; }));
+  tool.subscribe(rd::topics::kRobotState, none);
+  EXPECT_TRUE(spinUntil(sender, tool, [&] {
+    return names() == std::vector<std::string>{"rimp-echo", "rimp-record"};
+  })) << "got " << names().size() << " names";
+}
+
+// subscribeLatest(): the newest valid sample once, then nothing until another comes; a sample
+// that fails validation is counted and not handed out.
+TEST(DdsNode, SubscribeLatestTakesTheNewestValidSampleOnce) {
+  rd::Node sender("test-sender", settingsFor(10));
+  rd::Node receiver("test-receiver", settingsFor(10));
+  auto latest = receiver.subscribeLatest(rd::topics::kSensorBundle);
+  auto writer = sender.createWriter(rd::topics::kSensorBundle);  // reliable (lockstep)
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
+  const auto publish = [&](std::uint64_t k, float range_max) {
+    msg::SensorBundle b;
+    b.step(k);
+    b.clock().step(k);
+    b.clock().dt(0.05);
+    b.state().step(k);
+    b.scan().step(k);
+    b.scan().range_max(range_max);
+    b.objects().step(k);
+    b.obstacles().step(k);
+    ASSERT_TRUE(writer->publish(b));
+  };
+  EXPECT_FALSE(latest());
+  for (std::uint64_t k = 1; k <= 5; ++k) publish(k, 3.0f);
+  std::vector<std::uint64_t> taken;
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] {
+    if (auto b = latest()) taken.push_back(b->step());
+    return !taken.empty() && taken.back() == 5;
+  }));
+  EXPECT_LE(taken.size(), 5u);
+  EXPECT_TRUE(std::is_sorted(taken.begin(), taken.end()));
+  EXPECT_FALSE(latest());  // taken once
+  publish(6, -1.0f);       // a negative range_max: rejected
+  const auto key = std::make_pair(std::string(rd::topics::kSensorBundle.name), std::string(rd::kReasonOutOfRange));
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] {
+    EXPECT_FALSE(latest());
+    return receiver.rejections().count(key) > 0;
+  }));
 }
 
 TEST(DdsSettings, MalformedEnvironmentIsReportedByName) {
