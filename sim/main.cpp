@@ -485,10 +485,9 @@ class SimProcess {
     bool wanted{false};  // a reader other than a recorder is matched
     Clock::time_point last{};
     // Whether to write this step. The matched count is cheap to read; who the readers are is
-    // looked up only when it changes, and again while one of them has no name yet: a reader
-    // not yet announced counts as a tool (written every step) until its name comes. Decided
-    // once for good, a recorder matched before its name was known got every part every step
-    // (issue 14).
+    // looked up only when it changes, and again on later steps while the names do not account
+    // for every matched reader (discovery may name a reader after it matched): one not yet
+    // named counts as a tool (written every step) meanwhile.
     bool due(const rd::Node& node, Clock::time_point now) {
       const int count = rd::Node::matchedReaders(writer->raw());
       if (count != matched) {
