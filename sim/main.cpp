@@ -485,14 +485,18 @@ class SimProcess {
     bool wanted{false};  // a reader other than a recorder is matched
     Clock::time_point last{};
     // Whether to write this step. The matched count is cheap to read; who the readers are is
-    // looked up only when it changes.
+    // looked up only when it changes, and again on later steps while the names do not account
+    // for every matched reader (discovery may name a reader after it matched): one not yet
+    // named counts as a tool (written every step) meanwhile.
     bool due(const rd::Node& node, Clock::time_point now) {
       const int count = rd::Node::matchedReaders(writer->raw());
       if (count != matched) {
-        matched = count;
         const auto names = node.matchedReaderParticipants(writer->raw());
         wanted = !names || std::any_of(names->begin(), names->end(),
                                        [](const std::string& n) { return n != kRecorder; });
+        const bool named = names && static_cast<int>(names->size()) == count &&
+                           std::none_of(names->begin(), names->end(), [](const std::string& n) { return n.empty(); });
+        matched = named ? count : -1;
       }
       if (!wanted && now - last < kPartPeriod) return false;
       last = now;
