@@ -245,11 +245,19 @@ TEST(DdsNode, SubscribeLatestTakesTheNewestValidSampleOnce) {
     ASSERT_TRUE(writer->publish(b));
   };
   EXPECT_FALSE(latest());
-  for (std::uint64_t k = 1; k <= 5; ++k) publish(k, 3.0f);
+  // The writer's match does not mean the best-effort reader hears it yet (discovery is two-way):
+  // publish until one sample comes through, then the burst.
+  std::uint64_t k = 0;
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] {
+    publish(++k, 3.0f);
+    return latest().has_value();
+  }));
+  const std::uint64_t last = k + 5;
+  while (k < last) publish(++k, 3.0f);
   std::vector<std::uint64_t> taken;
   ASSERT_TRUE(spinUntil(sender, receiver, [&] {
     if (auto b = latest()) taken.push_back(b->step());
-    return !taken.empty() && taken.back() == 5;
+    return !taken.empty() && taken.back() == last;
   }));
   EXPECT_LE(taken.size(), 5u);
   EXPECT_TRUE(std::is_sorted(taken.begin(), taken.end()));
