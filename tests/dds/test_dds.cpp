@@ -201,6 +201,67 @@ TEST(DdsNode, DeliverOnReceiveRunsWithoutSpinAndUnderTheNodesLock) {
   for (const auto& id : threads) EXPECT_NE(id, std::this_thread::get_id());
 }
 
+// A process destroys what its callbacks use once spin() returns (rimp-reactive: the executor,
+// right after a SIGINT). A deliverOnReceive() callback still running on Fast DDS's thread then
+// would work on freed memory: spin() must not return before it ends. Here the callback is under
+// way when the stop comes, and waits (bounded) for spin() to return before it reads its state.
+TEST(DdsNode, SpinReturnsOnlyAfterAReceiveCallbackUnderWayEnds) {
+  rd::Node sender("test-sender", settingsFor(9));
+  rd::Node receiver("test-receiver", settingsFor(9));
+  auto state = std::make_unique<std::vector<std::uint64_t>>(64, 7);  // what the callbacks use
+  std::atomic<bool> entered{false}, spin_returned{false}, done{false};
+  std::atomic<int> ran_after_spin{0};
+  std::atomic<std::uint64_t> read{0};
+  auto* reader = receiver.subscribe(rd::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>(
+                                                                   [&](const msg::SensorBundle&) {
+    if (entered.exchange(true)) return;  // the first sample only
+    const std::vector<std::uint64_t>& mine = *state;  // as a step holds its executor
+    const auto bound = std::chrono::steady_clock::now() + 5s;
+    while (!receiver.stopRequested() && std::chrono::steady_clock::now() < bound) std::this_thread::sleep_for(1ms);
+    // Give spin() every chance to return while this callback runs.
+    const auto until = std::chrono::steady_clock::now() + 300ms;
+    while (!spin_returned.load() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(1ms);
+    if (spin_returned.load()) {
+      ++ran_after_spin;
+      std::this_thread::sleep_for(50ms);  // the test body frees the state meanwhile
+    }
+    read = mine[0];  // freed already if spin() returned
+    done = true;
+  }));
+  receiver.deliverOnReceive(reader);
+  auto writer = sender.createWriter(rd::topics::kSensorBundle);
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
+  // Joined at the end: with Fast DDS's intra-process delivery the callback may run on this thread.
+  std::thread publisher([&] {
+    msg::SensorBundle b;
+    b.step(1);
+    b.clock().step(1);
+    b.clock().dt(0.05);
+    b.state().step(1);
+    b.scan().step(1);
+    b.scan().range_max(3.0f);
+    b.objects().step(1);
+    b.obstacles().step(1);
+    writer->publish(b);
+  });
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (!entered.load() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
+  if (!entered.load()) {
+    publisher.join();
+    FAIL() << "no sample reached the callback";
+  }
+  receiver.requestStop();
+  receiver.spin();
+  spin_returned = true;
+  state.reset();  // what a process does next: its callbacks' objects go
+  const auto deadline2 = std::chrono::steady_clock::now() + 5s;
+  while (!done.load() && std::chrono::steady_clock::now() < deadline2) std::this_thread::sleep_for(1ms);
+  publisher.join();
+  ASSERT_TRUE(done.load());
+  EXPECT_EQ(ran_after_spin.load(), 0) << "spin() returned while a receive callback was running";
+  EXPECT_EQ(read.load(), 7u);
+}
+
 TEST(DdsSettings, MalformedEnvironmentIsReportedByName) {
   setenv("RIMP_DOMAIN_ID", "abc", 1);
   try {

@@ -271,13 +271,8 @@ Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListen
 }
 
 Node::~Node() {
-  if (status_writer_ || raw_status_writer_) {
-    setState(msg::NODE_STOPPING, "shutting down");
-  }
-  // Reverse tear-down: conditions, then every contained entity, then the participant.
-  fdds::ConditionSeq attached;
-  waitset_.get_conditions(attached);
-  for (auto* c : attached) waitset_.detach_condition(*c);
+  // No receive callback from here on (one under way ends first): the rest of the tear-down,
+  // the last status included, runs alone.
   if (!receive_listeners_.empty()) {
     stop_.store(true);
     std::lock_guard<std::recursive_mutex> lock(dispatch_);  // a listener's callback has ended
@@ -285,6 +280,13 @@ Node::~Node() {
       if (handler->receive) static_cast<fdds::DataReader*>(entity)->set_listener(nullptr);
     }
   }
+  if (status_writer_ || raw_status_writer_) {
+    setState(msg::NODE_STOPPING, "shutting down");
+  }
+  // Reverse tear-down: conditions, then every contained entity, then the participant.
+  fdds::ConditionSeq attached;
+  waitset_.get_conditions(attached);
+  for (auto* c : attached) waitset_.detach_condition(*c);
   handlers_.clear();
   status_writer_.reset();
   if (participant_ != nullptr) {
@@ -554,8 +556,22 @@ void Node::requestStop() {
   stop_guard_.set_trigger_value(true);
 }
 
+namespace {
+
+// spinOnce() seeing the stop. A deliverOnReceive() callback that began before it may still run
+// on Fast DDS's thread, and the caller of spin() goes on to destroy what that callback uses
+// (rimp-reactive: its executor, read by the step under way; a heap-use-after-free that logged
+// a phase string out of freed memory). Taking the dispatch mutex waits for that callback; none
+// begins after, as ReceiveListener reads stop_ under the same mutex.
+bool stopped(std::recursive_mutex& dispatch) {
+  std::lock_guard<std::recursive_mutex> lock(dispatch);
+  return false;
+}
+
+}  // namespace
+
 bool Node::spinOnce(std::chrono::nanoseconds timeout) {
-  if (stop_.load()) return false;
+  if (stop_.load()) return stopped(dispatch_);
   auto now = std::chrono::steady_clock::now();
   auto wake = now + timeout;
   for (const auto& t : timers_) wake = std::min(wake, t.next);
@@ -565,7 +581,7 @@ bool Node::spinOnce(std::chrono::nanoseconds timeout) {
   const eprosima::fastrtps::Duration_t dds_wait(static_cast<int32_t>(secs.count()),
                                                 static_cast<uint32_t>((wait - secs).count()));
   waitset_.wait(active, dds_wait);
-  if (stop_.load()) return false;
+  if (stop_.load()) return stopped(dispatch_);
   for (fdds::Condition* condition : active) {
     auto* status = dynamic_cast<fdds::StatusCondition*>(condition);
     if (status == nullptr) continue;
@@ -596,10 +612,10 @@ bool Node::spinOnce(std::chrono::nanoseconds timeout) {
       t.next = now + t.period;
       std::lock_guard<std::recursive_mutex> lock(dispatch_);
       t.callback();
-      if (stop_.load()) return false;
+      if (stop_.load()) return stopped(dispatch_);
     }
   }
-  return !stop_.load();
+  return stop_.load() ? stopped(dispatch_) : true;
 }
 
 void Node::spin() {

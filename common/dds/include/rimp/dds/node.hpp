@@ -222,9 +222,12 @@ class Node {
   /// A periodic callback on the spin() thread (wall-clock period).
   void addTimer(std::chrono::nanoseconds period, std::function<void()> callback);
 
-  /// Runs callbacks until requestStop(). Returns normally after a stop.
+  /// Runs callbacks until requestStop(). Returns normally after a stop, and only once no
+  /// callback runs on any thread (a deliverOnReceive() callback under way has ended; none starts
+  /// after): what the callbacks use may be destroyed then.
   void spin();
-  /// Waits at most `timeout` for work, runs what is ready; false once stopped.
+  /// Waits at most `timeout` for work, runs what is ready; false once stopped (with the same
+  /// guarantee as spin()).
   bool spinOnce(std::chrono::nanoseconds timeout);
   /// Thread-safe and async-signal-agnostic (call it from the signal thread).
   void requestStop();
