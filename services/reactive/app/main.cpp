@@ -561,6 +561,8 @@ int main(int argc, char** argv) {
     node.enableStatus();
     node.setState(msg::NODE_READY, "controller for scenario " + knowledge.name);
     process.stepOnReceive();
+    // Returns once no step runs on the receive thread any more: `process` (the executor a step
+    // works on) is destroyed right after.
     node.spin();
     if (!timing_file.empty() && !process.timing().write(timing_file))
       spdlog::error("rimp-reactive: cannot write {}", timing_file);
