@@ -2,6 +2,8 @@
 #include "world.hpp"
 
 #include "rimp/reactive/belief_tracker.hpp"
+#include "rimp/reactive/controller.hpp"
+#include "rimp/reactive/execution_context.hpp"
 #include "rimp/reactive/guide.hpp"
 #include "rimp/reactive/progress_checker.hpp"
 #include "rimp/reactive/replan_monitor.hpp"
@@ -9,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <functional>
 
 namespace {
@@ -263,6 +267,86 @@ TEST(Guide, GridTakesTheLookAheadPointOnItsPathAndRefreshes) {
   EXPECT_EQ(searches, 2);
   g.reset();
   EXPECT_TRUE(g.next(q).new_leg);
+}
+
+// A room wall at x in [5, 5.2] from the south to the north boundary with one doorway, as the
+// rooms family draws them (written here, not a shipped scenario).
+rimp::scenario::Knowledge doorwayWorld(double door_lo, double door_hi) {
+  char yaml[1024];
+  std::snprintf(yaml, sizeof yaml, R"(
+robot: {radius: 0.25, v_max: 0.4, omega_max: 1.0, initial_pose: [2.0, 1.5, 0.0]}
+sensor: {range: 3.0, rays: 101}
+workspace:
+  boundary: [[0, 0], [10, 0], [10, 10], [0, 10]]
+  known:
+    - {name: wall_south, vertices: [[5, 0], [5.2, 0], [5.2, %.3f], [5, %.3f]]}
+    - {name: wall_north, vertices: [[5, %.3f], [5.2, %.3f], [5.2, 10], [5, 10]]}
+regions:
+  - {name: r1, polygon: [[7.5, 1], [8.5, 1], [8.5, 2], [7.5, 2]]}
+objects:
+  - {id: 1, radius: 0.3, prior: {mean: [2, 4], covariance: [[1e-4, 0], [0, 1e-4]]}}
+task: F(grasp_1 && F release_1_r1)
+truth:
+  objects: [{id: 1, position: [2, 4]}]
+)", door_lo, door_lo, door_hi, door_hi);
+  return rimp::scenario::parseKnowledge(yaml, "doorway.yaml");
+}
+
+// The least clearance (to the two jambs) of the path's points within the wall's thickness.
+double clearanceInDoorway(const std::vector<Vec2>& path, double door_lo, double door_hi) {
+  double least = 1e9;
+  for (const auto& p : path)
+    if (p.x() > 4.95 && p.x() < 5.25) least = std::min(least, std::min(p.y() - door_lo, door_hi - p.y()));
+  return least;
+}
+
+struct GuideFixture {
+  explicit GuideFixture(rimp::scenario::Knowledge knowledge)
+      : k(std::move(knowledge)),
+        controller(k.workspace.boundary, k.robot.radius, ReactiveParams::fromScenario(k.robot, k.controller)),
+        tracker(k, params.held_covariance), map(k, params), ctx(k, params, controller, tracker, map) {}
+  rimp::scenario::Knowledge k;
+  ExecutorParams params;
+  ReactiveController controller;
+  BeliefTracker tracker;
+  SensedMap map;
+  ExecutionContext ctx;
+};
+
+TEST(Guide, TheCarryPathKeepsTheMostClearanceADoorwayAllowsNotTheJamb) {
+  // Issue 10: a shortest grid path hugs the jamb nearest the straight line (here the south one:
+  // start and goal lie far south of the door), where the carried pair gets pinned. The guide's
+  // path goes through the middle: 0.45 m from each jamb of a 0.9 m door, on the 0.1 m grid.
+  const double lo = 4.6, hi = 5.5;
+  GuideFixture f(doorwayWorld(lo, hi));
+  const double narrow = f.ctx.narrowPathRadius(f.controller.carriedBodyRadius(0.3) + f.params.carry_narrow_margin);
+  bool found = false;
+  const auto path = f.ctx.corridor(Vec2(2.0, 1.5), Vec2(8.0, 1.5), narrow, 1, found);
+  ASSERT_TRUE(found);
+  EXPECT_GE(clearanceInDoorway(path, lo, hi), 0.45 - 1e-9);
+  // Everywhere the path keeps the disk it was searched for clear of the walls.
+  for (std::size_t k = 1; k + 1 < path.size(); ++k) EXPECT_TRUE(f.map.freeForDisk(path[k], narrow, 1, f.tracker.beliefs()));
+  // ... and with the inflation off (weight 0) it is today's shortest path along the jamb.
+  f.params.guide_inflation_weight = 0.0;
+  const auto plain = f.ctx.corridor(Vec2(2.0, 1.5), Vec2(8.0, 1.5), narrow, 1, found);
+  ASSERT_TRUE(found);
+  EXPECT_LT(clearanceInDoorway(plain, lo, hi), narrow + 0.1);
+}
+
+TEST(Guide, TheLengthwiseCarryPathFitsTheNarrowestDoorwayOfTheRoomsFamily) {
+  // Hard rooms draw doors from 0.8 m and objects up to rho = 0.3 m: the capsule the carrying
+  // law moves (0.35 m half-width) passes lengthwise with 5 cm each side. The lengthwise path
+  // (as CarryReleaseBehaviour asks for it) must exist there, or the pair is sent straight at the
+  // wall, also where the grid's cell centres fall worst (4.95 and 5.05 here, 0.35 m from a jamb).
+  const double lo = 4.6, hi = 5.4;
+  GuideFixture f(doorwayWorld(lo, hi));
+  const double narrow = f.ctx.narrowPathRadius(f.controller.carriedBodyRadius(0.3) + f.params.carry_narrow_margin);
+  bool found = false;
+  const auto path = f.ctx.corridor(Vec2(2.0, 7.0), Vec2(8.0, 7.0), narrow, 1, found);
+  ASSERT_TRUE(found) << "no lengthwise path through a 0.8 m door for radius " << narrow;
+  EXPECT_GE(clearanceInDoorway(path, lo, hi), 0.4 - 0.05 - 1e-9);  // the door's middle, within half a cell
+  // With the old width (carry_path_margin on the carried radius) no path existed.
+  EXPECT_FALSE((f.ctx.corridor(Vec2(2.0, 7.0), Vec2(8.0, 7.0), f.controller.carriedBodyRadius(0.3) + f.params.carry_path_margin, 1, found), found));
 }
 
 }  // namespace

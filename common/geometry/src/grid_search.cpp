@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <queue>
 #include <stdexcept>
 
 namespace rimp::geometry {
@@ -87,6 +88,82 @@ GridSearchResult gridBreadthFirst(const GridSpec& grid, const Vec2& from, const 
     }
   }
   return r;
+}
+
+GridSearchResult gridCheapestPath(const GridSpec& grid, const Vec2& from, const std::function<double(const Vec2&)>& cost,
+                                  const Vec2& goal) {
+  const auto cells = static_cast<std::size_t>(grid.nx * grid.ny);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  GridSearchResult r;
+  r.grid = grid;
+  r.distance.assign(cells, kInf);
+  r.parent.assign(cells, -2);
+  std::vector<double> known(cells, -1.0);  // lazily evaluated cost per metre
+  const auto start = grid.index(from);
+  const auto e = grid.index(goal);
+  const long s = grid.linear(start.first, start.second);
+  const long end = grid.linear(e.first, e.second);
+  auto costOf = [&](long ix, long iy) {
+    const long k = grid.linear(ix, iy);
+    auto& c = known[static_cast<std::size_t>(k)];
+    if (c < 0.0) {
+      c = cost(grid.centre(ix, iy));
+      if (std::isnan(c) || c < 1.0) c = 1.0;
+      if (std::isinf(c) && (k == s || k == end)) c = 1.0;
+    }
+    return c;
+  };
+  r.goal_cell = end;
+  r.distance[static_cast<std::size_t>(s)] = 0.0;
+  r.parent[static_cast<std::size_t>(s)] = -1;
+  using Entry = std::pair<double, long>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  // A*: the straight distance to the goal cell is a consistent lower bound (every cell costs
+  // at least 1 per metre), so the first time the goal is closed its path is the cheapest.
+  const Vec2 target = grid.centre(e.first, e.second);
+  auto bound = [&](long k) { return (grid.centre(k % grid.nx, k / grid.nx) - target).norm(); };
+  open.emplace(bound(s), s);
+  std::vector<char> closed(cells, 0);
+  static const int kSteps[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+  while (!open.empty()) {
+    const long ci = open.top().second;
+    open.pop();
+    if (closed[static_cast<std::size_t>(ci)]) continue;
+    const double dc = r.distance[static_cast<std::size_t>(ci)];
+    closed[static_cast<std::size_t>(ci)] = 1;
+    if (ci == end) {
+      r.reached_goal = true;
+      break;
+    }
+    const long cx = ci % grid.nx, cy = ci / grid.nx;
+    const double here = costOf(cx, cy);
+    for (const auto& d : kSteps) {
+      const long ix = cx + d[0], iy = cy + d[1];
+      if (ix < 0 || iy < 0 || ix >= grid.nx || iy >= grid.ny) continue;
+      const long k = grid.linear(ix, iy);
+      if (closed[static_cast<std::size_t>(k)]) continue;
+      const double there = costOf(ix, iy);
+      if (std::isinf(there)) continue;
+      const bool diagonal = d[0] != 0 && d[1] != 0;
+      if (diagonal && (std::isinf(costOf(cx + d[0], cy)) || std::isinf(costOf(cx, cy + d[1])))) continue;
+      const double length = diagonal ? grid.cell * std::sqrt(2.0) : grid.cell;
+      const double next = dc + length * 0.5 * (here + there);
+      if (next < r.distance[static_cast<std::size_t>(k)]) {
+        r.distance[static_cast<std::size_t>(k)] = next;
+        r.parent[static_cast<std::size_t>(k)] = ci;
+        open.emplace(next + bound(k), k);
+      }
+    }
+  }
+  return r;
+}
+
+double InflationCost::at(double beyond) const {
+  if (!(beyond >= 0.0)) return std::numeric_limits<double>::infinity();
+  if (beyond >= radius || !(radius > 0.0)) return 1.0;
+  if (!(decay > 0.0)) return 1.0 + weight * (1.0 - beyond / radius);  // the limit decay -> 0: linear
+  const double floor = std::exp(-decay * radius);
+  return 1.0 + weight * (std::exp(-decay * beyond) - floor) / (1.0 - floor);
 }
 
 }  // namespace rimp::geometry

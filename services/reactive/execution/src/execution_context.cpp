@@ -11,22 +11,21 @@ namespace rimp::reactive {
 
 std::vector<Vec2> ExecutionContext::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
                                              bool& found) const {
-  geometry::GridSearchResult r;
-  if (avoid.empty()) {
-    r = map.search(from, radius, ignore_object, beliefs(), goal);
-  } else {
-    const auto grid = geometry::GridSpec::covering(knowledge.workspace.boundary, params.corridor_cell);
-    r = geometry::gridBreadthFirst(
-        grid, from,
-        [&](const Vec2& c) {
-          for (const auto& a : avoid) {
-            const double d = (c - a.centre).norm();
-            if (d < a.radius && d < (from - a.centre).norm() - 1e-9) return false;
-          }
-          return map.freeForDisk(c, radius, ignore_object, beliefs());
-        },
-        goal);
-  }
+  // The cheapest path with a cost that grows near obstacles (issue 10): a shortest path hugs
+  // door jambs and corners, where the carried pair gets pinned and h distorts most; this one
+  // keeps to the middle of a doorway, as far from both jambs as the door allows.
+  const geometry::InflationCost inflation{params.guide_inflation_weight, params.guide_inflation_decay,
+                                          params.guide_inflation_radius};
+  std::function<bool(const Vec2&)> blocked;
+  if (!avoid.empty())
+    blocked = [&](const Vec2& c) {
+      for (const auto& a : avoid) {
+        const double d = (c - a.centre).norm();
+        if (d < a.radius && d < (from - a.centre).norm() - 1e-9) return true;
+      }
+      return false;
+    };
+  const auto r = map.cheapestPath(from, goal, radius, ignore_object, beliefs(), inflation, blocked);
   found = r.reached_goal;
   if (!found) return {from, goal};  // no grid path: the straight segment is the best guess
   return r.path();

@@ -113,16 +113,11 @@ std::vector<SensedMap::Cluster> SensedMap::clustersWithin(const std::vector<Obje
   return out;
 }
 
-bool SensedMap::freeForDisk(const Vec2& p, double radius, int ignore_object,
-                            const std::vector<ObjectBeliefState>& beliefs) const {
-  const auto& boundary = knowledge_.workspace.boundary;
-  if (!geometry::contains(boundary, p) || geometry::distanceToBoundary(boundary, p) < radius) return false;
-  for (const auto& poly : knowledge_.workspace.known)
-    if (geometry::signedDistance(poly.vertices, p) < radius) return false;
-  for (const auto& poly : recognized_)
-    if (geometry::signedDistance(poly.vertices, p) < radius) return false;
+SensedMap::Clearance SensedMap::clearance(int ignore_object, const std::vector<ObjectBeliefState>& beliefs) const {
+  Clearance c;
+  c.knowledge_ = &knowledge_;
+  c.recognized_ = &recognized_;
   for (const auto& [cell, entry] : sensed_) {
-    if ((entry.first - p).norm() >= radius) continue;
     // Returns the beliefs explain as movable objects are checked as those objects below. The
     // held one too, but only its own disk (plus the grasp snap): returns recorded on it before
     // the grasp are stale, anything further out is a real obstacle next to it.
@@ -130,13 +125,30 @@ bool SensedMap::freeForDisk(const Vec2& p, double radius, int ignore_object,
     for (const auto& b : beliefs)
       if ((entry.first - b.mean).norm() < b.radius + (b.held ? params_.free_held_margin : params_.free_object_margin))
         object = true;
-    if (!object) return false;
+    if (!object) c.points_.push_back(entry.first);
   }
-  for (const auto& b : beliefs) {
-    if (b.id == ignore_object || b.held) continue;
-    if ((b.mean - p).norm() < radius + b.radius) return false;
-  }
-  return true;
+  for (const auto& b : beliefs)
+    if (b.id != ignore_object && !b.held) c.objects_.push_back(geometry::Disk{b.mean, b.radius});
+  return c;
+}
+
+double SensedMap::Clearance::at(const Vec2& p) const {
+  const auto& boundary = knowledge_->workspace.boundary;
+  const double wall = geometry::distanceToBoundary(boundary, p);
+  if (!geometry::contains(boundary, p)) return -wall;
+  double d = wall;
+  for (const auto& poly : knowledge_->workspace.known) d = std::min(d, geometry::signedDistance(poly.vertices, p));
+  for (const auto& poly : *recognized_) d = std::min(d, geometry::signedDistance(poly.vertices, p));
+  double nearest2 = d > 0.0 ? d * d : 0.0;  // squared distances: one sqrt per query
+  for (const auto& q : points_) nearest2 = std::min(nearest2, (q - p).squaredNorm());
+  d = std::min(d, std::sqrt(nearest2));
+  for (const auto& o : objects_) d = std::min(d, (o.center - p).norm() - o.radius);
+  return d;
+}
+
+bool SensedMap::freeForDisk(const Vec2& p, double radius, int ignore_object,
+                            const std::vector<ObjectBeliefState>& beliefs) const {
+  return clearance(ignore_object, beliefs).at(p) >= radius;
 }
 
 bool SensedMap::nearSensedSince(const Vec2& p, double radius, double since,
@@ -254,8 +266,23 @@ geometry::GridSearchResult SensedMap::search(const Vec2& from, double radius, in
                                              const std::vector<ObjectBeliefState>& beliefs,
                                              const std::optional<Vec2>& goal) const {
   const auto grid = geometry::GridSpec::covering(knowledge_.workspace.boundary, params_.corridor_cell);
-  return geometry::gridBreadthFirst(
-      grid, from, [&](const Vec2& c) { return freeForDisk(c, radius, ignore_object, beliefs); }, goal);
+  const Clearance field = clearance(ignore_object, beliefs);
+  return geometry::gridBreadthFirst(grid, from, [&](const Vec2& c) { return field.at(c) >= radius; }, goal);
+}
+
+geometry::GridSearchResult SensedMap::cheapestPath(const Vec2& from, const Vec2& goal, double radius,
+                                                   int ignore_object, const std::vector<ObjectBeliefState>& beliefs,
+                                                   const geometry::InflationCost& inflation,
+                                                   const std::function<bool(const Vec2&)>& blocked) const {
+  const auto grid = geometry::GridSpec::covering(knowledge_.workspace.boundary, params_.corridor_cell);
+  const Clearance field = clearance(ignore_object, beliefs);
+  return geometry::gridCheapestPath(
+      grid, from,
+      [&](const Vec2& c) {
+        if (blocked && blocked(c)) return std::numeric_limits<double>::infinity();
+        return inflation.at(field.at(c) - radius);
+      },
+      goal);
 }
 
 }  // namespace rimp::reactive

@@ -1,6 +1,7 @@
-// Breadth-first search over a square grid of cell centres (4-connected), the one grid search of
-// rimp: the executor's corridors (Fix mode), carry and approach guide paths and grid distances
-// all use it. Which cells are free is the caller's predicate, evaluated lazily (once per cell).
+// Searches over a square grid of cell centres, the grid searches of rimp: breadth-first
+// (4-connected; Fix mode's corridors and grid distances) and cheapest-path (8-connected, a
+// per-cell cost; the executor's guide paths, which prefer clearance). Which cells are free, and
+// what a cell costs, is the caller's, evaluated lazily (once per cell).
 #pragma once
 
 #include "rimp/geometry/polygon.hpp"
@@ -27,8 +28,9 @@ struct GridSpec {
   long linear(long ix, long iy) const { return iy * nx + ix; }
 };
 
-/// What a search found: per cell the grid distance from the start [m] (infinity where not
-/// reached) and the parent cell (-1 at the start, -2 where not reached).
+/// What a search found: per cell the grid distance from the start [m] (breadth-first) or the
+/// path cost (cheapest path; infinity where not reached), and the parent cell (-1 at the start,
+/// -2 where not reached).
 struct GridSearchResult {
   GridSpec grid;
   std::vector<double> distance;
@@ -47,5 +49,27 @@ struct GridSearchResult {
 /// body is next to), and the search stops there. Neighbours are expanded +x, -x, +y, -y.
 GridSearchResult gridBreadthFirst(const GridSpec& grid, const Vec2& from, const std::function<bool(const Vec2&)>& free,
                                   const std::optional<Vec2>& goal = std::nullopt);
+
+/// Cheapest 8-connected path (A* with the straight distance as bound) from the cell holding `from` to the cell holding `goal`.
+/// `cost(c)` is the cost per metre of the cell centred at c: >= 1 where free, infinity where the
+/// cell is not to be entered (lethal). A move costs its length times the mean of its two cells'
+/// costs; a diagonal move needs both cells it passes between to be free (no corner cutting). The
+/// start and goal cells are always entered (at cost 1 when lethal: the body may touch what it
+/// is next to). Ties are broken by the order +x, -x, +y, -y, then the diagonals.
+GridSearchResult gridCheapestPath(const GridSpec& grid, const Vec2& from, const std::function<double(const Vec2&)>& cost,
+                                  const Vec2& goal);
+
+/// Inflation (Nav2's inflation layer, as a cost per metre of path): a cell whose clearance
+/// exceeds the lethal clearance by `beyond` [m] costs 1 + weight at the lethal clearance,
+/// decaying as exp(-decay beyond) (shifted and scaled to reach 1 at `radius`, so the cost is
+/// continuous), and 1 from `radius` on. Strictly decreasing in the clearance inside `radius`,
+/// so a cheapest path through a gap keeps to its middle.
+struct InflationCost {
+  double weight{10.0};  ///< extra cost per metre at the lethal clearance
+  double decay{4.0};    ///< [1/m]
+  double radius{0.6};   ///< [m] beyond the lethal clearance
+  /// Cost per metre at `beyond` >= 0 metres past the lethal clearance (negative: infinity).
+  double at(double beyond) const;
+};
 
 }  // namespace rimp::geometry

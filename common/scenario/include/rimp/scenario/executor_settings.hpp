@@ -54,10 +54,14 @@ struct ExecutorSettings {
   std::string guide{"grid"};           ///< global guide: grid (a grid path for the law) or none (the law alone)
   double corridor_cell{0.1};           ///< grid of the corridor searches (guide, Fix mode) [m]
   double carry_path_margin{0.1};       ///< carry path: clearance beyond the law's carried radius [m]
+  double carry_narrow_margin{0.04};    ///< lengthwise carry path (no room to turn): clearance beyond the law's carried radius (less half a corridor cell) [m]
   double approach_path_margin{0.15};   ///< grasp-approach path: clearance beyond r [m]
-  double waypoint_path_margin{0.02};   ///< waypoint path when no wide one exists: clearance beyond r [m]
+  double waypoint_path_margin{0.02};   ///< waypoint and approach path when no wide one exists: clearance beyond r (less half a corridor cell) [m]
   double carry_lookahead{1.0};         ///< look-ahead of the law's sub-target on the path [m]
   double carry_path_refresh{5.0};      ///< the path is recomputed this often (new sensed obstacles) [s]
+  double guide_inflation_weight{10.0}; ///< guide path cost per metre at the lethal clearance, beyond the base 1 (prefers clearance)
+  double guide_inflation_decay{4.0};   ///< ... decaying exponentially at this rate [1/m]
+  double guide_inflation_radius{0.6};  ///< ... to the base cost this far beyond the lethal clearance [m]
   // Drives out of contact (recovery).
   double back_off_distance{0.15};      ///< the reverse law's target after a release lies this far behind [m]
   double recovery_distance{0.3};       ///< ... and after a stall pressed against something [m]

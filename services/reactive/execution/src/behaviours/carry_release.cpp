@@ -188,11 +188,15 @@ BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInp
   // carried radius plus margin, so there is room to turn it): the law avoids what it senses
   // locally, the guide gets it around dead ends the greedy law cannot leave. Turning the pair
   // in place sweeps the disk r + rho around x_c.
+  // Failing a path with room to turn, the lengthwise one is searched for the law's own carried
+  // radius plus carry_narrow_margin (ExecutionContext::narrowPathRadius; issue 10: with
+  // carry_path_margin on top, 0.8-0.9 m doors had no path at all and the pair was sent straight
+  // at the wall). The inflation cost keeps either path in the middle of a door.
   const Vec2 xc = in.pose.position + b.radius * heading(in.pose.psi);
   const double carried = ctx.controller.carriedBodyRadius(b.radius);
-  const GuideAnswer a = ctx.guide(
-      *guide_, *progress_,
-      {xc, target, r + b.radius + P.carry_path_margin, carried + P.carry_path_margin, carried, object_, in.time});
+  const double narrow = ctx.narrowPathRadius(carried + P.carry_narrow_margin);
+  const GuideAnswer a = ctx.guide(*guide_, *progress_,
+                                  {xc, target, r + b.radius + P.carry_path_margin, narrow, carried, object_, in.time});
   const bool stalled = ctx.drive(in, out, a.target, b.radius, a.remaining, *progress_);
   if (release_goal_) {
     auto j = blockerOf(ctx, object_, target, centre, stalled);

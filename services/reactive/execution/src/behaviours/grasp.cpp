@@ -299,7 +299,7 @@ BehaviourState GraspBehaviour::follow(ExecutionContext& ctx, const StepInput& in
   if (rec == BackUp::State::Finished) guide_->reset();  // the next leg starts from here
   const GuideAnswer a = ctx.guide(*guide_, *progress_,
                                   {in.pose.position, w.position, r + P.approach_path_margin,
-                                   r + P.waypoint_path_margin, r, object_, in.time});
+                                   ctx.narrowPathRadius(r + P.waypoint_path_margin), r, object_, in.time});
   if (ctx.drive(in, out, a.target, std::nullopt, a.remaining, *progress_)) {
     recovery_.startIfPressed(ctx, in);
     ++skipped_;
@@ -367,8 +367,11 @@ BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& 
   const auto rec = recovery_.step(ctx, in, out);
   if (rec == BackUp::State::Running) return BehaviourState::Running;
   if (rec == BackUp::State::Finished) guide_->reset();
-  const GuideAnswer a =
-      ctx.guide(*guide_, *progress_, {in.pose.position, approach_, r + P.approach_path_margin, 0.0, r, object_, in.time});
+  // Failing a path with room to spare, a narrow one as for the waypoints (a grasp point past a
+  // tight doorway was sent straight at the wall).
+  const GuideAnswer a = ctx.guide(*guide_, *progress_,
+                                  {in.pose.position, approach_, r + P.approach_path_margin,
+                                   ctx.narrowPathRadius(r + P.waypoint_path_margin), r, object_, in.time});
   if (ctx.drive(in, out, a.target, std::nullopt, a.remaining, *progress_)) {
     recovery_.startIfPressed(ctx, in);
     guide_->reset();

@@ -57,6 +57,13 @@ class ExecutionContext {
   std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
                              bool& found) const;
 
+  /// The lethal clearance of a lengthwise guide path (GuideRequest::narrow_radius) for a body
+  /// that needs `clearance`: half a corridor cell less, because the middle of a gap lies within
+  /// half a cell of some cell centre, so a gap the body fits is never lost to where the grid
+  /// falls (issue 10: doorways of hard rooms had no path at all). The inflation cost of the
+  /// search keeps the path in the middle of the gap.
+  double narrowPathRadius(double clearance) const { return clearance - 0.5 * params.corridor_cell; }
+
   /// A fresh guide of the kind params.guide names, and a fresh progress checker.
   /// lookahead: the grid guide's look-ahead instead of params.carry_lookahead (the recovery
   /// ladder's other route follows its path closely).

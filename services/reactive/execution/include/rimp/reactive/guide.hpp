@@ -1,5 +1,5 @@
 // The global guide (Nav2's global planner slot): where the reactive law is sent on the way to a
-// goal. `grid` (a reconstruction, not the paper's): a 4-connected grid path for a disk wide
+// goal. `grid` (a reconstruction, not the paper's): a grid path (cheapest under a clearance cost) for a disk wide
 // enough to turn the body, whose look-ahead point is the law's target, so that the greedy law is
 // led around dead ends it cannot leave alone. `none`: the goal itself, the paper's controller
 // alone (rimp-reactive --guide none).

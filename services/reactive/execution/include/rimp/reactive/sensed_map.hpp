@@ -11,6 +11,7 @@
 #include "rimp/reactive/executor_params.hpp"
 #include "rimp/reactive/local_free_space.hpp"
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <utility>
@@ -42,8 +43,26 @@ class SensedMap {
   /// returns lies inside it, up to the scan noise.
   std::vector<Cluster> clusters(const std::vector<ObjectBeliefState>& beliefs) const;
 
+  /// The clearance every disk query of the map uses (one implementation): at p, the distance to
+  /// the nearest of the workspace boundary, the familiar polygons, the sensed points the beliefs
+  /// do not explain as movable objects, and the objects other than `ignore_object` and the held
+  /// one (their disks); negative outside the workspace or inside a polygon. Built once for many
+  /// queries (a search); it refers to the map and the beliefs, which must outlive it unchanged.
+  class Clearance {
+   public:
+    double at(const Vec2& p) const;
+
+   private:
+    friend class SensedMap;
+    const scenario::Knowledge* knowledge_{nullptr};
+    const std::vector<scenario::NamedPolygon>* recognized_{nullptr};
+    std::vector<Vec2> points_;                 ///< sensed points not explained as objects
+    std::vector<geometry::Disk> objects_;      ///< objects in the way
+  };
+  Clearance clearance(int ignore_object, const std::vector<ObjectBeliefState>& beliefs) const;
+
   /// A disk of `radius` at p lies inside the workspace and clear of every familiar polygon,
-  /// sensed point and object other than `ignore_object` (and the held one).
+  /// sensed point and object other than `ignore_object` (and the held one): clearance >= radius.
   bool freeForDisk(const Vec2& p, double radius, int ignore_object, const std::vector<ObjectBeliefState>& beliefs) const;
 
   /// Condition (iii): a disk of `radius` at p touches a return sensed after `since`, or p lies
@@ -73,6 +92,15 @@ class SensedMap {
   geometry::GridSearchResult search(const Vec2& from, double radius, int ignore_object,
                                     const std::vector<ObjectBeliefState>& beliefs,
                                     const std::optional<Vec2>& goal = std::nullopt) const;
+
+  /// The guide's path (issue 10): the cheapest 8-connected path on the corridor grid for a disk of
+  /// `radius` (cells of clearance below it are lethal), each cell costing `inflation` of its
+  /// clearance beyond `radius` per metre, so the path keeps to the middle of doorways and gaps
+  /// rather than hugging their jambs. `blocked` (optional) excludes further cells.
+  geometry::GridSearchResult cheapestPath(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
+                                          const std::vector<ObjectBeliefState>& beliefs,
+                                          const geometry::InflationCost& inflation,
+                                          const std::function<bool(const Vec2&)>& blocked = nullptr) const;
 
   std::size_t size() const { return sensed_.size(); }
 
