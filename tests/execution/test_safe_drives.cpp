@@ -145,6 +145,54 @@ TEST(SafeDrives, BackingUpAfterAStallKeepsClearOfWhatIsBehind) {
   EXPECT_GE(min_clearance, 0.0);
 }
 
+// BackUp while carrying (the recovery ladder's back offs): the reverse drive is the carrying
+// law's, whose safety filter guards the object's disk too. With the bare robot's law the
+// object swung into a pillar beside it (generated rooms seed 2011: 318 collision steps, the
+// pair turning in place at a doorway). An obstacle behind on one side makes the reverse law
+// turn; the pillar lies 4 cm beside the object, on either side.
+TEST(SafeDrives, BackingUpWhileCarryingKeepsTheObjectClearOfAPillarBesideIt) {
+  for (const double rear : {1.0, -1.0})
+    for (const double side : {1.0, -1.0}) {
+      Parts p;
+      const double rho = p.k.objects[0].radius;
+      const Pose2 start{{2.1, 3.0}, 0.0};
+      const Vec2 object = start.position + (kR + rho) * heading(start.psi);
+      // 4 cm from the object and 5 cm from the carrying law's disk at x_c (the law can move).
+      const Disk beside{object + Vec2(0.15, side * 0.52), 0.3};
+      const Disk behind{start.position + Vec2(-0.55, rear * 0.3), 0.15};
+      auto scan = [&](const Pose2& q) { return scanOf(q, {beside, behind}, M_PI); };
+      p.map.update(start, scanOf(start, {beside, behind}, 2.0 * M_PI, 360), 0.0, p.tracker.beliefs());
+      Pose2 pose = start;
+      BackUp b;
+      p.tracker.update(pose, 1, {});
+      StepInput in0;
+      in0.pose = pose;
+      in0.held_object = 1;
+      b.start(p.ctx, in0, 0.5);
+      double min_clearance = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 200; ++k) {
+        p.tracker.update(pose, 1, {});
+        StepInput in;
+        in.time = k * kDt;
+        in.pose = pose;
+        in.held_object = 1;
+        in.scan = scan(pose);
+        p.map.update(pose, *in.scan, in.time, p.tracker.beliefs());
+        StepOutput out;
+        if (b.step(p.ctx, in, out) != BackUp::State::Running) break;
+        for (int j = 0; j <= 10; ++j) {
+          const Pose2 q = integrate(pose, out.v, out.omega, kDt * j / 10.0);
+          const Vec2 o = q.position + (kR + rho) * heading(q.psi);
+          min_clearance = std::min(min_clearance, (o - beside.center).norm() - beside.radius - rho);
+          min_clearance = std::min(min_clearance, (q.position - behind.center).norm() - behind.radius - kR);
+        }
+        pose = integrate(pose, out.v, out.omega, kDt);
+      }
+      EXPECT_GE(min_clearance, 0.0) << "rear " << rear << ", side " << side
+                                    << ": backing up swung the carried pair into an obstacle";
+    }
+}
+
 // The carried pair with its target behind it: the carrying law moves x_c backwards (v < 0),
 // towards the pillar the 180 deg sensor does not see (rotation-hard seed 11 of the bar: 400
 // collision steps reversing into a pillar while carrying). Driven as kForward (the carry

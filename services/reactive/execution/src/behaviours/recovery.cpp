@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 namespace rimp::reactive {
 
@@ -33,7 +34,13 @@ BackUp::State BackUp::step(const ExecutionContext& ctx, const StepInput& in, Ste
   if (!from_) return State::Idle;
   const double moved = (in.pose.position - *from_).norm();
   if (moved < distance_ && in.time - start_time_ < ctx.params.retreat_time) {
-    const Command c = ctx.lawStep(in, out, target_, DriveMode::kReverse);
+    // Carrying (the recovery ladder's back offs), the reverse drive is the carrying law's, whose
+    // safety filter guards the object's disk too; the bare robot's law turned the pair in place
+    // and swung the object into a pillar beside it (generated rooms seed 2011).
+    std::optional<double> carried;
+    if (in.held_object != 0)
+      if (const auto* b = ctx.belief(in.held_object)) carried = b->radius;
+    const Command c = ctx.lawStep(in, out, target_, DriveMode::kReverse, carried);
     if (c.status == CommandStatus::kMoving) return State::Running;
   }
   from_.reset();
