@@ -269,6 +269,34 @@ TEST(Guide, GridTakesTheLookAheadPointOnItsPathAndRefreshes) {
   EXPECT_TRUE(g.next(q).new_leg);
 }
 
+TEST(Guide, TheLookAheadPointIsTheFarthestOneInLineOfSightOfTheBody) {
+  // An L-shaped path round the inside corner of a block [0.1, 1] x [0, 0.9]: the point 1.5 m
+  // along it, (0.5, 1), lies past the corner, and the straight way to it cuts the block (the
+  // law heads straight for its target: a carried pair cut into a door jamb so). With the line
+  // of sight the target is the corner point (0, 1); where no path point is in sight, the next.
+  const std::vector<Vec2> l{Vec2(0, 0), Vec2(0, 0.25), Vec2(0, 0.5), Vec2(0, 0.75), Vec2(0, 1), Vec2(0.25, 1),
+                            Vec2(0.5, 1), Vec2(0.75, 1), Vec2(1, 1), Vec2(1.5, 1)};
+  auto search = [&](const Vec2&, const Vec2&, double, int, bool& found) {
+    found = true;
+    return l;
+  };
+  auto block = [](const Vec2& p) { return p.x() > 0.1 && p.x() < 1.0 && p.y() < 0.9; };
+  auto sight = [&](const Vec2& from, const Vec2& to, double radius, int) {
+    EXPECT_DOUBLE_EQ(radius, 0.3) << "the clearance the path was found for";
+    for (int k = 0; k <= 50; ++k)
+      if (block(from + (to - from) * (k / 50.0))) return false;
+    return true;
+  };
+  const GuideRequest q{Vec2(0, 0), Vec2(1.5, 1), 0.3, 0.0, 0.25, 0, 0.0};
+  GridGuide plain(search, nullptr, GridGuideParams{1.5, 5.0});
+  EXPECT_EQ(plain.next(q).target, Vec2(0.5, 1));
+  GridGuide seeing(search, nullptr, GridGuideParams{1.5, 5.0}, sight);
+  EXPECT_EQ(seeing.next(q).target, Vec2(0, 1));
+  GridGuide blind(search, nullptr, GridGuideParams{1.5, 5.0},
+                  [](const Vec2&, const Vec2&, double, int) { return false; });
+  EXPECT_EQ(blind.next(q).target, Vec2(0, 0.25));
+}
+
 // A room wall at x in [5, 5.2] from the south to the north boundary with one doorway, as the
 // rooms family draws them (written here, not a shipped scenario).
 rimp::scenario::Knowledge doorwayWorld(double door_lo, double door_hi) {

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace rimp::reactive {
@@ -40,7 +41,21 @@ std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide(std::optional<double> l
     const auto law_map = controller.map(law_radius);
     return !law_map || !law_map->insideObstacle(p);
   };
-  return std::make_unique<GridGuide>(search, usable, GridGuideParams{lookahead.value_or(params.carry_lookahead), params.carry_path_refresh});
+  // Line of sight for the look-ahead point: the disk clear at points half a corridor cell apart
+  // along the segment (the grid's own resolution). The object the body carries or is about to
+  // grasp is not in its way.
+  auto reach = [this](const Vec2& from, const Vec2& to, double radius, int ignore) {
+    const SensedMap::Clearance field = map.clearance(ignore, beliefs());
+    const double need = std::min(radius, field.at(from)) - 1e-9;
+    const double length = (to - from).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(length / (0.5 * params.corridor_cell))));
+    for (int k = 1; k <= n; ++k)
+      if (field.at(from + (to - from) * (static_cast<double>(k) / n)) < need) return false;
+    return true;
+  };
+  return std::make_unique<GridGuide>(search, usable,
+                                     GridGuideParams{lookahead.value_or(params.carry_lookahead), params.carry_path_refresh},
+                                     reach);
 }
 
 GuideAnswer ExecutionContext::guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const {

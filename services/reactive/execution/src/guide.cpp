@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <optional>
 
 namespace rimp::reactive {
@@ -25,10 +26,17 @@ GuideAnswer GridGuide::next(const GuideRequest& q) {
     // First a path wide enough to turn the body in place anywhere on it; failing that (a gap
     // the body passes only lengthwise) one for `narrow_radius`; failing that, straight on.
     bool found = false;
+    path_radius_ = q.radius;
     path_ = search_(q.body, q.goal, q.radius, q.ignore_object, found);
-    if (!found && q.narrow_radius > 0.0) path_ = search_(q.body, q.goal, q.narrow_radius, q.ignore_object, found);
+    if (!found && q.narrow_radius > 0.0) {
+      path_radius_ = q.narrow_radius;
+      path_ = search_(q.body, q.goal, q.narrow_radius, q.ignore_object, found);
+    }
     // Straight on: the goal alone, so progress is the straight distance from wherever the body is.
-    if (!found) path_ = {q.goal};
+    if (!found) {
+      path_ = {q.goal};
+      path_radius_ = 0.0;
+    }
     path_.back() = q.goal;
     path_time_ = q.now;
     spdlog::debug("reactive: path from {} to {}: {} cells", geometry::toString(q.body), geometry::toString(q.goal),
@@ -44,6 +52,30 @@ GuideAnswer GridGuide::next(const GuideRequest& q) {
   // be inside the law's dilated, simplified polygon near a corner, and the law stops dead on
   // such a target. So the farthest usable path point within the look-ahead is taken.
   auto usable = [&](const Vec2& p) { return !usable_ || usable_(p, q.law_radius); };
+  if (reach_ && path_radius_ > 0.0) {
+    // Line of sight (issue 10): the greedy law heads straight for its target, so a target past a
+    // doorway seen at an angle sends the pair's front end into the jamb it cuts towards (the
+    // capsule's ends stick out of the law's disk). The farthest path point within the look-ahead
+    // that the body reaches straight with the path's own clearance is taken; where none is (the
+    // body off its path, pressed against something), the next path point leads it back.
+    std::size_t last = path_.size() - 1;  // the first point at or past the look-ahead, else the goal
+    double along = 0.0;
+    for (std::size_t k = nearest; k + 1 < path_.size(); ++k) {
+      along += (path_[k + 1] - path_[k]).norm();
+      if (along >= params_.lookahead) {
+        last = k + 1;
+        break;
+      }
+    }
+    const std::size_t next = std::min(nearest + 1, path_.size() - 1);
+    a.target = path_[next];
+    for (std::size_t k = last; k > next; --k)
+      if (usable(path_[k]) && reach_(q.body, path_[k], path_radius_, q.ignore_object)) {
+        a.target = path_[k];
+        break;
+      }
+    return a;
+  }
   double along = 0.0;
   std::optional<Vec2> pick;
   a.target = q.goal;

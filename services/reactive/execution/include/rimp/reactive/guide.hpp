@@ -71,9 +71,16 @@ class GridGuide final : public GlobalGuide {
   /// Whether a point is usable as the law's target for a body of law_radius (outside the law's
   /// dilated familiar polygons).
   using Usable = std::function<bool(const Vec2& p, double law_radius)>;
+  /// Whether a disk moving along the segment [from, to] keeps the clearance `radius` (or, where
+  /// it starts closer to something, no less than it has at `from`) to every obstacle but
+  /// `ignore_object`.
+  using Reach = std::function<bool(const Vec2& from, const Vec2& to, double radius, int ignore_object)>;
 
-  GridGuide(PathSearch search, Usable usable, GridGuideParams params)
-      : search_(std::move(search)), usable_(std::move(usable)), params_(params) {}
+  /// reach (optional): the look-ahead point is the farthest path point within the look-ahead
+  /// that the body reaches in a straight line with the path's own clearance (line of sight);
+  /// without it, the point the look-ahead distance along the path falls on.
+  GridGuide(PathSearch search, Usable usable, GridGuideParams params, Reach reach = nullptr)
+      : search_(std::move(search)), usable_(std::move(usable)), reach_(std::move(reach)), params_(params) {}
   const char* name() const override { return "grid"; }
   GuideAnswer next(const GuideRequest& request) override;
   void reset() override { path_.clear(); }
@@ -82,8 +89,10 @@ class GridGuide final : public GlobalGuide {
  private:
   PathSearch search_;
   Usable usable_;
+  Reach reach_;
   GridGuideParams params_;
   std::vector<Vec2> path_;
+  double path_radius_{0.0};  ///< the disk the path was found for (0: the straight-on fallback)
   double path_time_{-1e9};
 };
 
