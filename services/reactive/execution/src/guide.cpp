@@ -68,12 +68,15 @@ GuideAnswer GridGuide::next(const GuideRequest& q) {
       }
     }
     const std::size_t next = std::min(nearest + 1, path_.size() - 1);
-    a.target = path_[next];
-    for (std::size_t k = last; k > next; --k)
-      if (usable(path_[k]) && reach_(q.body, path_[k], path_radius_, q.ignore_object)) {
-        a.target = path_[k];
-        break;
-      }
+    std::optional<std::size_t> seen, near_usable;
+    for (std::size_t k = last; k > next; --k) {
+      if (!usable(path_[k])) continue;
+      near_usable = k;
+      if (!seen && reach_(q.body, path_[k], path_radius_, q.ignore_object)) seen = k;
+    }
+    // None in sight: the next path point, or the nearest usable one after it (never a target
+    // inside the law's dilated polygons where a usable one exists: the law stops dead on it).
+    a.target = path_[seen ? *seen : (usable(path_[next]) || !near_usable ? next : *near_usable)];
     return a;
   }
   double along = 0.0;
