@@ -11,12 +11,12 @@
 namespace rimp::reactive {
 
 std::vector<Vec2> ExecutionContext::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
-                                             bool& found) const {
+                                             bool& found, bool prefer_clearance) const {
   // The cheapest path with a cost that grows near obstacles (issue 10): a shortest path hugs
   // door jambs and corners, where the carried pair gets pinned and h distorts most; this one
   // keeps to the middle of a doorway, as far from both jambs as the door allows.
-  const geometry::InflationCost inflation{params.guide_inflation_weight, params.guide_inflation_decay,
-                                          params.guide_inflation_radius};
+  const geometry::InflationCost inflation{prefer_clearance ? params.guide_inflation_weight : 0.0,
+                                          params.guide_inflation_decay, params.guide_inflation_radius};
   std::function<bool(const Vec2&)> blocked;
   if (!avoid.empty())
     blocked = [&](const Vec2& c) {

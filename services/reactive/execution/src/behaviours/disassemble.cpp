@@ -111,10 +111,13 @@ std::optional<Vec2> dropPoint(const ExecutionContext& ctx, int object, const Vec
   double rho_max = 0.0;
   for (const auto& o : ctx.beliefs()) rho_max = std::max(rho_max, o.radius);
   // The way the blocked release goes (computed without j, paper Fix mode: x** must not block it).
-  // Same disk as the carry's guide path, so x** stays off the way the release will take.
+  // Same disk as the carry's guide path, so x** stays off the way the release will take. The
+  // shortest such way, not the guide's clearance-preferring one: in a narrow bay the path
+  // through its middle keeps x** out of the whole bay, and x** went through the 0.7 m gap at
+  // its entrance instead (rotation.yaml; the guide's inflation is issue 10's, not Fix mode's).
   bool found = false;
-  const auto path =
-      ctx.corridor(robot, goal, ctx.controller.carriedBodyRadius(rho_max) + P.carry_path_margin, object, found);
+  const auto path = ctx.corridor(robot, goal, ctx.controller.carriedBodyRadius(rho_max) + P.carry_path_margin, object,
+                                 found, /*prefer_clearance=*/false);
   const double keep_off = 2.0 * (r + rho_max) + b->radius;
   // How far the carried j has to go (on the grid, around walls): the cost, and reachability.
   const auto carry = ctx.map.search(b->mean, ctx.controller.carriedBodyRadius(b->radius) + P.carry_path_margin,

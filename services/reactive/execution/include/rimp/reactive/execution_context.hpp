@@ -54,8 +54,9 @@ class ExecutionContext {
     return map.freeForDisk(p, radius, ignore_object, beliefs());
   }
   /// Cell centres from `from` to `goal` for a disk of `radius`; {from, goal} when none (found false).
+  /// prefer_clearance: the guide's inflation cost (params.guide_inflation_*); false: the shortest.
   std::vector<Vec2> corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
-                             bool& found) const;
+                             bool& found, bool prefer_clearance = true) const;
 
   /// The lethal clearance of a lengthwise guide path (GuideRequest::narrow_radius) for a body
   /// that needs `clearance`: half a corridor cell less, because the middle of a gap lies within
