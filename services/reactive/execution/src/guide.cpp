@@ -18,10 +18,27 @@ GuideAnswer NoGuide::next(const GuideRequest& q) {
   return a;
 }
 
+bool GridGuide::stillClear(const GuideRequest& q) const {
+  std::size_t nearest = 0;
+  for (std::size_t k = 0; k < path_.size(); ++k)
+    if ((path_[k] - q.body).norm() < (path_[nearest] - q.body).norm()) nearest = k;
+  for (std::size_t k = nearest; k + 1 < path_.size(); ++k)
+    if (!reach_(path_[k], path_[k + 1], path_radius_, q.ignore_object)) return false;
+  return true;
+}
+
 GuideAnswer GridGuide::next(const GuideRequest& q) {
   GuideAnswer a;
   a.new_leg = path_.empty();
-  if (path_.empty() || q.now - path_time_ > params_.refresh || (path_.back() - q.goal).norm() > 1e-9) {
+  const bool same_goal = !path_.empty() && (path_.back() - q.goal).norm() <= 1e-9;
+  if (same_goal && q.now - path_time_ > params_.refresh && reach_ && path_radius_ > 0.0 && stillClear(q)) {
+    // A route still clear of everything sensed is kept (hysteresis): with the clearance cost two
+    // routes round an obstacle can cost nearly the same, and replacing one by the other at every
+    // refresh rebased the progress measure each time, so the body went back and forth without
+    // ever stalling (replan_waypoint.yaml).
+    path_time_ = q.now;
+  }
+  if (path_.empty() || q.now - path_time_ > params_.refresh || !same_goal) {
     a.refreshed = true;
     // First a path wide enough to turn the body in place anywhere on it; failing that (a gap
     // the body passes only lengthwise) one for `narrow_radius`; failing that, straight on.

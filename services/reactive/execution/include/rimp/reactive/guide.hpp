@@ -87,6 +87,8 @@ class GridGuide final : public GlobalGuide {
   const std::vector<Vec2>& route() const override { return path_; }
 
  private:
+  /// The route from the point nearest the body on is still clear (reach_ along each step).
+  bool stillClear(const GuideRequest& q) const;
   PathSearch search_;
   Usable usable_;
   Reach reach_;
