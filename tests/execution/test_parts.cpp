@@ -297,6 +297,31 @@ TEST(Guide, TheLookAheadPointIsTheFarthestOneInLineOfSightOfTheBody) {
   EXPECT_EQ(blind.next(q).target, Vec2(0, 0.25));
 }
 
+TEST(Guide, ARouteStillClearIsKeptAtTheRefreshAndABlockedOneIsReplaced) {
+  // Two routes round an obstacle that cost nearly the same: the search returns them in turn.
+  int searches = 0;
+  auto search = [&](const Vec2& from, const Vec2& goal, double, int, bool& found) {
+    found = true;
+    const double side = (searches++ % 2 == 0) ? 1.0 : -1.0;
+    return std::vector<Vec2>{from, Vec2(1, side), goal};
+  };
+  bool clear = true;
+  auto sight = [&](const Vec2&, const Vec2&, double, int) { return clear; };
+  GridGuide g(search, nullptr, GridGuideParams{1.0, 5.0}, sight);
+  GuideRequest q{Vec2(0, 0), Vec2(2, 0), 0.3, 0.0, 0.25, 0, 0.0};
+  EXPECT_TRUE(g.next(q).new_leg);
+  const auto first = g.route();
+  q.now = 6.0;  // past the refresh period, the route still clear: kept, no new search
+  EXPECT_FALSE(g.next(q).refreshed);
+  EXPECT_EQ(g.route(), first);
+  EXPECT_EQ(searches, 1);
+  clear = false;  // something sensed on it: searched anew
+  q.now = 12.0;
+  EXPECT_TRUE(g.next(q).refreshed);
+  EXPECT_EQ(searches, 2);
+  EXPECT_NE(g.route(), first);
+}
+
 // A room wall at x in [5, 5.2] from the south to the north boundary with one doorway, as the
 // rooms family draws them (written here, not a shipped scenario).
 rimp::scenario::Knowledge doorwayWorld(double door_lo, double door_hi) {
