@@ -5,28 +5,28 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace rimp::reactive {
 
 std::vector<Vec2> ExecutionContext::corridor(const Vec2& from, const Vec2& goal, double radius, int ignore_object,
-                                             bool& found) const {
-  geometry::GridSearchResult r;
-  if (avoid.empty()) {
-    r = map.search(from, radius, ignore_object, beliefs(), goal);
-  } else {
-    const auto grid = geometry::GridSpec::covering(knowledge.workspace.boundary, params.corridor_cell);
-    r = geometry::gridBreadthFirst(
-        grid, from,
-        [&](const Vec2& c) {
-          for (const auto& a : avoid) {
-            const double d = (c - a.centre).norm();
-            if (d < a.radius && d < (from - a.centre).norm() - 1e-9) return false;
-          }
-          return map.freeForDisk(c, radius, ignore_object, beliefs());
-        },
-        goal);
-  }
+                                             bool& found, bool prefer_clearance) const {
+  // The cheapest path with a cost that grows near obstacles (issue 10): a shortest path hugs
+  // door jambs and corners, where the carried pair gets pinned and h distorts most; this one
+  // keeps to the middle of a doorway, as far from both jambs as the door allows.
+  const geometry::InflationCost inflation{prefer_clearance ? params.guide_inflation_weight : 0.0,
+                                          params.guide_inflation_decay, params.guide_inflation_radius};
+  std::function<bool(const Vec2&)> blocked;
+  if (!avoid.empty())
+    blocked = [&](const Vec2& c) {
+      for (const auto& a : avoid) {
+        const double d = (c - a.centre).norm();
+        if (d < a.radius && d < (from - a.centre).norm() - 1e-9) return true;
+      }
+      return false;
+    };
+  const auto r = map.cheapestPath(from, goal, radius, ignore_object, beliefs(), inflation, blocked);
   found = r.reached_goal;
   if (!found) return {from, goal};  // no grid path: the straight segment is the best guess
   return r.path();
@@ -41,7 +41,21 @@ std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide(std::optional<double> l
     const auto law_map = controller.map(law_radius);
     return !law_map || !law_map->insideObstacle(p);
   };
-  return std::make_unique<GridGuide>(search, usable, GridGuideParams{lookahead.value_or(params.carry_lookahead), params.carry_path_refresh});
+  // Line of sight for the look-ahead point: the disk clear at points half a corridor cell apart
+  // along the segment (the grid's own resolution). The object the body carries or is about to
+  // grasp is not in its way.
+  auto reach = [this](const Vec2& from, const Vec2& to, double radius, int ignore) {
+    const SensedMap::Clearance field = map.clearance(ignore, beliefs());
+    const double need = std::min(radius, field.at(from)) - 1e-9;
+    const double length = (to - from).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(length / (0.5 * params.corridor_cell))));
+    for (int k = 1; k <= n; ++k)
+      if (field.at(from + (to - from) * (static_cast<double>(k) / n)) < need) return false;
+    return true;
+  };
+  return std::make_unique<GridGuide>(search, usable,
+                                     GridGuideParams{lookahead.value_or(params.carry_lookahead), params.carry_path_refresh},
+                                     reach);
 }
 
 GuideAnswer ExecutionContext::guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const {
