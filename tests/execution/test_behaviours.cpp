@@ -576,3 +576,88 @@ TEST(CarryRelease, AnObjectTheTaskPutOnATargetWithNoOtherSpotIsNotMovedTheReleas
   EXPECT_NE(b.result().message.find("where the task put it"), std::string::npos) << b.result().message;
   EXPECT_EQ(p.ctx.status.fix_episodes, 0);
 }
+
+namespace {
+
+// A scripted robot for one behaviour (no simulator): unicycle kinematics at dt, the gripper does
+// what it is told, a grasp is done as soon as it is planned for (the robot is put in front of the
+// object), except that plans for the objects in no_plan fail. held_still: no motion at all.
+struct ScriptedRobot {
+  Parts& p;
+  Pose2 pose;
+  int held{0};
+  double t{0.0};
+  std::vector<int> no_plan;
+  bool held_still{false};
+  std::vector<std::string> log;  // "grasp j", "release j", "no plan j", in order
+
+  BehaviourState run(Behaviour& b, double until) {
+    const double dt = 0.05, r = p.k.robot.radius;
+    BehaviourState s = BehaviourState::Running;
+    for (; t < until; t += dt) {
+      p.tracker.update(pose, held, {});
+      const StepInput in = p.input(pose, held, t);
+      StepOutput out;
+      s = b.tick(p.ctx, in, out);
+      for (int guard = 0; s == BehaviourState::Again && guard < 8; ++guard) s = b.tick(p.ctx, in, out);
+      if (s == BehaviourState::Succeeded || s == BehaviourState::Failed) return s;
+      if (out.gripper) {
+        b.onGripper(out.gripper->command_id, true, "");
+        held = out.gripper->grasp ? out.gripper->object : 0;
+        log.push_back((out.gripper->grasp ? "grasp " : "release ") + std::to_string(out.gripper->object));
+      }
+      if (out.plan_request) {
+        const int j = out.plan_request->request.object_id;
+        if (std::count(no_plan.begin(), no_plan.end(), j)) {
+          rimp::plan::PlanResult none;
+          none.outcome = rimp::plan::PlanOutcome::infeasible;
+          none.reason = "test: no plan";
+          b.onPlan(p.ctx, out.plan_request->request_id, none);
+          log.push_back("no plan " + std::to_string(j));
+        } else {
+          const ObjectBeliefState& bj = *p.tracker.belief(j);
+          pose.position = bj.mean - (r + bj.radius) * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+          held = j;
+          log.push_back("grasp " + std::to_string(j));
+        }
+        continue;
+      }
+      if (held_still) continue;
+      pose.position += out.v * dt * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+      pose.psi = rimp::geometry::wrapAngle(pose.psi + out.omega * dt);
+    }
+    return s;
+  }
+};
+
+// Issue 10: Fix mode carried off object 2, which the task had released in r1, and then failed
+// (object 1 could not be grasped again). The release failed at once and left object 2 at x**,
+// outside r1: the task undone, and the failure report silent about it. The put-back it owed is
+// carried out before the failure is reported, and the report says so.
+TEST(CarryRelease, AFixModeThatFailsAfterMovingAPlacedObjectStillPutsItBack) {
+  Parts p(fixmode::world("[6.0, 3.0]"));  // object 3 far away: only object 2 can be blamed
+  p.tracker.setTaskRegion(2, "r1");
+  const Vec2 home = p.tracker.belief(2)->mean;
+  // Object 1 carried (facing south) with its centre 0.25 m from object 2, then held still.
+  ScriptedRobot robot{p, Pose2{{3.0, 3.7}, -M_PI / 2}, 1};
+  CarryReleaseBehaviour b(1, p.k.region("r2")->centroid(), true);
+  robot.held_still = true;
+  robot.run(b, p.k.controller.stall_time + 1.0);
+  ASSERT_EQ(p.ctx.status.fix_episodes, 1) << "the stall next to object 2 starts Fix mode";
+  robot.held_still = false;
+  robot.no_plan = {1};  // Fix mode cannot take object 1 again
+  const BehaviourState s = robot.run(b, 2000.0);
+  ASSERT_EQ(s, BehaviourState::Failed);
+  const Vec2 now = p.tracker.belief(2)->mean;
+  EXPECT_LE(rimp::geometry::signedDistance(p.k.region("r1")->polygon, now), 0.0)
+      << "object 2 left at " << rimp::geometry::toString(now) << ", outside r1 where the task released it (at "
+      << rimp::geometry::toString(home) << ")";
+  // Fix mode did move object 2 (to x** and back), and did not get object 1 again.
+  ASSERT_GE(std::count(robot.log.begin(), robot.log.end(), "grasp 2"), 2) << b.result().message;
+  EXPECT_EQ(std::count(robot.log.begin(), robot.log.end(), "grasp 1"), 0);
+  EXPECT_EQ(p.tracker.belief(2)->task_region, "r1");
+  EXPECT_NE(b.result().message.find("Fix mode failed"), std::string::npos) << b.result().message;
+  EXPECT_NE(b.result().message.find("object 2 put back at"), std::string::npos) << b.result().message;
+}
+
+}  // namespace

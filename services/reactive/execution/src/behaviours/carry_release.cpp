@@ -14,6 +14,33 @@ namespace {
 
 Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
 
+// The region the task released object j in (none when it has no record).
+const scenario::Region* taskRegionOf(const ExecutionContext& ctx, int j) {
+  const ObjectBeliefState* b = ctx.belief(j);
+  return b != nullptr ? ctx.knowledge.region(b->task_region) : nullptr;
+}
+
+// Whether the displaced object j no longer stands where the task wants it: outside the region of
+// its placement record (farther than goal_tolerance from `home` when it has none).
+bool outOfPlace(const ExecutionContext& ctx, int j, const Vec2& home) {
+  const ObjectBeliefState* b = ctx.belief(j);
+  if (b == nullptr) return false;
+  if (const scenario::Region* region = taskRegionOf(ctx, j))
+    return geometry::signedDistance(region->polygon, b->mean) > 0.0;
+  return (b->mean - home).norm() > ctx.knowledge.controller.goal_tolerance;
+}
+
+std::string whereIs(const ExecutionContext& ctx, int j) {
+  const ObjectBeliefState* b = ctx.belief(j);
+  if (b == nullptr) return "object " + std::to_string(j) + " (unknown)";
+  return "object " + std::to_string(j) + " at " + geometry::toString(b->mean) +
+         (b->task_region.empty() ? std::string() : ", outside " + b->task_region);
+}
+
+// settleDebts' steps that put nothing back.
+constexpr int kSetDown = 0;
+constexpr int kGraspAgain = -1;
+
 }  // namespace
 
 std::string CarryReleaseBehaviour::name() const {
@@ -27,6 +54,7 @@ void CarryReleaseBehaviour::start(ExecutionContext& ctx, const StepInput& in) {
 }
 
 bool CarryReleaseBehaviour::waitingForPeer() const {
+  if (!debts_.empty()) return debts_.front().second->waitingForPeer();
   if (fix_) return fix_->waitingForPeer();
   if (put_back_) return put_back_->waitingForPeer();
   if (!regrasp_.empty()) return regrasp_.front()->waitingForPeer();
@@ -34,6 +62,7 @@ bool CarryReleaseBehaviour::waitingForPeer() const {
 }
 
 const std::vector<plan::PlannedWaypoint>& CarryReleaseBehaviour::waypoints() const {
+  if (!debts_.empty()) return debts_.front().second->waypoints();
   if (put_back_) return put_back_->waypoints();
   if (fix_) return fix_->waypoints();
   return regrasp_.empty() ? Behaviour::waypoints() : regrasp_.front()->waypoints();
@@ -41,12 +70,17 @@ const std::vector<plan::PlannedWaypoint>& CarryReleaseBehaviour::waypoints() con
 
 void CarryReleaseBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id,
                                    const plan::PlanResult& plan) {
-  if (fix_) fix_->onPlan(ctx, request_id, plan);
+  if (!debts_.empty()) debts_.front().second->onPlan(ctx, request_id, plan);
+  else if (fix_) fix_->onPlan(ctx, request_id, plan);
   else if (put_back_) put_back_->onPlan(ctx, request_id, plan);
   else if (!regrasp_.empty()) regrasp_.front()->onPlan(ctx, request_id, plan);
 }
 
 void CarryReleaseBehaviour::onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {
+  if (!debts_.empty()) {
+    debts_.front().second->onGripper(command_id, accepted, reason);
+    return;
+  }
   if (fix_) {
     fix_->onGripper(command_id, accepted, reason);
     return;
@@ -64,6 +98,85 @@ void CarryReleaseBehaviour::onGripper(std::uint64_t command_id, bool accepted, c
 }
 
 BehaviourState CarryReleaseBehaviour::step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
+  if (owed_failure_) return settleDebts(ctx, in, out);
+  const BehaviourState s = proceed(ctx, in, out);
+  if (s != BehaviourState::Failed || displaced_.empty()) return s;
+  return settleDebts(ctx, in, out);
+}
+
+BehaviourState CarryReleaseBehaviour::settleDebts(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
+  out.v = 0.0;
+  out.omega = 0.0;
+  if (!owed_failure_) {
+    // The release failed (Fix mode itself, the ladder, a later Fix episode refused...) after
+    // Fix mode had carried off objects the task had placed. Reporting now would leave them at
+    // x**: the task undone, and nobody left who knows it. So they go back first.
+    owed_failure_ = result_;
+    fix_.reset();
+    put_back_.reset();
+    regrasp_.clear();
+    rung_.reset();
+    std::vector<std::pair<int, Vec2>> owed;
+    for (const auto& d : displaced_)
+      if (outOfPlace(ctx, d.first, d.second)) owed.push_back(d);
+    displaced_.clear();
+    if (owed.empty()) return BehaviourState::Failed;  // Fix mode failed before moving them
+    const int held = in.held_object;
+    if (held != 0) debts_.emplace_back(kSetDown, setDown(held));
+    for (const auto& [j, home] : owed) {
+      const scenario::Region* region = taskRegionOf(ctx, j);
+      debts_.emplace_back(j, DisassembleBehaviour::putBack(j, home, region != nullptr ? region->polygon
+                                                                                      : geometry::Polygon{}));
+    }
+    // The symbolic controller believes object_ in the gripper while its release has not
+    // succeeded: it is taken again when it was held.
+    if (held == object_)
+      debts_.emplace_back(kGraspAgain, std::make_unique<GraspBehaviour>(object_, PlanReason::FixMode));
+    spdlog::warn("reactive: ReleaseObject({}) failed ({}); first putting back {} object(s) Fix mode moved out of "
+                 "the task's regions",
+                 object_, owed_failure_->message, owed.size());
+    ctx.plans = 0;
+    ctx.status.phase = "release " + std::to_string(object_) + ": putting back what Fix mode moved";
+    return BehaviourState::Running;
+  }
+  auto note = [&](const std::string& what) { debts_note_ += (debts_note_.empty() ? "" : "; ") + what; };
+  while (!debts_.empty()) {
+    const int kind = debts_.front().first;
+    Behaviour& b = *debts_.front().second;
+    BehaviourState s = BehaviourState::Failed;
+    std::string why = "object " + std::to_string(b.object()) + " does not exist";
+    if (ctx.belief(b.object()) != nullptr) {
+      s = b.tick(ctx, in, out);
+      why = b.result().message;
+    }
+    if (s == BehaviourState::Running) return s;
+    if (s == BehaviourState::Again) continue;
+    const bool ok = s == BehaviourState::Succeeded;
+    if (kind > 0) {
+      note(ok ? "object " + std::to_string(kind) + " put back at " + geometry::toString(ctx.belief(kind)->mean)
+              : "left " + whereIs(ctx, kind) + " (putting it back failed: " + why + ")");
+    } else if (kind == kGraspAgain) {
+      note(ok ? "object " + std::to_string(object_) + " is in the gripper again"
+              : "object " + std::to_string(object_) + " not grasped again: " + why);
+    } else if (!ok) {
+      // Nothing can be put back with the gripper full.
+      note("setting down object " + std::to_string(b.object()) + " failed: " + why);
+      debts_.pop_front();
+      for (const auto& d : debts_)
+        if (d.first > 0) note("left " + whereIs(ctx, d.first));
+      debts_.clear();
+      break;
+    }
+    if (kind > 0 && !ok) spdlog::warn("reactive: left {}", whereIs(ctx, kind));
+    debts_.pop_front();
+    ctx.plans = 0;  // each grasp of the way back has its own budget of plans
+    out.v = 0.0;
+    out.omega = 0.0;
+  }
+  return fail(owed_failure_->reason, owed_failure_->message + "; " + debts_note_);
+}
+
+BehaviourState CarryReleaseBehaviour::proceed(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
   if (fix_) {
     const BehaviourState s = fix_->tick(ctx, in, out);
     if (s == BehaviourState::Failed) return fail(fix_->result().reason, fix_->result().message);

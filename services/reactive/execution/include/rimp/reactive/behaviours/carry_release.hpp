@@ -57,6 +57,13 @@ class CarryReleaseBehaviour final : public Behaviour {
   BehaviourState afterBackOff(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
   BehaviourState blocked(const std::string& why);
   BehaviourState putBack(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
+  /// The release as it goes (step() without the debts of a failure).
+  BehaviourState proceed(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
+  /// The release failed while Fix mode had moved objects the task had placed: those debts are
+  /// paid first (set down what is held, put each one back, grasp object_ again if it was held),
+  /// then the failure is reported with what became of each (issue 10: execution must not leave
+  /// the task undone). Returns Failed at once when nothing is owed.
+  BehaviourState settleDebts(ExecutionContext& ctx, const StepInput& in, StepOutput& out);
 
   int object_;
   std::optional<Vec2> target_;
@@ -80,6 +87,12 @@ class CarryReleaseBehaviour final : public Behaviour {
   Vec2 retreat_from_{0.0, 0.0};
   std::deque<std::unique_ptr<Behaviour>> regrasp_;  // Regrasp: set down, then grasp again
   bool restoring_{false};  // the grasp from another side failed: grasping it from any side
+  // settleDebts(): the failure to report once the put-backs it owes are done, the steps left
+  // (each with the displaced object it puts back, 0 for a set-down or the grasp of object_ again)
+  // and what became of each.
+  std::optional<BehaviourResult> owed_failure_;
+  std::deque<std::pair<int, std::unique_ptr<Behaviour>>> debts_;
+  std::string debts_note_;
 };
 
 }  // namespace rimp::reactive
