@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 
 namespace {
 
@@ -583,6 +584,7 @@ namespace {
 // what it is told, a grasp is done as soon as it is planned for (the robot is put in front of the
 // object), except that plans for the objects in no_plan fail. held_still: no motion at all.
 struct ScriptedRobot {
+  ScriptedRobot(Parts& parts, const Pose2& start, int held_object) : p(parts), pose(start), held(held_object) {}
   Parts& p;
   Pose2 pose;
   int held{0};
@@ -658,6 +660,92 @@ TEST(CarryRelease, AFixModeThatFailsAfterMovingAPlacedObjectStillPutsItBack) {
   EXPECT_EQ(p.tracker.belief(2)->task_region, "r1");
   EXPECT_NE(b.result().message.find("Fix mode failed"), std::string::npos) << b.result().message;
   EXPECT_NE(b.result().message.find("object 2 put back at"), std::string::npos) << b.result().message;
+}
+
+}  // namespace
+
+namespace {
+
+// A guide whose route changes every `period` s (for the same goal): each new route is `longer`
+// m longer than what remained, and the body gains `gain` m along it in between. as_new_leg: the
+// change comes as a new leg (the ladder's or Fix mode's guide reset), else as a refresh.
+class FlipFlopGuide final : public GlobalGuide {
+ public:
+  FlipFlopGuide(double period, double longer, double gain, bool as_new_leg)
+      : period_(period), longer_(longer), gain_(gain), as_new_leg_(as_new_leg) {}
+  const char* name() const override { return "flip-flop"; }
+  GuideAnswer next(const GuideRequest& q) override {
+    GuideAnswer a;
+    a.target = q.goal;
+    if (!started_) {
+      started_ = true;
+      a.new_leg = true;
+      leg_start_ = q.now;
+      remaining_at_leg_ = 100.0;
+    } else if (q.now - leg_start_ >= period_) {
+      remaining_at_leg_ = remaining(q.now) + longer_;
+      leg_start_ = q.now;
+      (as_new_leg_ ? a.new_leg : a.refreshed) = true;
+    }
+    a.remaining = remaining(q.now);
+    return a;
+  }
+  void reset() override {}
+  const std::vector<Vec2>& route() const override { return none_; }
+
+ private:
+  double remaining(double now) const { return remaining_at_leg_ - gain_ * std::min(1.0, (now - leg_start_) / period_); }
+  double period_, longer_, gain_;
+  bool as_new_leg_;
+  bool started_{false};
+  double leg_start_{0.0}, remaining_at_leg_{0.0};
+  std::vector<Vec2> none_;
+};
+
+// First stall time of a body on that guide (infinity: none within `until`).
+double firstStall(ExecutionContext& ctx, GlobalGuide& guide, double until) {
+  ProgressChecker progress = ctx.makeProgressChecker();
+  for (double t = 0.0; t < until; t += 0.05) {
+    const GuideAnswer a = ctx.guide(guide, progress, {Vec2(1, 1), Vec2(8, 8), 0.3, 0.0, 0.25, 0, t});
+    if (progress.check(a.remaining, t)) return t;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+// Issue 10: every 8 s the route (or the leg) changes to one 3 m longer than what is left, and the
+// body gains 1 m along each: it gets no nearer the goal, yet each change gave it a fresh start
+// and it never stalled, looping until the time limit. It stalls once progress_reroutes fresh
+// baselines have been spent without a gain on the best remaining distance.
+TEST(ProgressChecker, RoutesThatKeepChangingWithoutGettingNearerEndInAStall) {
+  Parts p(rimp::test::world());
+  const double stall_time = p.k.controller.stall_time;
+  const double bound = (p.params.progress_reroutes + 2) * 8.0 + stall_time;
+  for (const bool as_new_leg : {false, true}) {
+    ExecutionContext ctx(p.k, p.params, p.controller, p.tracker, p.map);
+    FlipFlopGuide guide(8.0, 3.0, 1.0, as_new_leg);
+    EXPECT_LT(firstStall(ctx, guide, 2000.0), bound) << (as_new_leg ? "new legs" : "new routes");
+  }
+}
+
+// ...while a detour that pays off (one route 4 m longer, then steady gains) never stalls, and one
+// that gains less than stall_progress per stall_time does.
+TEST(ProgressChecker, ADetourThatGetsNearerDoesNotStall) {
+  Parts p(rimp::test::world());
+  FlipFlopGuide detour(5.0, 4.0, 5.0, false);  // every 5 s a route 4 m longer, 1 m/s along it
+  EXPECT_EQ(firstStall(p.ctx, detour, 400.0), std::numeric_limits<double>::infinity());
+  ProgressChecker c(0.05, 10.0, 1);
+  c.reset(0.0, Vec2(8, 8));
+  EXPECT_FALSE(c.check(5.0, 0.0));
+  c.rebase(9.0);  // the one reroute: a fresh baseline, clock kept
+  EXPECT_FALSE(c.check(8.9, 5.0));
+  EXPECT_FALSE(c.check(8.0, 12.0));
+  c.rebase(11.0);  // none left: 8.0 stands
+  EXPECT_TRUE(c.check(10.9, 22.5));
+  c.newLeg(12.0, 23.0);  // none left: no fresh clock either
+  EXPECT_TRUE(c.check(12.0, 23.0));
+  EXPECT_FALSE(c.check(4.9, 24.0)) << "a gain on the best restarts the clock";
+  c.rebase(9.0);  // and makes the reroute free again
+  EXPECT_FALSE(c.check(8.9, 30.0));
 }
 
 }  // namespace

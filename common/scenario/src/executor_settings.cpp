@@ -52,6 +52,10 @@ const std::vector<ExecutorParameter>& executorParameters() {
       integer("max_skipped_waypoints", "unreachable waypoints skipped before a new plan is asked for",
               &S::max_skipped_waypoints, 0),
       real("stall_progress", "m", "less progress than this over controller.stall_time is a stall", &S::stall_progress),
+      integer("progress_reroutes",
+              "new routes or legs to the same goal that restart the stall check, between two gains on the best "
+              "remaining distance",
+              &S::progress_reroutes, 0),
       real("sensed_cell", "m", "grid of sensed unknown-obstacle points", &S::sensed_cell),
       real("sensed_point_radius", "m", "half-width a sensed return is widened by on the planning map",
            &S::sensed_point_radius),

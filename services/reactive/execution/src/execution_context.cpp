@@ -46,8 +46,11 @@ std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide(std::optional<double> l
 
 GuideAnswer ExecutionContext::guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const {
   const GuideAnswer a = guide.next(request);
-  if (a.new_leg) progress.reset(request.now);
-  if (a.refreshed) progress.rebase(a.remaining);
+  const auto& goal = progress.goal();
+  const bool same_goal = goal && (*goal - request.goal).norm() <= 1e-9;
+  if (a.new_leg && !same_goal) progress.reset(request.now, request.goal);
+  else if (a.new_leg) progress.newLeg(a.remaining, request.now);
+  else if (a.refreshed) progress.rebase(a.remaining);
   return a;
 }
 

@@ -27,6 +27,7 @@ struct ExecutorSettings {
   int max_skipped_waypoints{3};        ///< unreachable waypoints skipped before a new plan is asked for
   // Stall (progress checker).
   double stall_progress{0.05};         ///< less progress than this over controller.stall_time is a stall [m]
+  int progress_reroutes{4};            ///< new routes or legs to the same goal that restart the stall check, between two gains on the best remaining distance
   // Sensed map.
   double sensed_cell{0.1};             ///< grid of sensed unknown-obstacle points [m]
   double sensed_point_radius{0.04};    ///< half-width a sensed return is widened by on the planning map [m]

@@ -62,10 +62,11 @@ class ExecutionContext {
   /// ladder's other route follows its path closely).
   std::unique_ptr<GlobalGuide> makeGuide(std::optional<double> lookahead = std::nullopt) const;
   ProgressChecker makeProgressChecker() const {
-    return ProgressChecker(params.stall_progress, knowledge.controller.stall_time);
+    return ProgressChecker(params.stall_progress, knowledge.controller.stall_time, params.progress_reroutes);
   }
-  /// Asks the guide for the law's target; a new leg restarts the progress clock, a new route
-  /// rebases its measure.
+  /// Asks the guide for the law's target. A new leg towards another goal restarts the progress
+  /// check; a new leg or a new route towards the same goal is a reroute (ProgressChecker: a
+  /// fresh baseline at most params.progress_reroutes times without a gain on the best).
   GuideAnswer guide(GlobalGuide& guide, ProgressChecker& progress, const GuideRequest& request) const;
 
   /// One step of the reactive law (forward, reverse or turning in place; every command is the

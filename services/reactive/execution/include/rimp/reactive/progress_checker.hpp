@@ -1,27 +1,64 @@
 // "No progress for T s" (Nav2's progress checker shape: check, reset). Progress is measured as
 // the decrease of a distance still to go (the remaining length of a guide path, or the straight
 // distance to the target), not as displacement: a body circling its target makes no progress.
+//
+// A route change for the same goal (the guide's new path, a new leg after a rung of the recovery
+// ladder or after Fix mode) is not a new start: it is judged against the best remaining distance
+// to the goal reached since reset() (issue 10: a robot that rerouted again and again had its
+// clock restarted each time and never stalled, looping until the time limit). A route that
+// lengthens what remains, or a new leg, may take a fresh baseline at most `max_reroutes` times
+// between two real gains on that best; after that only beating it counts, so the stall comes
+// and the caller escalates.
 #pragma once
+
+#include "rimp/geometry/polygon.hpp"
+
+#include <optional>
 
 namespace rimp::reactive {
 
 class ProgressChecker {
  public:
   /// Stalled when the measure has not decreased by min_progress [m] for stall_time [s].
-  ProgressChecker(double min_progress, double stall_time) : min_progress_(min_progress), stall_time_(stall_time) {}
+  ProgressChecker(double min_progress, double stall_time, int max_reroutes = 0)
+      : min_progress_(min_progress), stall_time_(stall_time), max_reroutes_(max_reroutes) {}
 
-  /// A new leg starts at `now`: the clock restarts, nothing is measured yet.
-  void reset(double now) {
-    best_ = kNone;
+  /// A new goal from `now`: the clock restarts, nothing is measured yet, every reroute is free.
+  void reset(double now, std::optional<geometry::Vec2> goal = std::nullopt) {
+    best_ = goal_best_ = kNone;
     since_ = now;
+    reroutes_ = 0;
+    goal_ = goal;
   }
-  /// The measure changed meaning (a new path, possibly longer): compare anew against `measure`,
-  /// keep the clock running so a body that is stuck still stalls. No effect before a first check.
+  /// The goal reset() was given, if any.
+  const std::optional<geometry::Vec2>& goal() const { return goal_; }
+  /// The measure changed meaning (a new path for the same goal, possibly longer): a longer one
+  /// is the new baseline while reroutes are left, the clock keeps running so a body that is
+  /// stuck still stalls. No effect before a first check.
   void rebase(double measure) {
-    if (best_ != kNone) best_ = measure;
+    if (best_ == kNone) return;
+    if (measure <= best_ + min_progress_) return;  // not longer: the old baseline stands
+    if (takeReroute()) best_ = measure;
+  }
+  /// A new leg towards the same goal from `now` (after a back off, a regrasp, Fix mode): a fresh
+  /// baseline and clock while reroutes are left; otherwise the leg has to beat the best so far
+  /// within what is left of the old clock.
+  void newLeg(double measure, double now) {
+    if (best_ == kNone) {
+      since_ = now;
+      return;
+    }
+    if (takeReroute()) {
+      best_ = measure;
+      since_ = now;
+    }
   }
   /// Records `measure` at `now`; true when it has not improved by min_progress for stall_time.
   bool check(double measure, double now) {
+    if (goal_best_ == kNone || measure < goal_best_ - min_progress_) {
+      goal_best_ = measure;
+      reroutes_ = 0;  // a real gain towards the goal: reroutes are free again
+    }
     if (best_ == kNone || measure < best_ - min_progress_) {
       best_ = measure;
       since_ = now;
@@ -31,13 +68,24 @@ class ProgressChecker {
   double stallTime() const { return stall_time_; }
   /// Seconds since the last progress (or the reset).
   double idle(double now) const { return now - since_; }
+  /// Fresh baselines taken since the last gain on the best remaining distance.
+  int reroutes() const { return reroutes_; }
 
  private:
+  bool takeReroute() {
+    if (reroutes_ >= max_reroutes_) return false;
+    ++reroutes_;
+    return true;
+  }
   static constexpr double kNone = 1e300;
   double min_progress_;
   double stall_time_;
-  double best_{kNone};
+  int max_reroutes_;
+  double best_{kNone};       // baseline of the current route
+  double goal_best_{kNone};  // best remaining distance to the goal since reset()
   double since_{0.0};
+  int reroutes_{0};
+  std::optional<geometry::Vec2> goal_;
 };
 
 }  // namespace rimp::reactive
