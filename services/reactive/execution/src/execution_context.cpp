@@ -50,6 +50,7 @@ GuideAnswer ExecutionContext::guide(GlobalGuide& guide, ProgressChecker& progres
   const bool same_goal = goal && (*goal - request.goal).norm() <= 1e-9;
   if (a.new_leg && !same_goal) progress.reset(request.now, request.goal);
   else if (a.new_leg) progress.newLeg(a.remaining, request.now);
+  else if (a.refreshed && !same_goal) progress.retarget(a.remaining, request.goal);
   else if (a.refreshed) progress.rebase(a.remaining);
   return a;
 }

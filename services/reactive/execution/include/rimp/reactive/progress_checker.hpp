@@ -30,7 +30,16 @@ class ProgressChecker {
     reroutes_ = 0;
     goal_ = goal;
   }
-  /// The goal reset() was given, if any.
+  /// The goal moved while the leg goes on (the grasp point chosen anew on the way): measured
+  /// anew against `measure` with every reroute free, the clock kept so a body that is stuck
+  /// still stalls. No effect on the clock before a first check.
+  void retarget(double measure, const geometry::Vec2& goal) {
+    goal_ = goal;
+    reroutes_ = 0;
+    if (best_ == kNone) return;
+    best_ = goal_best_ = measure;
+  }
+  /// The goal reset() or retarget() was given, if any.
   const std::optional<geometry::Vec2>& goal() const { return goal_; }
   /// The measure changed meaning (a new path for the same goal, possibly longer): a longer one
   /// is the new baseline while reroutes are left, the clock keeps running so a body that is
