@@ -746,6 +746,15 @@ TEST(ProgressChecker, ADetourThatGetsNearerDoesNotStall) {
   EXPECT_FALSE(c.check(4.9, 24.0)) << "a gain on the best restarts the clock";
   c.rebase(9.0);  // and makes the reroute free again
   EXPECT_FALSE(c.check(8.9, 30.0));
+  // A goal that moves on the way (a grasp point chosen anew) is measured anew, no reroute spent.
+  ProgressChecker m(0.05, 10.0, 0);
+  m.reset(0.0, Vec2(8, 8));
+  EXPECT_FALSE(m.check(5.0, 0.0));
+  m.retarget(6.0, Vec2(8, 9));
+  EXPECT_FALSE(m.check(5.9, 4.0));
+  EXPECT_TRUE(m.check(5.9, 14.5)) << "the clock is kept";
+  ASSERT_TRUE(m.goal());
+  EXPECT_NEAR((*m.goal() - Vec2(8, 9)).norm(), 0.0, 1e-12);
 }
 
 }  // namespace
