@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 
 namespace {
 
@@ -528,3 +529,184 @@ TEST(CarryRelease, AnObjectTheTaskPutOnATargetWithNoOtherSpotIsNotMovedTheReleas
   EXPECT_NE(b.result().message.find("where the task put it"), std::string::npos) << b.result().message;
   EXPECT_EQ(p.ctx.status.fix_episodes, 0);
 }
+
+namespace {
+
+// A scripted robot for one behaviour (no simulator): unicycle kinematics at dt, the gripper does
+// what it is told, a grasp is done as soon as it is planned for (the robot is put in front of the
+// object), except that plans for the objects in no_plan fail. held_still: no motion at all.
+struct ScriptedRobot {
+  ScriptedRobot(Parts& parts, const Pose2& start, int held_object) : p(parts), pose(start), held(held_object) {}
+  Parts& p;
+  Pose2 pose;
+  int held{0};
+  double t{0.0};
+  std::vector<int> no_plan;
+  bool held_still{false};
+  std::vector<std::string> log;  // "grasp j", "release j", "no plan j", in order
+
+  BehaviourState run(Behaviour& b, double until) {
+    const double dt = 0.05, r = p.k.robot.radius;
+    BehaviourState s = BehaviourState::Running;
+    for (; t < until; t += dt) {
+      p.tracker.update(pose, held, {});
+      const StepInput in = p.input(pose, held, t);
+      StepOutput out;
+      s = b.tick(p.ctx, in, out);
+      for (int guard = 0; s == BehaviourState::Again && guard < 8; ++guard) s = b.tick(p.ctx, in, out);
+      if (s == BehaviourState::Succeeded || s == BehaviourState::Failed) return s;
+      if (out.gripper) {
+        b.onGripper(out.gripper->command_id, true, "");
+        held = out.gripper->grasp ? out.gripper->object : 0;
+        log.push_back((out.gripper->grasp ? "grasp " : "release ") + std::to_string(out.gripper->object));
+      }
+      if (out.plan_request) {
+        const int j = out.plan_request->request.object_id;
+        if (std::count(no_plan.begin(), no_plan.end(), j)) {
+          rimp::plan::PlanResult none;
+          none.outcome = rimp::plan::PlanOutcome::infeasible;
+          none.reason = "test: no plan";
+          b.onPlan(p.ctx, out.plan_request->request_id, none);
+          log.push_back("no plan " + std::to_string(j));
+        } else {
+          const ObjectBeliefState& bj = *p.tracker.belief(j);
+          pose.position = bj.mean - (r + bj.radius) * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+          held = j;
+          log.push_back("grasp " + std::to_string(j));
+        }
+        continue;
+      }
+      if (held_still) continue;
+      pose.position += out.v * dt * Vec2(std::cos(pose.psi), std::sin(pose.psi));
+      pose.psi = rimp::geometry::wrapAngle(pose.psi + out.omega * dt);
+    }
+    return s;
+  }
+};
+
+// Issue 10: Fix mode carried off object 2, which the task had released in r1, and then failed
+// (object 1 could not be grasped again). The release failed at once and left object 2 at x**,
+// outside r1: the task undone, and the failure report silent about it. The put-back it owed is
+// carried out before the failure is reported, and the report says so.
+TEST(CarryRelease, AFixModeThatFailsAfterMovingAPlacedObjectStillPutsItBack) {
+  Parts p(fixmode::world("[6.0, 3.0]"));  // object 3 far away: only object 2 can be blamed
+  p.tracker.setTaskRegion(2, "r1");
+  const Vec2 home = p.tracker.belief(2)->mean;
+  // Object 1 carried (facing south) with its centre 0.25 m from object 2, then held still.
+  ScriptedRobot robot{p, Pose2{{3.0, 3.7}, -M_PI / 2}, 1};
+  CarryReleaseBehaviour b(1, p.k.region("r2")->centroid(), true);
+  robot.held_still = true;
+  robot.run(b, p.k.controller.stall_time + 1.0);
+  ASSERT_EQ(p.ctx.status.fix_episodes, 1) << "the stall next to object 2 starts Fix mode";
+  robot.held_still = false;
+  robot.no_plan = {1};  // Fix mode cannot take object 1 again
+  const BehaviourState s = robot.run(b, 2000.0);
+  ASSERT_EQ(s, BehaviourState::Failed);
+  const Vec2 now = p.tracker.belief(2)->mean;
+  EXPECT_LE(rimp::geometry::signedDistance(p.k.region("r1")->polygon, now), 0.0)
+      << "object 2 left at " << rimp::geometry::toString(now) << ", outside r1 where the task released it (at "
+      << rimp::geometry::toString(home) << ")";
+  // Fix mode did move object 2 (to x** and back), and did not get object 1 again.
+  ASSERT_GE(std::count(robot.log.begin(), robot.log.end(), "grasp 2"), 2) << b.result().message;
+  EXPECT_EQ(std::count(robot.log.begin(), robot.log.end(), "grasp 1"), 0);
+  EXPECT_EQ(p.tracker.belief(2)->task_region, "r1");
+  EXPECT_NE(b.result().message.find("Fix mode failed"), std::string::npos) << b.result().message;
+  EXPECT_NE(b.result().message.find("object 2 put back at"), std::string::npos) << b.result().message;
+}
+
+}  // namespace
+
+namespace {
+
+// A guide whose route changes every `period` s (for the same goal): each new route is `longer`
+// m longer than what remained, and the body gains `gain` m along it in between. as_new_leg: the
+// change comes as a new leg (the ladder's or Fix mode's guide reset), else as a refresh.
+class FlipFlopGuide final : public GlobalGuide {
+ public:
+  FlipFlopGuide(double period, double longer, double gain, bool as_new_leg)
+      : period_(period), longer_(longer), gain_(gain), as_new_leg_(as_new_leg) {}
+  const char* name() const override { return "flip-flop"; }
+  GuideAnswer next(const GuideRequest& q) override {
+    GuideAnswer a;
+    a.target = q.goal;
+    if (!started_) {
+      started_ = true;
+      a.new_leg = true;
+      leg_start_ = q.now;
+      remaining_at_leg_ = 100.0;
+    } else if (q.now - leg_start_ >= period_) {
+      remaining_at_leg_ = remaining(q.now) + longer_;
+      leg_start_ = q.now;
+      (as_new_leg_ ? a.new_leg : a.refreshed) = true;
+    }
+    a.remaining = remaining(q.now);
+    return a;
+  }
+  void reset() override {}
+  const std::vector<Vec2>& route() const override { return none_; }
+
+ private:
+  double remaining(double now) const { return remaining_at_leg_ - gain_ * std::min(1.0, (now - leg_start_) / period_); }
+  double period_, longer_, gain_;
+  bool as_new_leg_;
+  bool started_{false};
+  double leg_start_{0.0}, remaining_at_leg_{0.0};
+  std::vector<Vec2> none_;
+};
+
+// First stall time of a body on that guide (infinity: none within `until`).
+double firstStall(ExecutionContext& ctx, GlobalGuide& guide, double until) {
+  ProgressChecker progress = ctx.makeProgressChecker();
+  for (double t = 0.0; t < until; t += 0.05) {
+    const GuideAnswer a = ctx.guide(guide, progress, {Vec2(1, 1), Vec2(8, 8), 0.3, 0.0, 0.25, 0, t});
+    if (progress.check(a.remaining, t)) return t;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+// Issue 10: every 8 s the route (or the leg) changes to one 3 m longer than what is left, and the
+// body gains 1 m along each: it gets no nearer the goal, yet each change gave it a fresh start
+// and it never stalled, looping until the time limit. It stalls once progress_reroutes fresh
+// baselines have been spent without a gain on the best remaining distance.
+TEST(ProgressChecker, RoutesThatKeepChangingWithoutGettingNearerEndInAStall) {
+  Parts p(rimp::test::world());
+  const double stall_time = p.k.controller.stall_time;
+  const double bound = (p.params.progress_reroutes + 2) * 8.0 + stall_time;
+  for (const bool as_new_leg : {false, true}) {
+    ExecutionContext ctx(p.k, p.params, p.controller, p.tracker, p.map);
+    FlipFlopGuide guide(8.0, 3.0, 1.0, as_new_leg);
+    EXPECT_LT(firstStall(ctx, guide, 2000.0), bound) << (as_new_leg ? "new legs" : "new routes");
+  }
+}
+
+// ...while a detour that pays off (one route 4 m longer, then steady gains) never stalls, and one
+// that gains less than stall_progress per stall_time does.
+TEST(ProgressChecker, ADetourThatGetsNearerDoesNotStall) {
+  Parts p(rimp::test::world());
+  FlipFlopGuide detour(5.0, 4.0, 5.0, false);  // every 5 s a route 4 m longer, 1 m/s along it
+  EXPECT_EQ(firstStall(p.ctx, detour, 400.0), std::numeric_limits<double>::infinity());
+  ProgressChecker c(0.05, 10.0, 1);
+  c.reset(0.0, Vec2(8, 8));
+  EXPECT_FALSE(c.check(5.0, 0.0));
+  c.rebase(9.0);  // the one reroute: a fresh baseline, clock kept
+  EXPECT_FALSE(c.check(8.9, 5.0));
+  EXPECT_FALSE(c.check(8.0, 12.0));
+  c.rebase(11.0);  // none left: 8.0 stands
+  EXPECT_TRUE(c.check(10.9, 22.5));
+  c.newLeg(12.0, 23.0);  // none left: no fresh clock either
+  EXPECT_TRUE(c.check(12.0, 23.0));
+  EXPECT_FALSE(c.check(4.9, 24.0)) << "a gain on the best restarts the clock";
+  c.rebase(9.0);  // and makes the reroute free again
+  EXPECT_FALSE(c.check(8.9, 30.0));
+  // A goal that moves on the way (a grasp point chosen anew) is measured anew, no reroute spent.
+  ProgressChecker m(0.05, 10.0, 0);
+  m.reset(0.0, Vec2(8, 8));
+  EXPECT_FALSE(m.check(5.0, 0.0));
+  m.retarget(6.0, Vec2(8, 9));
+  EXPECT_FALSE(m.check(5.9, 4.0));
+  EXPECT_TRUE(m.check(5.9, 14.5)) << "the clock is kept";
+  ASSERT_TRUE(m.goal());
+  EXPECT_NEAR((*m.goal() - Vec2(8, 9)).norm(), 0.0, 1e-12);
+}
+
+}  // namespace
