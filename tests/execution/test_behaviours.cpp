@@ -589,7 +589,7 @@ struct ScriptedRobot {
 // outside r1: the task undone, and the failure report silent about it. The put-back it owed is
 // carried out before the failure is reported, and the report says so.
 TEST(CarryRelease, AFixModeThatFailsAfterMovingAPlacedObjectStillPutsItBack) {
-  Parts p(fixmode::world("[6.0, 3.0]"));  // object 3 far away: only object 2 can be blamed
+  Parts p(rimp::test::fixModeWorld("[6.0, 3.0]"));  // object 3 far away: only object 2 can be blamed
   p.tracker.setTaskRegion(2, "r1");
   const Vec2 home = p.tracker.belief(2)->mean;
   // Object 1 carried (facing south) with its centre 0.25 m from object 2, then held still.
