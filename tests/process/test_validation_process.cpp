@@ -149,21 +149,33 @@ TEST(ValidationProcess, ReactiveRejectsBadSensorsAndActionsAndAnswersTheAction) 
   a.object_id(1);
   actions->publish(a);
   // Two bundles, each valid but for one part: the rejection names the part and its field.
-  msg::SensorBundle b;
-  b.clock().dt(0.05);
-  b.scan().range_max(3.0f);
-  b.state().gripper(static_cast<msg::GripperState>(0xFFFFFFFFu));
-  bundles->publish(b);
-  b.state().gripper(msg::GRIPPER_OPEN);
+  msg::SensorBundle bad_state;
+  bad_state.clock().dt(0.05);
+  bad_state.scan().range_max(3.0f);
+  bad_state.state().gripper(static_cast<msg::GripperState>(0xFFFFFFFFu));
+  msg::SensorBundle bad_measurement = bad_state;
+  bad_measurement.state().gripper(msg::GRIPPER_OPEN);
   msg::ObjectMeasurement y;
   y.object_id(1);
   y.covariance({0.01, 0.0, 0.0, kNaN});
-  b.objects().measurements().push_back(y);
-  bundles->publish(b);
+  bad_measurement.objects().measurements().push_back(y);
+  // The bundle is volatile: our writer may match rimp-reactive's reader before that reader
+  // knows our writer, and samples sent then are lost (1 run in 5 on a loaded machine). So the
+  // bad pair goes out again every half second until rejections show; each one sent counts.
+  auto last_sent = std::chrono::steady_clock::now() - 1s;
   ASSERT_TRUE(spinUntil(peer, [&] {
+    if (status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "bad_enum") == 0 &&
+        std::chrono::steady_clock::now() - last_sent > 500ms) {
+      bundles->publish(bad_state);
+      bundles->publish(bad_measurement);
+      last_sent = std::chrono::steady_clock::now();
+    }
     return got.count(1) && status.rejected("rimp-reactive", "rt/rimp/task/action", "bad_enum") == 1 &&
-           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "bad_enum") == 1 &&
-           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "non_finite") == 1;
+           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "bad_enum") >= 1 &&
+           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "non_finite") >= 1 &&
+           // every bad pair that arrived is rejected part by part
+           status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "bad_enum") ==
+               status.rejected("rimp-reactive", "rt/rimp/sensor/bundle", "non_finite");
   }));
   EXPECT_EQ(got[1].reason(), msg::FAILURE_INVALID_ACTION);
   EXPECT_NE(got[1].message().find("kind is 9"), std::string::npos) << got[1].message();

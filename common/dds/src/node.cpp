@@ -292,6 +292,7 @@ Node::Node(std::string name, DdsSettings settings, fdds::DomainParticipantListen
     throw DdsError("cannot create publisher/subscriber for '" + name_ + "'");
   }
   waitset_.attach_condition(stop_guard_);
+  waitset_.attach_condition(receive_guard_);
   spdlog::info("{}: DDS participant on domain {} (profile {}{}, {} state QoS), incarnation {:016x}", name_,
                settings_.domain_id, settings_.profile,
                settings_.secure ? ", DDS Security as '" + identity_ + "'" : std::string(),
@@ -544,18 +545,36 @@ void Node::handleEvents(fdds::Entity* entity, Handler& handler) {
 // Runs a reader's data callback on the thread that received the sample (Fast DDS's), under the
 // node's dispatch mutex. Holds its own copy of the callback: the handler map may change on the
 // spin() thread meanwhile.
+//
+// It only tries the mutex. Fast DDS calls on_data_available holding its receiver's lock, and a
+// callback on the spin() thread that creates an entity (rimp-reactive's cmd_vel writer, with
+// the first action) waits for that lock under the dispatch mutex: waiting for the mutex here
+// deadlocked both threads (seen: ValidationProcess.ReactiveRejectsBadSensors..., 1 in 4, and a
+// run whose first action met a bundle would hang the same way). When the mutex is taken, the
+// sample stays in the reader and the spin() thread takes it as soon as the callback ends.
 class Node::ReceiveListener : public fdds::DataReaderListener {
  public:
   ReceiveListener(Node& node, std::function<void()> on_data) : node_(node), on_data_(std::move(on_data)) {}
   void on_data_available(fdds::DataReader*) override {
-    std::lock_guard<std::recursive_mutex> lock(node_.dispatch_);
+    std::unique_lock<std::recursive_mutex> lock(node_.dispatch_, std::try_to_lock);
+    if (!lock.owns_lock()) {
+      pending_.store(true);
+      node_.receive_guard_.set_trigger_value(true);
+      return;
+    }
     if (node_.stop_.load()) return;  // under the mutex: ~Node waits for a callback under way
+    pending_.store(false);
     on_data_();
+  }
+  /// On the spin() thread, under the dispatch mutex: the samples left by on_data_available.
+  void takeLeft() {
+    if (pending_.exchange(false)) on_data_();
   }
 
  private:
   Node& node_;
   std::function<void()> on_data_;
+  std::atomic<bool> pending_{false};
 };
 
 void Node::deliverOnReceive(fdds::DataReader* reader) {
@@ -618,6 +637,12 @@ bool Node::spinOnce(std::chrono::nanoseconds timeout) {
                                                 static_cast<uint32_t>((wait - secs).count()));
   waitset_.wait(active, dds_wait);
   if (stop_.load()) return stopped(dispatch_);
+  if (receive_guard_.get_trigger_value()) {
+    // Reset first: a sample left after this is signalled again and taken on the next turn.
+    receive_guard_.set_trigger_value(false);
+    std::lock_guard<std::recursive_mutex> lock(dispatch_);
+    for (auto& listener : receive_listeners_) listener->takeLeft();
+  }
   for (fdds::Condition* condition : active) {
     auto* status = dynamic_cast<fdds::StatusCondition*>(condition);
     if (status == nullptr) continue;

@@ -224,7 +224,10 @@ class Node {
   /// liveliness, matching) stay on the spin() thread. The callback must not wait for another
   /// sample of the same process (it would wait on the thread that delivers it). Samples already
   /// in the reader when this is called are taken by this call (one arriving during it, with the
-  /// next one).
+  /// next one). The receiving thread never waits for the mutex: while another callback runs
+  /// (on the spin() thread) the sample is left in the reader and the spin() thread takes it
+  /// right after, so a callback may create DDS entities (Fast DDS locks its receivers for that,
+  /// which a receiving thread blocked on our mutex would hold for ever).
   void deliverOnReceive(fdds::DataReader* reader);
   /// The callbacks' mutex, for a process's own code outside callbacks once deliverOnReceive()
   /// is used (its main loop): while held, no callback runs.
@@ -281,6 +284,7 @@ class Node {
   std::map<std::string, fdds::TypeSupport> types_;
   fdds::WaitSet waitset_;
   fdds::GuardCondition stop_guard_;
+  fdds::GuardCondition receive_guard_;  // a deliverOnReceive() sample left for spin() to take
   std::map<fdds::Entity*, std::unique_ptr<Handler>> handlers_;
   class ReceiveListener;
   std::vector<std::unique_ptr<ReceiveListener>> receive_listeners_;  // deliverOnReceive()
