@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <cstdio>
 #include <mutex>
 #include <cstdlib>
 #include <thread>
@@ -184,7 +186,8 @@ TEST(DdsNode, DeliverOnReceiveRunsWithoutSpinAndUnderTheNodesLock) {
   ASSERT_EQ(count(), 5u);
   std::thread late;
   {
-    // While the process holds the lock, a sample waits: the callback runs after it is released.
+    // While the process holds the lock, a sample waits (the receiving thread does not: it
+    // leaves the sample in the reader), and spin() takes it once the lock is released.
     auto lock = receiver.lock();
     held = true;
     late = std::thread([&] { publish(6); });
@@ -193,13 +196,75 @@ TEST(DdsNode, DeliverOnReceiveRunsWithoutSpinAndUnderTheNodesLock) {
     held = false;
   }
   late.join();
-  const auto deadline2 = std::chrono::steady_clock::now() + 5s;
-  while (count() < 6 && std::chrono::steady_clock::now() < deadline2) std::this_thread::sleep_for(5ms);
-  ASSERT_EQ(count(), 6u);
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return count() == 6; }));
   EXPECT_EQ(overlaps.load(), 0);
   std::lock_guard<std::mutex> lock(seen_mutex);
   EXPECT_EQ(steps, (std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6}));
-  for (const auto& id : threads) EXPECT_NE(id, std::this_thread::get_id());
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_NE(threads[i], std::this_thread::get_id()) << "sample " << i + 1;
+  EXPECT_EQ(threads[5], std::this_thread::get_id()) << "the sample left by the receiving thread is spin()'s";
+}
+
+// A callback on the spin() thread that creates a DDS entity (rimp-reactive's cmd_vel writer with
+// the first action) while samples keep arriving on a deliverOnReceive() reader: Fast DDS locks
+// its receivers to create the entity, and a receiving thread that waited for the node's mutex
+// held that lock for ever (a deadlock of both threads). Samples go on being delivered.
+TEST(DdsNode, ACallbackCreatingAWriterWhileSamplesArriveOnTheReceiveThreadDoesNotDeadlock) {
+  rd::Node sender("test-sender", settingsFor(11));
+  rd::Node receiver("test-receiver", settingsFor(11));
+  std::atomic<std::uint64_t> received{0}, newest{0};
+  auto* reader = receiver.subscribe(rd::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>(
+                                                                   [&](const msg::SensorBundle& b) {
+    ++received;
+    newest = b.step();
+  }));
+  receiver.deliverOnReceive(reader);
+  constexpr std::size_t kWriters = 60;
+  std::vector<std::shared_ptr<rd::Writer<msg::VelocityCommand>>> made;
+  receiver.addTimer(std::chrono::milliseconds(1), [&] {
+    if (made.size() < kWriters) made.push_back(receiver.createWriter(rd::topics::kCmdVel));
+  });
+  // A deadlock would hang this thread inside createWriter: the watchdog ends the binary, saying so.
+  std::mutex finished_mutex;
+  std::condition_variable finished_cv;
+  bool finished = false;
+  std::thread watchdog([&] {
+    std::unique_lock<std::mutex> lock(finished_mutex);
+    if (!finished_cv.wait_for(lock, 60s, [&] { return finished; })) {
+      std::fprintf(stderr, "DEADLOCK: the spin thread made %zu writers, then stopped for 60 s\n", made.size());
+      std::_Exit(1);
+    }
+  });
+  auto writer = sender.createWriter(rd::topics::kSensorBundle);
+  ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
+  std::atomic<bool> done{false};
+  std::thread flood([&] {
+    msg::SensorBundle b;
+    b.clock().dt(0.05);
+    b.scan().range_max(3.0f);
+    for (std::uint64_t k = 1; k <= 1500 && !done.load(); ++k) {
+      b.step(k);  // every part of step k (a bundle's parts name one step)
+      b.clock().step(k);
+      b.state().step(k);
+      b.scan().step(k);
+      b.objects().step(k);
+      b.obstacles().step(k);
+      writer->publish(b);
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  // The topic keeps the last samples only (state QoS), so some may be replaced while the spin()
+  // thread is busy; the last one must come.
+  const bool all = spinUntil(sender, receiver, [&] { return made.size() == kWriters && newest.load() == 1500; }, 30s);
+  done = true;
+  flood.join();
+  {
+    std::lock_guard<std::mutex> lock(finished_mutex);
+    finished = true;
+  }
+  finished_cv.notify_one();
+  watchdog.join();
+  EXPECT_TRUE(all) << made.size() << " writers made, " << received.load() << " samples received, the newest step "
+                   << newest.load();
 }
 
 // rimp-sim writes the SensorBundle's part topics every step only while a tool other than the
@@ -275,8 +340,8 @@ TEST(DdsNode, SubscribeLatestTakesTheNewestValidSampleOnce) {
 // would work on freed memory: spin() must not return before it ends. Here the callback is under
 // way when the stop comes, and waits (bounded) for spin() to return before it reads its state.
 TEST(DdsNode, SpinReturnsOnlyAfterAReceiveCallbackUnderWayEnds) {
-  rd::Node sender("test-sender", settingsFor(9));
-  rd::Node receiver("test-receiver", settingsFor(9));
+  rd::Node sender("test-sender", settingsFor(12));
+  rd::Node receiver("test-receiver", settingsFor(12));
   auto state = std::make_unique<std::vector<std::uint64_t>>(64, 7);  // what the callbacks use
   std::atomic<bool> entered{false}, spin_returned{false}, done{false};
   std::atomic<int> ran_after_spin{0};
