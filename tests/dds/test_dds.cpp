@@ -30,6 +30,20 @@ rd::DdsSettings settingsFor(int offset, bool lockstep = true) {
   return s;
 }
 
+// A valid SensorBundle of step k: every part names that step (the validator checks it).
+msg::SensorBundle bundleAt(std::uint64_t k, float range_max = 3.0f) {
+  msg::SensorBundle b;
+  b.step(k);
+  b.clock().step(k);
+  b.clock().dt(0.05);
+  b.state().step(k);
+  b.scan().step(k);
+  b.scan().range_max(range_max);
+  b.objects().step(k);
+  b.obstacles().step(k);
+  return b;
+}
+
 // Spins both nodes until pred() or the timeout.
 template <class Pred>
 bool spinUntil(rd::Node& a, rd::Node& b, Pred pred, std::chrono::milliseconds timeout = 5000ms) {
@@ -160,15 +174,7 @@ TEST(DdsNode, DeliverOnReceiveRunsWithoutSpinAndUnderTheNodesLock) {
   auto writer = sender.createWriter(rd::topics::kSensorBundle);
   ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
   const auto publish = [&](std::uint64_t k) {
-    msg::SensorBundle b;
-    b.step(k);
-    b.clock().step(k);
-    b.clock().dt(0.05);
-    b.state().step(k);
-    b.scan().step(k);
-    b.scan().range_max(3.0f);
-    b.objects().step(k);
-    b.obstacles().step(k);
+    auto b = bundleAt(k);
     ASSERT_TRUE(writer->publish(b));
   };
   // From a thread of its own: two nodes in one process may get Fast DDS's intra-process
@@ -238,16 +244,8 @@ TEST(DdsNode, ACallbackCreatingAWriterWhileSamplesArriveOnTheReceiveThreadDoesNo
   ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
   std::atomic<bool> done{false};
   std::thread flood([&] {
-    msg::SensorBundle b;
-    b.clock().dt(0.05);
-    b.scan().range_max(3.0f);
     for (std::uint64_t k = 1; k <= 1500 && !done.load(); ++k) {
-      b.step(k);  // every part of step k (a bundle's parts name one step)
-      b.clock().step(k);
-      b.state().step(k);
-      b.scan().step(k);
-      b.objects().step(k);
-      b.obstacles().step(k);
+      auto b = bundleAt(k);
       writer->publish(b);
       std::this_thread::sleep_for(1ms);
     }
@@ -298,15 +296,7 @@ TEST(DdsNode, SubscribeLatestTakesTheNewestValidSampleOnce) {
   auto writer = sender.createWriter(rd::topics::kSensorBundle);  // reliable (lockstep)
   ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
   const auto publish = [&](std::uint64_t k, float range_max) {
-    msg::SensorBundle b;
-    b.step(k);
-    b.clock().step(k);
-    b.clock().dt(0.05);
-    b.state().step(k);
-    b.scan().step(k);
-    b.scan().range_max(range_max);
-    b.objects().step(k);
-    b.obstacles().step(k);
+    auto b = bundleAt(k, range_max);
     ASSERT_TRUE(writer->publish(b));
   };
   EXPECT_FALSE(latest());
@@ -367,15 +357,7 @@ TEST(DdsNode, SpinReturnsOnlyAfterAReceiveCallbackUnderWayEnds) {
   ASSERT_TRUE(spinUntil(sender, receiver, [&] { return rd::Node::matchedReaders(writer->raw()) > 0; }));
   // Joined at the end: with Fast DDS's intra-process delivery the callback may run on this thread.
   std::thread publisher([&] {
-    msg::SensorBundle b;
-    b.step(1);
-    b.clock().step(1);
-    b.clock().dt(0.05);
-    b.state().step(1);
-    b.scan().step(1);
-    b.scan().range_max(3.0f);
-    b.objects().step(1);
-    b.obstacles().step(1);
+    auto b = bundleAt(1);
     writer->publish(b);
   });
   const auto deadline = std::chrono::steady_clock::now() + 5s;
