@@ -110,32 +110,35 @@ TEST(Reconcile, AReleaseAppliedAfterTheLastSaveOfTheBeliefsIsDone) {
   EXPECT_EQ(r.verdict, Reconciliation::Verdict::Done);
 }
 
-TEST(Reconcile, AReleaseOfAnObjectNotInTheGripperAndElsewhereIsReplannedAsGraspThenRelease) {
+TEST(Reconcile, AReleaseOfAnObjectNotInTheGripperAndElsewhereTakesItAgainItself) {
   const auto k = rimp::test::world();
   const auto b = belief(1, {4.0, 3.0}, false, true);  // put down out of the region (Fix mode)
   const auto r = reconcileAction(release(1, k, "r1"), 0, kPose, &b, k);
   EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
-  ASSERT_EQ(r.steps.size(), 2u);
-  EXPECT_EQ(r.steps[0].kind, ActionKind::Grasp);
-  EXPECT_EQ(r.steps[0].object, 1);
-  EXPECT_EQ(r.steps[1].kind, ActionKind::Release);
-  EXPECT_EQ(r.steps[1].region, "r1");
+  // One step, the release itself, told to take the object again: with the gripper still empty
+  // it can clear the target first (a grasp run before it could not; see TakeAgain below).
+  ASSERT_EQ(r.steps.size(), 1u);
+  EXPECT_EQ(r.steps[0].kind, ActionKind::Release);
+  EXPECT_EQ(r.steps[0].region, "r1");
+  EXPECT_TRUE(r.steps[0].take_again);
+  EXPECT_FALSE(reconcileAction(release(1, k, "r1"), 1, kPose, &b, k).steps.at(0).take_again)
+      << "a release of the held object runs as sent";
 }
 
-TEST(Reconcile, AReleaseWhileHoldingAnotherObjectPutsItDownThenGraspsThenReleases) {
+TEST(Reconcile, AReleaseWhileHoldingAnotherObjectPutsItDownThenTakesTheObjectAgain) {
   const auto k = rimp::test::world();
   // Even with object 1 in the region: the gripper holds object 2, so this is not a finished
   // release of 1 (Fix mode carrying a blocker when the controller died).
   const auto b = belief(1, {8.25, 1.75}, false, true);
   const auto r = reconcileAction(release(1, k, "r1"), 2, kPose, &b, k);
   EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
-  ASSERT_EQ(r.steps.size(), 3u);
+  ASSERT_EQ(r.steps.size(), 2u);
   EXPECT_EQ(r.steps[0].kind, ActionKind::Release);
   EXPECT_EQ(r.steps[0].object, 2);
-  EXPECT_EQ(r.steps[1].kind, ActionKind::Grasp);
+  EXPECT_FALSE(r.steps[0].take_again);
+  EXPECT_EQ(r.steps[1].kind, ActionKind::Release);
   EXPECT_EQ(r.steps[1].object, 1);
-  EXPECT_EQ(r.steps[2].kind, ActionKind::Release);
-  EXPECT_EQ(r.steps[2].object, 1);
+  EXPECT_TRUE(r.steps[1].take_again);
 }
 
 TEST(Reconcile, APriorMeanInTheTargetIsNotEvidenceOfARelease) {
@@ -145,10 +148,67 @@ TEST(Reconcile, APriorMeanInTheTargetIsNotEvidenceOfARelease) {
   const auto b = belief(1, {8.25, 1.75}, false, false, false);
   const auto r = reconcileAction(release(1, k, "r1"), 0, kPose, &b, k);
   EXPECT_EQ(r.verdict, Reconciliation::Verdict::Run);
-  EXPECT_EQ(r.steps.size(), 2u);
+  ASSERT_EQ(r.steps.size(), 1u);
+  EXPECT_TRUE(r.steps[0].take_again);
   const auto none = reconcileAction(release(1, k, "r1"), 0, kPose, nullptr, k);
   EXPECT_EQ(none.verdict, Reconciliation::Verdict::Run);
-  EXPECT_EQ(none.steps.size(), 2u);
+  ASSERT_EQ(none.steps.size(), 1u);
+  EXPECT_TRUE(none.steps[0].take_again);
+}
+
+// --- a release taken up again with its object set down (TakeAgainBehaviour) -----------------
+
+// rimp-reactive killed inside Fix mode, after setting object 1 down and before moving the
+// object that stands on the target: the restarted release moves that object first, while the
+// gripper is empty, and only then grasps 1 (chaos.sh, rotation, rimp-reactive killed at
+// t = 67 s: grasping 1 first gave a grasp and a release the undisturbed run does not make).
+// In fixModeWorld object 2 stands on r1's centroid, the release target.
+TEST(TakeAgain, AnObjectOnTheTargetIsMovedBeforeTheObjectIsGraspedAgain) {
+  const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
+  const Pose2 start{{4.0, 4.0}, 0.0};
+  Action a = release(1, k, "r1");
+  a.take_again = true;
+  ActionExecutor ex(k);
+  ex.step(rimp::test::inputAt(start, 0, 0.0));
+  ex.startAction(a);
+  const StepOutput out = ex.step(rimp::test::inputAt(start, 0, 0.05));
+  ASSERT_TRUE(out.plan_request);
+  EXPECT_EQ(out.plan_request->request.object_id, 2) << "the blocker first";
+  EXPECT_EQ(out.plan_request->reason, PlanReason::FixMode);
+  EXPECT_EQ(ex.status().fix_episodes, 1);
+}
+
+TEST(TakeAgain, WithTheTargetFreeOrItsOccupantPlacedByTheTaskTheObjectIsGraspedFirst) {
+  for (const bool placed : {false, true}) {
+    // Free: r2 has nothing on it. Placed: object 2 stands in r1 where the task put it; the
+    // release decides about it once object 1 is carried there (another spot, or Blocked).
+    const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
+    const Pose2 start{{4.0, 4.0}, 0.0};
+    Action a = release(1, k, placed ? "r1" : "r2");
+    a.take_again = true;
+    ActionExecutor ex(k);
+    if (placed) ex.recordTaskRelease(2, "r1");
+    ex.step(rimp::test::inputAt(start, 0, 0.0));
+    ex.startAction(a);
+    const StepOutput out = ex.step(rimp::test::inputAt(start, 0, 0.05));
+    ASSERT_TRUE(out.plan_request) << (placed ? "placed" : "free");
+    EXPECT_EQ(out.plan_request->request.object_id, 1) << (placed ? "placed" : "free");
+    EXPECT_EQ(ex.status().fix_episodes, 0);
+  }
+}
+
+TEST(TakeAgain, WithTheObjectAlreadyInTheGripperTheReleaseGoesOnAtOnce) {
+  const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
+  const Pose2 start{{4.0, 4.0}, 0.0};
+  Action a = release(1, k, "r2");
+  a.take_again = true;
+  ActionExecutor ex(k);
+  ex.step(rimp::test::inputAt(start, 1, 0.0));
+  ex.startAction(a);
+  const StepOutput out = ex.step(rimp::test::inputAt(start, 1, 0.05));
+  EXPECT_FALSE(out.plan_request) << "no grasp: object 1 is held";
+  EXPECT_FALSE(out.outcome);
+  EXPECT_NE(ex.status().phase.find("carry 1"), std::string::npos) << ex.status().phase;
 }
 
 // --- the put-backs Fix mode owes --------------------------------------------------------------

@@ -1,6 +1,7 @@
 #include "rimp/reactive/action_executor.hpp"
 
 #include "rimp/reactive/behaviours/carry_release.hpp"
+#include "rimp/reactive/behaviours/disassemble.hpp"
 #include "rimp/reactive/behaviours/grasp.hpp"
 #include "rimp/reactive/execution_context.hpp"
 #include "rimp/reactive/sensed_map.hpp"
@@ -133,6 +134,7 @@ void ActionExecutor::begin(const Action& action, bool put_backs_only) {
     owed_put_backs_.clear();
     current_->agenda.push_back(std::make_unique<GraspBehaviour>(action.object));
   } else {
+    if (action.take_again) current_->agenda.push_back(std::make_unique<TakeAgainBehaviour>(action.object, action.target));
     auto release = std::make_unique<CarryReleaseBehaviour>(action.object, action.target, true);
     if (!action.region.empty()) {
       release->owe(owed_put_backs_);

@@ -67,12 +67,15 @@ Reconciliation reconcileAction(const Action& action, int held, const geometry::P
     }
   }
   if (held != 0) putDownHeld();
-  r.steps.push_back(subStep(ActionKind::Grasp, object, Vec2(0.0, 0.0)));
-  r.steps.push_back(action);
+  // The release takes the object again itself (TakeAgainBehaviour): with the gripper empty it
+  // can first clear the target of what stands on it, which a grasp run before it could not.
+  Action again = action;
+  again.take_again = true;
+  r.steps.push_back(again);
   r.why = "object " + std::to_string(object) + " is not in the gripper (holding " +
           (held == 0 ? std::string("nothing") : std::to_string(held)) + "): " +
           (held != 0 ? "put " + std::to_string(held) + " down here, " : std::string("")) + "grasp " +
-          std::to_string(object) + " again, then the release";
+          std::to_string(object) + " again (clearing the target first if an object stands on it), then the release";
   return r;
 }
 

@@ -177,6 +177,17 @@ std::unique_ptr<DisassembleBehaviour> DisassembleBehaviour::putBack(int object, 
   return d;
 }
 
+std::unique_ptr<DisassembleBehaviour> DisassembleBehaviour::clearFirst(int carried, int blocker, const Vec2& drop) {
+  std::unique_ptr<DisassembleBehaviour> d(new DisassembleBehaviour());
+  d->carried_ = carried;
+  d->blocker_ = blocker;
+  d->drop_ = drop;
+  d->agenda_.push_back(std::make_unique<GraspBehaviour>(blocker, PlanReason::FixMode));
+  d->agenda_.push_back(std::make_unique<CarryReleaseBehaviour>(blocker, drop, false));
+  d->agenda_.push_back(std::make_unique<GraspBehaviour>(carried, PlanReason::FixMode));
+  return d;
+}
+
 std::string DisassembleBehaviour::name() const {
   if (carried_ == 0) return "put back " + std::to_string(blocker_) + " at " + geometry::toString(drop_);
   return "DisassembleObject(" + std::to_string(blocker_) + ", " + geometry::toString(drop_) + ")";
@@ -258,6 +269,60 @@ BehaviourState DisassembleBehaviour::subFailed(ExecutionContext& ctx, const Step
     return fail(r.reason, restoring_->second + "; then taking object " + std::to_string(carried_) +
                               " again failed: " + r.message);
   return fail(r.reason, r.message);
+}
+
+std::string TakeAgainBehaviour::name() const {
+  return inner_ ? inner_->name() : "take " + std::to_string(object_) + " again for its release";
+}
+
+BehaviourState TakeAgainBehaviour::step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
+  if (!inner_) {
+    if (in.held_object == object_) return BehaviourState::Succeeded;
+    if (in.held_object != 0)
+      return fail(FailureReason::Gripper, "taking object " + std::to_string(object_) + " again needs an empty gripper (" +
+                                              std::to_string(in.held_object) + " is in it)");
+    // Only an occupant the task has not placed: a settled() one is the release's own decision
+    // (another spot of the region, or Blocked), made once the object is carried there.
+    std::optional<int> occupant;
+    for (const auto& b : ctx.beliefs())
+      if (!settled(b) && occupiesTarget(ctx, object_, b.id, target_)) {
+        occupant = b.id;
+        break;
+      }
+    std::optional<Vec2> drop;
+    if (occupant && ctx.status.fix_episodes < ctx.knowledge.controller.max_fix_episodes)
+      drop = dropPoint(ctx, *occupant, in.pose.position, target_);
+    if (drop) {
+      ++ctx.status.fix_episodes;
+      spdlog::info("reactive: Fix mode before taking object {} again: object {} stands on the release target {}; "
+                   "DisassembleObject({}, {})",
+                   object_, *occupant, geometry::toString(target_), *occupant, geometry::toString(*drop));
+      inner_ = DisassembleBehaviour::clearFirst(object_, *occupant, *drop);
+    } else {
+      if (occupant)
+        spdlog::info("reactive: object {} stands on the release target {}, no x** for it now: taking object {} "
+                     "first, the release decides",
+                     *occupant, geometry::toString(target_), object_);
+      inner_ = std::make_unique<GraspBehaviour>(object_);
+    }
+  }
+  const BehaviourState s = inner_->tick(ctx, in, out);
+  if (s == BehaviourState::Failed) return fail(inner_->result().reason, inner_->result().message);
+  return s;
+}
+
+void TakeAgainBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) {
+  if (inner_) inner_->onPlan(ctx, request_id, plan);
+}
+
+void TakeAgainBehaviour::onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {
+  if (inner_) inner_->onGripper(command_id, accepted, reason);
+}
+
+bool TakeAgainBehaviour::waitingForPeer() const { return inner_ && inner_->waitingForPeer(); }
+
+const std::vector<plan::PlannedWaypoint>& TakeAgainBehaviour::waypoints() const {
+  return inner_ ? inner_->waypoints() : Behaviour::waypoints();
 }
 
 }  // namespace rimp::reactive

@@ -23,6 +23,10 @@ struct Action {
   int object{0};
   std::string region;     ///< release only
   Vec2 target{0.0, 0.0};  ///< release only: the region's centroid
+  /// Release only: the object is not in the gripper (rimp-reactive restarted after setting it
+  /// down, e.g. inside Fix mode): take it again first, and while the gripper is still empty
+  /// clear the target of an object standing on it (Fix mode before the grasp, not after it).
+  bool take_again{false};
 };
 
 enum class FailureReason { None, Unreachable, CannotLocalize, Blocked, NoPlan, Gripper, Aborted };

@@ -22,8 +22,8 @@ struct Reconciliation {
     Done,  ///< the action's effect already holds: report it succeeded without moving
   };
   Verdict verdict{Verdict::Run};
-  /// Run: sub-steps before the action (put down another held object where the robot stands,
-  /// grasp the object again), then the action. Ids are left 0 for the caller to number.
+  /// Run: sub-steps before the action (put down another held object where the robot stands),
+  /// then the action (with take_again set when its object has to be grasped again). Ids are left 0 for the caller to number.
   std::vector<Action> steps;
   std::string why;  ///< for the log and, when Done, the result's message
 };
@@ -38,7 +38,8 @@ struct Reconciliation {
 ///   the gripper is empty (the release was applied after the last save) counts where it was
 ///   last carried.
 /// - Release(i, r), held != i, otherwise: re-planned as put down what is held (if anything),
-///   grasp i, then the release.
+///   then the release with Action::take_again: it grasps i again (after clearing the target of
+///   an object standing on it, while the gripper is empty) and goes on.
 /// `belief` is the kept belief of action.object (may be null: then nothing is known of it).
 Reconciliation reconcileAction(const Action& action, int held, const geometry::Pose2& pose,
                                const ObjectBeliefState* belief, const scenario::Knowledge& knowledge);

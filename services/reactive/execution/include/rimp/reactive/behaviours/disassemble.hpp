@@ -50,6 +50,9 @@ class DisassembleBehaviour final : public Behaviour {
   /// after the blocked release is done; a failure sets down what is held before reporting.
   /// `region` (the task's region of it; empty: none): a carry that stalls inside it releases there.
   static std::unique_ptr<DisassembleBehaviour> putBack(int object, const Vec2& home, const geometry::Polygon& region);
+  /// Fix mode with `carried` already down (a restarted release): grasp j, carry it to x**,
+  /// release it, grasp `carried`. A failure restores as the full episode does.
+  static std::unique_ptr<DisassembleBehaviour> clearFirst(int carried, int blocker, const Vec2& drop);
   std::string name() const override;
   int object() const override { return blocker_; }
   BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
@@ -69,6 +72,30 @@ class DisassembleBehaviour final : public Behaviour {
   std::deque<std::unique_ptr<Behaviour>> agenda_;
   // Set once a sub-step failed: the failure to report after i is in the gripper again.
   std::optional<std::pair<FailureReason, std::string>> restoring_;
+};
+
+/// A release whose object is not in the gripper (Action::take_again: rimp-reactive restarted
+/// while the object was set down, inside Fix mode or before a regrasp): takes the object again
+/// so the release can go on. When an object that the task has not placed stands on the release
+/// target, it is moved to x** first, while the gripper is empty; taking the object first would
+/// only carry it to the blocked target, set it down there and grasp it once more (issue 11: a
+/// grasp and a release the undisturbed run does not make). With the object already held it
+/// succeeds at once.
+class TakeAgainBehaviour final : public Behaviour {
+ public:
+  TakeAgainBehaviour(int object, const Vec2& target) : object_(object), target_(target) {}
+  std::string name() const override;
+  int object() const override { return object_; }
+  BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
+  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) override;
+  void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
+  bool waitingForPeer() const override;
+  const std::vector<plan::PlannedWaypoint>& waypoints() const override;
+
+ private:
+  int object_;
+  Vec2 target_;
+  std::unique_ptr<Behaviour> inner_;  // Fix mode then the grasp, or the grasp alone
 };
 
 }  // namespace rimp::reactive
