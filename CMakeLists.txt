@@ -15,6 +15,7 @@ endif()
 option(RIMP_BUILD_TESTS "Build the test suite" ON)
 option(RIMP_BUILD_BENCHMARKS "Build the benchmarks" OFF)
 option(RIMP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RIMP_SANITIZE_THREAD "Build with ThreadSanitizer (not with RIMP_SANITIZE; Fast DDS itself is not instrumented, so races inside it go unseen)" OFF)
 option(RIMP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 # Warnings for our own code only (generated IDL code gets none of these).
@@ -24,6 +25,13 @@ target_compile_options(rimp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unu
 if(RIMP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(RIMP_SANITIZE_THREAD)
+  if(RIMP_SANITIZE)
+    message(FATAL_ERROR "RIMP_SANITIZE_THREAD and RIMP_SANITIZE cannot be combined (ThreadSanitizer excludes AddressSanitizer)")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 namespace {
 
 using rimp::geometry::Pose2;
@@ -136,6 +138,9 @@ TEST(Reconcile, AReleaseWhileHoldingAnotherObjectPutsItDownThenTakesTheObjectAga
   EXPECT_EQ(r.steps[0].kind, ActionKind::Release);
   EXPECT_EQ(r.steps[0].object, 2);
   EXPECT_FALSE(r.steps[0].take_again);
+  EXPECT_TRUE(r.steps[0].set_aside) << "held for Fix mode: set aside clear of the release's way, not down here";
+  EXPECT_TRUE(r.steps[0].region.empty());
+  EXPECT_NEAR((r.steps[0].target - k.region("r1")->centroid()).norm(), 0.0, 1e-12);
   EXPECT_EQ(r.steps[1].kind, ActionKind::Release);
   EXPECT_EQ(r.steps[1].object, 1);
   EXPECT_TRUE(r.steps[1].take_again);
@@ -195,6 +200,36 @@ TEST(TakeAgain, WithTheTargetFreeOrItsOccupantPlacedByTheTaskTheObjectIsGraspedF
     EXPECT_EQ(out.plan_request->request.object_id, 1) << (placed ? "placed" : "free");
     EXPECT_EQ(ex.status().fix_episodes, 0);
   }
+}
+
+// Killed while Fix mode carried the blocker 2 away from r1: the restarted controller takes 2
+// on to x** (clear of the way to r1), where the plain set-down would release it at once where
+// the robot stands, next to the target it blocked.
+TEST(SetAside, AHeldBlockerIsCarriedToXStarStarClearOfTheRelease) {
+  const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
+  const Vec2 goal = k.region("r1")->centroid();
+  const Pose2 near{{3.0, 3.3}, -M_PI / 2};  // holding 2, just off the target
+  auto kept = ActionExecutor(k).beliefs();
+  for (auto& b : kept)
+    if (b.id == 2) b = belief(2, near.position + Vec2(0.0, -0.45), true, false);
+  ActionExecutor ex(k);
+  ex.restoreBeliefs(kept);
+  ex.step(rimp::test::inputAt(near, 2, 0.0));
+  Action aside;
+  aside.id = 5;
+  aside.kind = ActionKind::Release;
+  aside.object = 2;
+  aside.target = goal;
+  aside.set_aside = true;
+  ex.startAction(aside);
+  const StepOutput out = ex.step(rimp::test::inputAt(near, 2, 0.05));
+  EXPECT_FALSE(out.gripper) << "not released where it stands";
+  const auto& phase = ex.status().phase;
+  ASSERT_NE(phase.find("carry 2 to "), std::string::npos) << phase;
+  // The x** of the phase is well away from the target it blocked.
+  double x = 0.0, y = 0.0;
+  ASSERT_EQ(std::sscanf(phase.c_str() + phase.find('(') + 1, "%lf, %lf", &x, &y), 2) << phase;
+  EXPECT_GT((Vec2(x, y) - goal).norm(), 1.0) << phase;
 }
 
 TEST(TakeAgain, WithTheObjectAlreadyInTheGripperTheReleaseGoesOnAtOnce) {

@@ -45,6 +45,13 @@ using Clock = std::chrono::steady_clock;
 constexpr auto kStaleState = std::chrono::milliseconds(500);  // real time: no state => stop
 constexpr std::uint64_t kBeliefEvery = 10;                    // steps between belief samples
 constexpr auto kPeerWait = std::chrono::seconds(5);  // lockstep: longest hold for a peer's answer
+// An unanswered gripper command is sent again after this (the same identity: rimp-sim applies a
+// command once and answers a repeat). A command can be lost for good otherwise: rimp-sim ignores
+// a restarted rimp-reactive's first commands while its SIGKILLed predecessor still counts as
+// the controller (until the lease ends or it has been silent for the lockstep timeout), and the
+// executor would wait for that answer forever (chaos.sh, lockstep rotation, rimp-reactive
+// killed just after grasping a blocker: sim time stood still).
+constexpr auto kGripperResend = std::chrono::seconds(1);
 constexpr std::uint64_t kMapEvery = 20;                       // steps between map samples
 constexpr auto kTimingEvery = std::chrono::seconds(2);  // wall time between writes of --timing
 
@@ -97,6 +104,7 @@ class ReactiveProcess {
                       r.command_id(), r.command_incarnation());
         return;
       }
+      if (gripper_pending_ && gripper_pending_->command_id() == r.command_id()) gripper_pending_.reset();
       executor_.onGripperResult(r.command_id(), r.accepted(), r.reason());
       releaseHold();
     }));
@@ -104,6 +112,7 @@ class ReactiveProcess {
     // wake-up per step.
     bundle_reader_ = node_.subscribe(rd::topics::kSensorBundle, std::function<void(const msg::SensorBundle&)>(
                                                                     [this](const msg::SensorBundle& b) { onBundle(b); }));
+    node_.addTimer(std::chrono::milliseconds(200), [this] { resendGripper(); });
     if (!node_.settings().lockstep) {
       node_.addTimer(std::chrono::milliseconds(100), [this] {
         if (cmd_ && Clock::now() - last_state_at_ > kStaleState) publishCommand(last_step_, 0.0, 0.0);
@@ -379,6 +388,19 @@ class ReactiveProcess {
     publishResult(a, false, msg::FAILURE_INVALID_ACTION, problem);
   }
 
+  // The gripper command still unanswered after kGripperResend goes out again (see there).
+  void resendGripper() {
+    if (!gripper_pending_ || Clock::now() - gripper_sent_at_ < kGripperResend) return;
+    ++gripper_resends_;
+    if (gripper_resends_ == 1 || gripper_resends_ % 10 == 0) {
+      spdlog::warn("rimp-reactive: no answer to gripper command {} within {} s; sending it again ({} so far)",
+                   gripper_pending_->command_id(),
+                   std::chrono::duration_cast<std::chrono::seconds>(kGripperResend).count(), gripper_resends_);
+    }
+    gripper_->publish(*gripper_pending_);
+    gripper_sent_at_ = Clock::now();
+  }
+
   // Lockstep: the command of the held step goes out once the peer answered (see runStep).
   void releaseHold() {
     if (!holding_ || executor_.waitingForPeer()) return;
@@ -435,8 +457,11 @@ class ReactiveProcess {
     // The held command (zero: nothing moves while waiting) goes out when the answer arrives.
     timing_.stepDone(state.step(), node_.settings().lockstep && executor_.waitingForPeer());
     if (node_.settings().lockstep && executor_.waitingForPeer()) {
+      // The hold's age counts from its first step: rimp-sim steps on without a command after
+      // its lockstep timeout, and restarting the clock with each of those steps kept a hold
+      // shorter than kPeerWait... for ever (a peer that never answers stopped the run).
+      if (!holding_) hold_since_ = Clock::now();
       holding_ = true;
-      hold_since_ = Clock::now();
       held_v_ = out.v;
       held_omega_ = out.omega;
     } else {
@@ -452,6 +477,9 @@ class ReactiveProcess {
     if (out.gripper) {
       auto m = rimp::reactive_app::toMsg(*out.gripper);
       gripper_->publish(m);
+      gripper_pending_ = m;
+      gripper_sent_at_ = Clock::now();
+      gripper_resends_ = 0;
     }
     if (out.outcome) publishBeliefs();
     // A change of what is held is written at once: a restart right after a grasp or a release
@@ -524,6 +552,9 @@ class ReactiveProcess {
  private:
   std::shared_ptr<rd::Writer<msg::VelocityCommand>> cmd_;
   std::shared_ptr<rd::Writer<msg::GripperCommand>> gripper_;
+  std::optional<msg::GripperCommand> gripper_pending_;  // sent, not yet answered
+  Clock::time_point gripper_sent_at_{};
+  int gripper_resends_{0};
   std::shared_ptr<rd::Writer<msg::PlanRequest>> plan_;
   std::shared_ptr<rd::Writer<msg::ObjectBelief>> belief_;
   std::shared_ptr<rd::Writer<msg::MapUpdate>> map_;

@@ -133,6 +133,8 @@ void ActionExecutor::begin(const Action& action, bool put_backs_only) {
       current_->agenda.push_back(CarryReleaseBehaviour::putBacks(action.object, std::move(owed_put_backs_)));
     owed_put_backs_.clear();
     current_->agenda.push_back(std::make_unique<GraspBehaviour>(action.object));
+  } else if (action.set_aside) {
+    current_->agenda.push_back(std::make_unique<SetAsideBehaviour>(action.object, action.target));
   } else {
     if (action.take_again) current_->agenda.push_back(std::make_unique<TakeAgainBehaviour>(action.object, action.target));
     auto release = std::make_unique<CarryReleaseBehaviour>(action.object, action.target, true);

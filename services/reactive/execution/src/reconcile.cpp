@@ -66,7 +66,13 @@ Reconciliation reconcileAction(const Action& action, int held, const geometry::P
       return r;
     }
   }
-  if (held != 0) putDownHeld();
+  if (held != 0) {
+    // Held while the release of another object was under way: Fix mode carried it as a blocker.
+    // Set aside clear of the release's way (at x**), not down here, where it may block it again.
+    Action aside = subStep(ActionKind::Release, held, action.target);
+    aside.set_aside = true;
+    r.steps.push_back(aside);
+  }
   // The release takes the object again itself (TakeAgainBehaviour): with the gripper empty it
   // can first clear the target of what stands on it, which a grasp run before it could not.
   Action again = action;
@@ -74,7 +80,7 @@ Reconciliation reconcileAction(const Action& action, int held, const geometry::P
   r.steps.push_back(again);
   r.why = "object " + std::to_string(object) + " is not in the gripper (holding " +
           (held == 0 ? std::string("nothing") : std::to_string(held)) + "): " +
-          (held != 0 ? "put " + std::to_string(held) + " down here, " : std::string("")) + "grasp " +
+          (held != 0 ? "set " + std::to_string(held) + " aside, clear of the way to the target, " : std::string("")) + "grasp " +
           std::to_string(object) + " again (clearing the target first if an object stands on it), then the release";
   return r;
 }

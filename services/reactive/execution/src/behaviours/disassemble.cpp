@@ -325,4 +325,45 @@ const std::vector<plan::PlannedWaypoint>& TakeAgainBehaviour::waypoints() const 
   return inner_ ? inner_->waypoints() : Behaviour::waypoints();
 }
 
+std::string SetAsideBehaviour::name() const {
+  return inner_ ? inner_->name() : "set " + std::to_string(object_) + " aside";
+}
+
+BehaviourState SetAsideBehaviour::step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) {
+  if (!inner_) {
+    if (in.held_object != object_)
+      return fail(FailureReason::Gripper, "setting object " + std::to_string(object_) + " aside needs it in the gripper");
+    if (const auto drop = dropPoint(ctx, object_, in.pose.position, away_from_)) {
+      spdlog::info("reactive: object {} is held but not the release's: setting it aside at {}, clear of the way to {}",
+                   object_, geometry::toString(*drop), geometry::toString(away_from_));
+      inner_ = std::make_unique<CarryReleaseBehaviour>(object_, *drop, false);
+    } else {
+      spdlog::info("reactive: object {} is held but not the release's, no x** clear of the way to {}: setting it "
+                   "down here",
+                   object_, geometry::toString(away_from_));
+      inner_ = CarryReleaseBehaviour::setDown(object_);
+      here_ = true;
+    }
+  }
+  const BehaviourState s = inner_->tick(ctx, in, out);
+  if (s != BehaviourState::Failed) return s;
+  if (here_ || in.held_object != object_) return fail(inner_->result().reason, inner_->result().message);
+  spdlog::warn("reactive: setting object {} aside failed ({}); setting it down here", object_, inner_->result().message);
+  inner_ = CarryReleaseBehaviour::setDown(object_);
+  here_ = true;
+  out.v = 0.0;
+  out.omega = 0.0;
+  return BehaviourState::Running;
+}
+
+void SetAsideBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) {
+  if (inner_) inner_->onPlan(ctx, request_id, plan);
+}
+
+void SetAsideBehaviour::onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {
+  if (inner_) inner_->onGripper(command_id, accepted, reason);
+}
+
+bool SetAsideBehaviour::waitingForPeer() const { return inner_ && inner_->waitingForPeer(); }
+
 }  // namespace rimp::reactive

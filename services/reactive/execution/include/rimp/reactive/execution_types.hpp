@@ -27,6 +27,11 @@ struct Action {
   /// down, e.g. inside Fix mode): take it again first, and while the gripper is still empty
   /// clear the target of an object standing on it (Fix mode before the grasp, not after it).
   bool take_again{false};
+  /// Release only, region empty: a held object that is not the next release's (a restart while
+  /// Fix mode carried a blocker): set it down clear of the way to `target`, at x** as Fix mode
+  /// chooses it, rather than where the robot stands (where it may block that release and be
+  /// fetched again).
+  bool set_aside{false};
 };
 
 enum class FailureReason { None, Unreachable, CannotLocalize, Blocked, NoPlan, Gripper, Aborted };

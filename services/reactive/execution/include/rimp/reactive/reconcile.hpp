@@ -37,7 +37,8 @@ struct Reconciliation {
 ///   Done. A belief still "held" while
 ///   the gripper is empty (the release was applied after the last save) counts where it was
 ///   last carried.
-/// - Release(i, r), held != i, otherwise: re-planned as put down what is held (if anything),
+/// - Release(i, r), held != i, otherwise: re-planned as set aside what is held (if anything;
+///   Action::set_aside: at x** clear of the way to r's target, as Fix mode would have put it),
 ///   then the release with Action::take_again: it grasps i again (after clearing the target of
 ///   an object standing on it, while the gripper is empty) and goes on.
 /// `belief` is the kept belief of action.object (may be null: then nothing is known of it).

@@ -98,4 +98,26 @@ class TakeAgainBehaviour final : public Behaviour {
   std::unique_ptr<Behaviour> inner_;  // Fix mode then the grasp, or the grasp alone
 };
 
+/// Sets down a held object that is not the release's (Action::set_aside: rimp-reactive restarted
+/// while Fix mode carried the blocker j): carries it to x** for the release's target (dropPoint,
+/// the place Fix mode would have taken it to) and releases it there. Set down where the robot
+/// stands, j may stand in that release's way and be taken once more. Without an x**, or when the
+/// carry there fails, it sets the object down where the robot is.
+class SetAsideBehaviour final : public Behaviour {
+ public:
+  SetAsideBehaviour(int object, const Vec2& away_from) : object_(object), away_from_(away_from) {}
+  std::string name() const override;
+  int object() const override { return object_; }
+  BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
+  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) override;
+  void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
+  bool waitingForPeer() const override;
+
+ private:
+  int object_;
+  Vec2 away_from_;
+  std::unique_ptr<Behaviour> inner_;
+  bool here_{false};  // inner_ sets down where the robot is
+};
+
 }  // namespace rimp::reactive
