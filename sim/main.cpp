@@ -347,7 +347,9 @@ class SimProcess {
       // discovery announces writers one by one, and a step runs as soon as its command is in,
       // so adopting the first command's writer at once let another participant drive the first
       // steps before rimp-reactive's writer was known.
-      // (cmd_vel only: a gripper command comes once and is answered, never dropped.)
+      // (cmd_vel only: a gripper command is adopted at once. One from a participant that is not
+      // the controller is ignored below like its cmd_vel; rimp-reactive sends an unanswered
+      // gripper command again, so a restarted controller's is applied once it takes over.)
       const std::string name = node_.participantName(guid.guidPrefix);
       if (name != kController && std::string(topic) == rd::topics::kCmdVel.name) {
         if (!first_foreign_command_) first_foreign_command_ = now;
