@@ -23,6 +23,7 @@
 #   --respawn [N]    restart a process that dies, at most N times (default 1), with its arguments
 #                    (rimp-sim with --resume of its checkpoint); past N, exit 5
 set -uo pipefail
+begun_ms=$(( $(date +%s%N) / 1000000 ))  # start-up counts from here (outcome.json "phases")
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${RIMP_BUILD_DIR:-$top/build}
 rimp="$build/services/cli/rimp"
@@ -144,6 +145,17 @@ cpu_of() {  # user + system CPU seconds of a live process, from /proc
   stat=${stat##*) }
   awk -v t="$ticks" '{ printf "%.2f", ($12 + $13) / t }' <<<"$stat"
 }
+# until_exit SECONDS PID...: returns once any of the PIDs (children of this script) has exited,
+# or after SECONDS: woken by the exit itself (wait -n), not by a polling sleep, so a stop or the
+# run's end costs no polling interval. A trapped INT/TERM ends the wait at once, as a sleep's end
+# did. The exit status stays for a later `wait PID`.
+until_exit() {
+  local seconds=$1 timer; shift
+  sleep "$seconds" & timer=$!
+  wait -n "$@" "$timer" 2>/dev/null
+  kill "$timer" 2>/dev/null; wait "$timer" 2>/dev/null
+  return 0
+}
 stop_all() {
   # Reverse order; each process's exit code and CPU time are kept for outcome.json.
   for (( i=${#pids[@]}-1; i>=0; i-- )); do
@@ -151,8 +163,7 @@ stop_all() {
     cpu_seconds+="${cpu_seconds:+, }\"${names[$i]}\": $(cpu_of "${pids[$i]}")"
     kill -INT "${pids[$i]}" 2>/dev/null || true
     # Bounded: a process that ignores SIGINT for 10 s is killed, and counts as failed.
-    local waited=0
-    while kill -0 "${pids[$i]}" 2>/dev/null && (( waited < 100 )); do sleep 0.1; waited=$(( waited + 1 )); done
+    kill -0 "${pids[$i]}" 2>/dev/null && until_exit 10 "${pids[$i]}"
     kill -0 "${pids[$i]}" 2>/dev/null && { echo "run: ${names[$i]} ignored SIGINT for 10 s; killed" >&2; kill -KILL "${pids[$i]}" 2>/dev/null; }
     local rc=0
     wait "${pids[$i]}" 2>/dev/null || rc=$?
@@ -201,16 +212,16 @@ start rimp-symbolic "$build/services/symbolic/app/rimp-symbolic" "$scenario" --s
 
 started_ms=$(( $(date +%s%N) / 1000000 ))  # wall time of the run itself, after start-up
 # The monitor runs in the background: bash runs a trap (SIGTERM, the watchdog) only once the
-# foreground command ends, so the foreground is only ever a short sleep or a `wait`.
+# foreground command ends, so the foreground is only ever a `wait` (until_exit).
 # The monitor takes the time limit from the scenario unless --time-limit overrides it.
 "$rimp" monitor --scenario "$scenario" ${time_limit:+--time-limit "$time_limit"} > >(tee "$out/outcome.txt") &
 monitor=$!
 # Until the monitor ends or any process dies: a crashed simulator would otherwise leave the
-# monitor waiting for a clock that never comes. Polled (a dead child is reaped by bash at once,
-# so kill -0 fails; `wait -n` would miss one that died before it was called), and the short
-# sleep lets the INT/TERM trap run promptly. With --respawn, a dead process is started again
-# with its arguments (rimp-sim with --resume of its checkpoint), at most N times per process,
-# as ROS 2 launch's respawn does.
+# monitor waiting for a clock that never comes. Each round checks every process (kill -0: one
+# reaped by bash fails it), then waits until the monitor or any process exits (until_exit, at
+# most 0.2 s): the run's end is seen when it happens, not at the next poll. With --respawn, a
+# dead process is started again with its arguments (rimp-sim with --resume of its checkpoint), at
+# most N times per process, as ROS 2 launch's respawn does.
 declare -A respawned=()
 code=0; died=""
 while kill -0 "$monitor" 2>/dev/null && [[ -z "$died" ]]; do
@@ -234,11 +245,12 @@ while kill -0 "$monitor" 2>/dev/null && [[ -z "$died" ]]; do
     kill -INT "$monitor" 2>/dev/null
     break
   done
-  [[ -z "$died" ]] && sleep 0.2
+  [[ -z "$died" ]] && until_exit 0.2 "$monitor" "${pids[@]}"
 done
 wait "$monitor" || code=$?
 ended_ms=$(( $(date +%s%N) / 1000000 ))
 stop_all
+stopped_ms=$(( $(date +%s%N) / 1000000 ))
 trap - INT TERM
 [[ -n "${watchdog:-}" ]] && kill "$watchdog" 2>/dev/null
 [[ -n "$died" ]] && failed="$died${failed:+, $failed}"
@@ -279,9 +291,14 @@ print(line, file=sys.stderr)
 PY
 fi
 wall=$(( ended_ms - started_ms ))
+ms() { printf '%d.%03d' $(( $1 / 1000 )) $(( $1 % 1000 )); }
+# Where the script's wall time went: starting the processes (each up to its readiness report),
+# the run (wall_seconds), stopping them; and the run's ends as Unix time, against which
+# summary.json's timing (first and last step) tells the lead-in and the tail of the run.
+phases="\"start_up_seconds\": $(ms $(( started_ms - begun_ms ))), \"shut_down_seconds\": $(ms $(( stopped_ms - ended_ms ))), \"started_unix\": $(ms "$started_ms"), \"ended_unix\": $(ms "$ended_ms")"
 mode=full; [[ ${#baseline[@]} -gt 0 ]] && mode=$(IFS=' '; echo "${baseline[*]}")
-printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "processes": {%s}, "cpu_seconds": {%s}, "judged": %s}\n' \
-  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$exit_codes" "$cpu_seconds" "$judged" >"$out/outcome.json"
+printf '{"scenario": "%s", "mode": "%s", "outcome": "%s", "exit_code": %d, "domain": %d, "wall_seconds": %d.%03d, "phases": {%s}, "processes": {%s}, "cpu_seconds": {%s}, "judged": %s}\n' \
+  "$name" "$mode" "$outcome" "$code" "$RIMP_DOMAIN_ID" $(( wall / 1000 )) $(( wall % 1000 )) "$phases" "$exit_codes" "$cpu_seconds" "$judged" >"$out/outcome.json"
 "$rimp" render "$out" >"$out/render.log" 2>&1 || echo "run: rendering failed (see $out/render.log)" >&2
 echo "run: $outcome; summary in $out/summary.json"
 exit "$code"

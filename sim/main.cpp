@@ -97,7 +97,15 @@ struct StepTiming {
   double compute{0.0};
   double publish{0.0};
   double wait{0.0};
+  // Wall-clock (Unix) seconds of the first and the last step: the run's time in the loop, for
+  // bench_system's in-loop factor, and what lies before and after it (start-up, shutdown).
+  double first_step_unix{0.0};
+  double last_step_unix{0.0};
 };
+
+double unixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 double secondsBetween(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
@@ -192,7 +200,8 @@ class SimProcess {
     const auto step_start = Clock::now();
     const auto report = sim_.step();
     timing.compute += secondsBetween(step_start, Clock::now());
-    ++timing.steps;
+    timing.last_step_unix = unixNow();
+    if (timing.steps++ == 0) timing.first_step_unix = timing.last_step_unix;
     if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
     if (sim_.robotState().step % steps_per_checkpoint == 0) writeCheckpoint();  // each sim second
   }
@@ -669,7 +678,9 @@ int main(int argc, char** argv) {
     summary["timing"] = {{"steps", process.timing.steps},
                          {"compute_seconds", process.timing.compute},
                          {"publish_seconds", process.timing.publish},
-                         {"wait_seconds", process.timing.wait}};
+                         {"wait_seconds", process.timing.wait},
+                         {"first_step_unix", process.timing.first_step_unix},
+                         {"last_step_unix", process.timing.last_step_unix}};
     if (options.randomize) summary["randomized_truth_seed"] = *options.randomize;
     // Each object's final true position against the task's last release of it; a run with a
     // mismatch (or a collision) is not accomplished (deploy/judge.py).

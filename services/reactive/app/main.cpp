@@ -194,6 +194,13 @@ class ReactiveProcess {
     queued_ = a;
     if (latest_state_) reconcile();
     releaseHold();
+    // Lockstep: the step that came before the first action (kept unanswered: there was no
+    // cmd_vel writer yet) runs now, not when rimp-sim next repeats it (up to 200 ms later:
+    // issue 14). Its control-step clock starts now, with the action that completes its input.
+    if (node_.settings().lockstep && !bundles_.empty()) {
+      for (const auto& [step, bundle] : bundles_) timing_.arrived(step);
+      tryStep();
+    }
   }
 
   // Starts the queued action from the world as it is (the latest RobotState and the beliefs);

@@ -130,7 +130,12 @@ class SymbolicProcess {
   void tick() {
     followSimulator();
     if (!decided_once_ && !stopped_) {
-      if (!previous_ && Clock::now() - started_at_ < kResumeWindow) return;
+      // Without --state, a TaskStatus of an earlier incarnation can only come over DDS: wait for
+      // one a while. With --state the file is the record (written before every status goes
+      // out, see send()): no file, or a finished task in it, means no earlier incarnation of
+      // this run published a status, so there is nothing to wait for (a fresh run decides at
+      // once instead of 1.5 s later: issue 14).
+      if (!previous_ && state_file_.empty() && Clock::now() - started_at_ < kResumeWindow) return;
       // An action in flight: before deciding about it, the results rimp-reactive kept
       // (transient-local, they come once its writer matched) and the world (RobotState).
       const bool in_flight = previous_ && previous_->controller_state().find("\npending ") != std::string::npos;
