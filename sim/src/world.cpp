@@ -52,6 +52,19 @@ double boxDistance(const Vec2& lo, const Vec2& hi, const Vec2& p) {
   return d.norm();
 }
 
+// Whether the ray origin + t direction (t >= 0) can meet the disk at some t <= range.
+bool mayHitWithin(const Vec2& origin, const Vec2& direction, const Disk& disk, double range) {
+  const Vec2 f = origin - disk.center;
+  const double c = f.squaredNorm() - disk.radius * disk.radius;
+  if (c <= 0.0) return true;  // the origin is inside it
+  const double b = f.dot(direction);
+  if (b >= 0.0) return false;  // outside and heading away from it
+  const double a = direction.squaredNorm();
+  const double disc = b * b - a * c;
+  if (disc < 0.0) return false;  // passes beside it
+  return (-b - std::sqrt(disc)) / a <= range;
+}
+
 }  // namespace
 
 bool Exclusions::excludes(const ObstacleRef& ref) const {
@@ -78,6 +91,7 @@ struct World::Impl {
     bool is_disk{false};
     Disk disk;
     Polygon polygon;
+    Disk bound;  // a polygon's: a disk holding it, a little larger (castRay skips it with that)
   };
   struct Object {
     int id{0};
@@ -109,7 +123,7 @@ struct World::Impl {
 
   void addPolygon(ObstacleRef ref, const std::string& what, const Polygon& input) {
     const Polygon polygon = geometry::counterClockwise(input);
-    occluders.push_back({ref, false, {}, polygon});
+    occluders.push_back({ref, false, {}, polygon, geometry::enclosingDisk(polygon)});
     std::vector<Polygon> convex;
     if (geometry::isStrictlyConvex(polygon)) {
       convex.push_back(polygon);
@@ -136,7 +150,7 @@ struct World::Impl {
     if (!(disk.radius > 0.0) || !std::isfinite(disk.radius))
       throw std::invalid_argument("sim world: " + what + ": disk radius must be positive, got " +
                                   std::to_string(disk.radius));
-    occluders.push_back({ref, true, disk, {}});
+    occluders.push_back({ref, true, disk, {}, disk});
     Piece piece;
     piece.ref = ref;
     piece.is_disk = true;
@@ -363,6 +377,10 @@ RayHit World::castRay(const Vec2& origin, const Vec2& direction, double max_rang
     consider(geometry::rayPolygonIntersection(origin, direction, w.boundary), wall);
   for (const auto& o : w.occluders) {
     if (excluded.excludes(o.ref)) continue;
+    // Most polygons are nowhere near a given ray: their bounding disk rules them out for a few
+    // operations instead of a test of every edge (the scan's 360 rays per step, issue 14). A
+    // polygon skipped so could not have given a hit at or below hit.range: the same hits.
+    if (!o.is_disk && !mayHitWithin(origin, direction, o.bound, hit.range)) continue;
     consider(o.is_disk ? geometry::rayDiskIntersection(origin, direction, o.disk)
                        : geometry::rayPolygonIntersection(origin, direction, o.polygon),
              o.ref);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 
 using namespace rimp::geometry;
 
@@ -109,4 +110,22 @@ TEST(Polygon, RemoveCollinearVerticesDropsRepeatsAndStraightOnesAndOptionallyKee
   const auto kept = rimp::geometry::removeCollinearVertices(s, {1e-12, 0.0, 1e-12, true});
   EXPECT_EQ(kept.size(), s.size() - 1);  // (0, 2.5) goes on straight to (0, 0); the spike tip stays
   EXPECT_TRUE(std::any_of(kept.begin(), kept.end(), [](const auto& v) { return v.y() > 2.9; }));
+}
+
+// The disk the ray casts and clearance queries prune with: it holds every vertex, and its
+// bound (distance to the centre less the radius) never exceeds the polygon's true distance,
+// for points inside and outside, on a convex and a non-convex polygon.
+TEST(Polygon, EnclosingDiskBoundsTheDistanceToThePolygonFromBelow) {
+  const std::vector<Polygon> polygons = {{{1, 1}, {4, 1.5}, {3.5, 4}, {1.2, 3}},
+                                         {{0, 0}, {6, 0}, {6, 1}, {1, 1}, {1, 5}, {0, 5}}};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-4.0, 10.0);
+  for (const auto& polygon : polygons) {
+    const Disk d = enclosingDisk(polygon);
+    for (const auto& v : polygon) EXPECT_LT((v - d.center).norm(), d.radius);
+    for (int i = 0; i < 2000; ++i) {
+      const Vec2 p{u(rng), u(rng)};
+      EXPECT_LE((p - d.center).norm() - d.radius, signedDistance(polygon, p)) << p.transpose();
+    }
+  }
 }

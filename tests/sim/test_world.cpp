@@ -121,6 +121,43 @@ TEST(World, LineOfSightIsBlockedByEachObstacleKindAndRespectsExclusions) {
   EXPECT_TRUE(world.segmentFree({6.0, 5.0}, {8.0, 5.0}, object));
 }
 
+// castRay skips a polygon whose bounding disk the ray cannot reach within the nearest hit so
+// far; the hits must be exactly those of testing every edge of every obstacle.
+TEST(World, RayCastsAreTheNearestHitOverEveryObstaclesEdges) {
+  const auto s = mixedWorld();
+  World world(s, 1e-4);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> x(0.1, 11.9), y(0.1, 9.9), angle(-M_PI, M_PI);
+  int hits = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const Vec2 origin{x(rng), y(rng)};
+    const double a = angle(rng);
+    const Vec2 direction{std::cos(a), std::sin(a)};
+    const double range = i % 2 == 0 ? 4.0 : 30.0;
+    std::optional<double> exact;
+    const auto take = [&](std::optional<double> t) {
+      if (t && *t <= range && (!exact || *t < *exact)) exact = t;
+    };
+    take(geometry::rayPolygonIntersection(origin, direction, s.knowledge.workspace.boundary));
+    for (const auto& k : s.knowledge.workspace.known) take(geometry::rayPolygonIntersection(origin, direction, k.vertices));
+    for (const auto& r : s.truth.recognizable) take(geometry::rayPolygonIntersection(origin, direction, r.vertices));
+    for (const auto& u : s.truth.unknown_obstacles)
+      take(u.is_disk ? geometry::rayDiskIntersection(origin, direction, u.disk)
+                     : geometry::rayPolygonIntersection(origin, direction, u.polygon));
+    for (const auto& [id, p] : s.truth.object_positions) take(geometry::rayDiskIntersection(origin, direction, Disk{p, 0.2}));
+    const RayHit hit = world.castRay(origin, direction, range, {});
+    if (exact) {
+      ++hits;
+      EXPECT_NEAR(hit.range, *exact, 1e-9) << "ray " << i;  // the same edge, up to its vertex order
+      EXPECT_TRUE(hit.what.has_value()) << "ray " << i;
+    } else {
+      EXPECT_EQ(hit.range, range) << "ray " << i;
+      EXPECT_FALSE(hit.what.has_value()) << "ray " << i;
+    }
+  }
+  EXPECT_GT(hits, 1000);  // the rays do meet things
+}
+
 TEST(World, MalformedObstaclesAreRejectedWithTheirName) {
   auto s = test::room();
   test::addKnown(s, "bowtie", {{3, 3}, {5, 5}, {5, 3}, {3, 5}});

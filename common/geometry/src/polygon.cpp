@@ -262,6 +262,14 @@ std::pair<Vec2, Vec2> boundingBox(const Polygon& polygon) {
   return {lo, hi};
 }
 
+Disk enclosingDisk(const Polygon& polygon) {
+  const auto [lo, hi] = boundingBox(polygon);
+  const Vec2 centre = 0.5 * (lo + hi);
+  double r = 0.0;
+  for (const auto& v : polygon) r = std::max(r, (v - centre).norm());
+  return Disk{centre, r * (1.0 + 1e-9) + 1e-9};
+}
+
 double wrapAngle(double angle) {
   angle = std::fmod(angle + M_PI, 2.0 * M_PI);
   if (angle <= 0.0) angle += 2.0 * M_PI;

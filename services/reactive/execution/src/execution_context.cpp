@@ -112,11 +112,15 @@ bool ExecutionContext::drive(const StepInput& in, StepOutput& out, const Vec2& t
   }
   const bool no_progress = progress.check(remaining, in.time);
   const Command c = lawStep(in, out, target, DriveMode::kForward, carried_radius);
-  spdlog::trace("reactive: t = {:.2f} x = {} psi = {:.2f} target {} -> v = {:.3f} omega = {:.3f} status {} safety {:.3f}{} model {} -> {} det Dh {:.3f} masked {}",
-                in.time, geometry::toString(in.pose.position), in.pose.psi, geometry::toString(target), c.v,
-                c.omega, static_cast<int>(c.status), c.safety_scale, c.safety_turn_only ? " (turn only)" : "",
-                geometry::toString(c.model_position), geometry::toString(c.model_target), c.det_Dh, c.masked_rays);
-  if (c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle) {
+  // Every step: the arguments' strings only when the line is logged (they cost ~10k
+  // instructions a step otherwise, issue 14).
+  if (spdlog::should_log(spdlog::level::trace))
+    spdlog::trace("reactive: t = {:.2f} x = {} psi = {:.2f} target {} -> v = {:.3f} omega = {:.3f} status {} safety {:.3f}{} model {} -> {} det Dh {:.3f} masked {}",
+                  in.time, geometry::toString(in.pose.position), in.pose.psi, geometry::toString(target), c.v,
+                  c.omega, static_cast<int>(c.status), c.safety_scale, c.safety_turn_only ? " (turn only)" : "",
+                  geometry::toString(c.model_position), geometry::toString(c.model_target), c.det_Dh, c.masked_rays);
+  if ((c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle) &&
+      spdlog::should_log(spdlog::level::debug)) {
     spdlog::debug("reactive: control law stopped ({}) at {} towards {}",
                   c.status == CommandStatus::kBlocked ? "empty local free space" : "inside a familiar obstacle",
                   geometry::toString(in.pose.position), geometry::toString(target));

@@ -10,10 +10,28 @@ namespace {
 
 Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
 
+std::vector<geometry::Disk> enclosingDisks(const std::vector<scenario::NamedPolygon>& polygons) {
+  std::vector<geometry::Disk> out;
+  out.reserve(polygons.size());
+  for (const auto& p : polygons) out.push_back(geometry::enclosingDisk(p.vertices));
+  return out;
+}
+
+// Whether the polygon inside `bound` can be nearer to p than `d`: its distance is at least p's
+// to the disk (enclosingDisk), so when that is d or more, min(d, its distance) is d.
+bool mayBeNearer(const geometry::Disk& bound, const Vec2& p, double d) {
+  return !((p - bound.center).norm() - bound.radius >= d);
+}
+
 }  // namespace
 
 SensedMap::SensedMap(const scenario::Knowledge& knowledge, const ExecutorParams& params)
-    : knowledge_(knowledge), params_(params) {}
+    : knowledge_(knowledge), params_(params), known_bounds_(enclosingDisks(knowledge.workspace.known)) {}
+
+void SensedMap::setRecognized(const std::vector<scenario::NamedPolygon>& recognized) {
+  recognized_ = recognized;
+  recognized_bounds_ = enclosingDisks(recognized_);
+}
 
 bool SensedMap::update(const geometry::Pose2& pose, const Scan& scan, double time,
                        const std::vector<ObjectBeliefState>& beliefs) {
@@ -44,6 +62,7 @@ bool SensedMap::update(const geometry::Pose2& pose, const Scan& scan, double tim
     if (carved) {
       it = sensed_.erase(it);
       changed = true;
+      ++revision_;
     } else {
       ++it;
     }
@@ -55,10 +74,15 @@ bool SensedMap::update(const geometry::Pose2& pose, const Scan& scan, double tim
     // Returns explained by what is already known are not new obstacles.
     if (!geometry::contains(boundary, p) || geometry::distanceToBoundary(boundary, p) < P.known_return_margin) continue;
     bool known = false;
-    for (const auto& poly : knowledge_.workspace.known)
-      if (geometry::signedDistance(poly.vertices, p) < P.known_return_margin) known = true;
-    for (const auto& poly : recognized_)
-      if (!known && geometry::signedDistance(poly.vertices, p) < P.known_return_margin) known = true;
+    const auto& known_polygons = knowledge_.workspace.known;
+    for (std::size_t i = 0; i < known_polygons.size() && !known; ++i)
+      if (mayBeNearer(known_bounds_[i], p, P.known_return_margin) &&
+          geometry::signedDistance(known_polygons[i].vertices, p) < P.known_return_margin)
+        known = true;
+    for (std::size_t i = 0; i < recognized_.size() && !known; ++i)
+      if (mayBeNearer(recognized_bounds_[i], p, P.known_return_margin) &&
+          geometry::signedDistance(recognized_[i].vertices, p) < P.known_return_margin)
+        known = true;
     // Returns on a movable object are not obstacles of the map; the carried object is where
     // the gripper holds it (the simulator's scanner sees through it), so only returns inside
     // its own disk are discarded: what touches it from outside is a real obstacle.
@@ -68,7 +92,10 @@ bool SensedMap::update(const geometry::Pose2& pose, const Scan& scan, double tim
     if (known) continue;
     const std::pair<long, long> cell{static_cast<long>(std::floor(p.x() / P.sensed_cell)),
                                      static_cast<long>(std::floor(p.y() / P.sensed_cell))};
-    if (sensed_.emplace(cell, std::make_pair(p, time)).second) changed = true;
+    if (sensed_.emplace(cell, std::make_pair(p, time)).second) {
+      changed = true;
+      ++revision_;
+    }
   }
   return changed;
 }
@@ -117,16 +144,26 @@ SensedMap::Clearance SensedMap::clearance(int ignore_object, const std::vector<O
   Clearance c;
   c.knowledge_ = &knowledge_;
   c.recognized_ = &recognized_;
-  for (const auto& [cell, entry] : sensed_) {
-    // Returns the beliefs explain as movable objects are checked as those objects below. The
-    // held one too, but only its own disk (plus the grasp snap): returns recorded on it before
-    // the grasp are stale, anything further out is a real obstacle next to it.
-    bool object = false;
-    for (const auto& b : beliefs)
-      if ((entry.first - b.mean).norm() < b.radius + (b.held ? params_.free_held_margin : params_.free_object_margin))
-        object = true;
-    if (!object) c.points_.push_back(entry.first);
+  c.known_bounds_ = &known_bounds_;
+  c.recognized_bounds_ = &recognized_bounds_;
+  std::vector<BeliefKey> key;
+  key.reserve(beliefs.size());
+  for (const auto& b : beliefs) key.push_back({b.mean, b.radius, b.held});
+  if (!points_cache_ || points_cache_->revision != revision_ || !(points_cache_->beliefs == key)) {
+    auto points = std::make_shared<std::vector<Vec2>>();
+    for (const auto& [cell, entry] : sensed_) {
+      // Returns the beliefs explain as movable objects are checked as those objects below. The
+      // held one too, but only its own disk (plus the grasp snap): returns recorded on it before
+      // the grasp are stale, anything further out is a real obstacle next to it.
+      bool object = false;
+      for (const auto& b : beliefs)
+        if ((entry.first - b.mean).norm() < b.radius + (b.held ? params_.free_held_margin : params_.free_object_margin))
+          object = true;
+      if (!object) points->push_back(entry.first);
+    }
+    points_cache_ = PointsCache{revision_, std::move(key), std::move(points)};
   }
+  c.points_ = points_cache_->points;
   for (const auto& b : beliefs)
     if (b.id != ignore_object && !b.held) c.objects_.push_back(geometry::Disk{b.mean, b.radius});
   return c;
@@ -137,10 +174,14 @@ double SensedMap::Clearance::at(const Vec2& p) const {
   const double wall = geometry::distanceToBoundary(boundary, p);
   if (!geometry::contains(boundary, p)) return -wall;
   double d = wall;
-  for (const auto& poly : knowledge_->workspace.known) d = std::min(d, geometry::signedDistance(poly.vertices, p));
-  for (const auto& poly : *recognized_) d = std::min(d, geometry::signedDistance(poly.vertices, p));
+  const auto& known = knowledge_->workspace.known;
+  for (std::size_t i = 0; i < known.size(); ++i)
+    if (mayBeNearer((*known_bounds_)[i], p, d)) d = std::min(d, geometry::signedDistance(known[i].vertices, p));
+  for (std::size_t i = 0; i < recognized_->size(); ++i)
+    if (mayBeNearer((*recognized_bounds_)[i], p, d))
+      d = std::min(d, geometry::signedDistance((*recognized_)[i].vertices, p));
   double nearest2 = d > 0.0 ? d * d : 0.0;  // squared distances: one sqrt per query
-  for (const auto& q : points_) nearest2 = std::min(nearest2, (q - p).squaredNorm());
+  for (const auto& q : *points_) nearest2 = std::min(nearest2, (q - p).squaredNorm());
   d = std::min(d, std::sqrt(nearest2));
   for (const auto& o : objects_) d = std::min(d, (o.center - p).norm() - o.radius);
   return d;

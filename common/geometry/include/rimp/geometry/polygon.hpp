@@ -107,6 +107,12 @@ Polygon removeCollinearVertices(Polygon polygon, const CollinearTolerance& toler
 /// Axis-aligned bounding box {min, max}.
 std::pair<Vec2, Vec2> boundingBox(const Polygon& polygon);
 
+/// A disk holding the polygon (centred on its bounding box, out to the farthest vertex), widened
+/// by far more than rounding: a point at distance d from its centre is at least d - radius from
+/// the polygon, safely, so a nearest-obstacle or ray query can skip the polygon on that bound
+/// and still get exactly the result of testing it.
+Disk enclosingDisk(const Polygon& polygon);
+
 /// Wraps an angle to (-pi, pi].
 double wrapAngle(double angle);
 

@@ -11,8 +11,10 @@
 #include "rimp/reactive/executor_params.hpp"
 #include "rimp/reactive/local_free_space.hpp"
 
+#include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -30,7 +32,7 @@ class SensedMap {
   SensedMap(const scenario::Knowledge& knowledge, const ExecutorParams& params);
 
   /// The polygons identified so far (replaces the list).
-  void setRecognized(const std::vector<scenario::NamedPolygon>& recognized) { recognized_ = recognized; }
+  void setRecognized(const std::vector<scenario::NamedPolygon>& recognized);
   const std::vector<scenario::NamedPolygon>& recognized() const { return recognized_; }
 
   /// Carves and adds the returns of one scan taken at `pose`; returns whether the map changed.
@@ -56,7 +58,9 @@ class SensedMap {
     friend class SensedMap;
     const scenario::Knowledge* knowledge_{nullptr};
     const std::vector<scenario::NamedPolygon>* recognized_{nullptr};
-    std::vector<Vec2> points_;                 ///< sensed points not explained as objects
+    const std::vector<geometry::Disk>* known_bounds_{nullptr};       ///< enclosingDisk of each
+    const std::vector<geometry::Disk>* recognized_bounds_{nullptr};  ///< ... polygon, in order
+    std::shared_ptr<const std::vector<Vec2>> points_;  ///< sensed points not explained as objects
     std::vector<geometry::Disk> objects_;      ///< objects in the way
   };
   Clearance clearance(int ignore_object, const std::vector<ObjectBeliefState>& beliefs) const;
@@ -111,6 +115,27 @@ class SensedMap {
   const scenario::Knowledge& knowledge_;
   const ExecutorParams& params_;
   std::vector<scenario::NamedPolygon> recognized_;
+  // A disk enclosing each familiar polygon (known, recognized): the distance queries skip a
+  // polygon that lies farther than what they have found already (issue 14), same results.
+  std::vector<geometry::Disk> known_bounds_, recognized_bounds_;
+  // The points clearance() keeps (those the beliefs do not explain), for the map revision and
+  // the beliefs (mean, radius, held) they were filtered with: a step asks for them many times
+  // (the guide's line of sight, searches, disk checks) with both unchanged, and filtering
+  // walks every stored point against every belief (issue 14). Const queries share it, so a
+  // SensedMap is not for concurrent use (nothing uses it so).
+  struct BeliefKey {
+    Vec2 mean;
+    double radius;
+    bool held;
+    bool operator==(const BeliefKey& o) const { return mean == o.mean && radius == o.radius && held == o.held; }
+  };
+  struct PointsCache {
+    std::uint64_t revision{0};
+    std::vector<BeliefKey> beliefs;
+    std::shared_ptr<const std::vector<Vec2>> points;
+  };
+  mutable std::optional<PointsCache> points_cache_;
+  std::uint64_t revision_{0};  ///< counts the changes of sensed_
   // Sensed unknown-obstacle points on a grid: cell -> (point, time first seen).
   std::map<std::pair<long, long>, std::pair<Vec2, double>> sensed_;
 };
