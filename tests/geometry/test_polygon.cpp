@@ -129,3 +129,47 @@ TEST(Polygon, EnclosingDiskBoundsTheDistanceToThePolygonFromBelow) {
     }
   }
 }
+
+// contains() tests the distance to an edge only near its box; the answers must be those of
+// testing every edge's distance (the rule as first written, here), on the boundary too.
+TEST(Polygon, ContainsAnswersAsTheEdgeByEdgeDistanceTestDoes) {
+  const auto reference = [](const Polygon& polygon, const Vec2& point) {
+    const std::size_t n = polygon.size();
+    if (n < 3) return false;
+    bool inside = false;
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+      const Vec2& a = polygon[i];
+      const Vec2& b = polygon[j];
+      if (distanceToSegment(a, b, point) < 1e-12) return true;
+      if ((a.y() > point.y()) != (b.y() > point.y())) {
+        const double x = (b.x() - a.x()) * (point.y() - a.y()) / (b.y() - a.y()) + a.x();
+        if (point.x() < x) inside = !inside;
+      }
+    }
+    return inside;
+  };
+  Polygon ring;  // a scan-like 360-gon
+  for (int k = 0; k < 360; ++k) {
+    const double a = 2.0 * M_PI * k / 360.0;
+    ring.emplace_back((2.0 + std::sin(5.0 * a)) * std::cos(a), (2.0 + std::sin(5.0 * a)) * std::sin(a));
+  }
+  const std::vector<Polygon> polygons = {{{0, 0}, {6, 0}, {6, 1}, {1, 1}, {1, 5}, {0, 5}}, ring};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-4.0, 7.0), t(0.0, 1.0), tiny(-2e-12, 2e-12);
+  int on_boundary = 0;
+  for (const auto& polygon : polygons) {
+    for (int i = 0; i < 3000; ++i) {
+      Vec2 p{u(rng), u(rng)};
+      if (i % 3 == 1) {  // on an edge, or within a hair of it
+        const std::size_t e = rng() % polygon.size();
+        p = polygon[e] + t(rng) * (polygon[(e + 1) % polygon.size()] - polygon[e]) + Vec2(tiny(rng), tiny(rng));
+      } else if (i % 3 == 2) {
+        p = polygon[rng() % polygon.size()];
+      }
+      const bool expected = reference(polygon, p);
+      EXPECT_EQ(contains(polygon, p), expected) << p.transpose();
+      on_boundary += i % 3 != 0 && expected;
+    }
+  }
+  EXPECT_GT(on_boundary, 1000);
+}

@@ -171,7 +171,13 @@ bool contains(const Polygon& polygon, const Vec2& point) {
   for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
     const Vec2& a = polygon[i];
     const Vec2& b = polygon[j];
-    if (distanceToSegment(a, b, point) < 1e-12) return true;
+    // On the boundary (within 1e-12): only a point inside the edge's box, widened well beyond
+    // rounding, can be; the box test spares the distance for the other edges (the controller
+    // asks this of 360-vertex polygons many times a step, issue 14). Same answers.
+    constexpr double kNear = 4e-12;
+    const bool near_edge = !(point.x() < std::min(a.x(), b.x()) - kNear || point.x() > std::max(a.x(), b.x()) + kNear ||
+                             point.y() < std::min(a.y(), b.y()) - kNear || point.y() > std::max(a.y(), b.y()) + kNear);
+    if (near_edge && distanceToSegment(a, b, point) < 1e-12) return true;
     if ((a.y() > point.y()) != (b.y() > point.y())) {
       const double x = (b.x() - a.x()) * (point.y() - a.y()) / (b.y() - a.y()) + a.x();
       if (point.x() < x) inside = !inside;
@@ -287,13 +293,18 @@ Polygon clipHalfPlane(const Polygon& polygon, const Vec2& a, const Vec2& n) {
   const std::size_t m = polygon.size();
   if (m == 0) return out;
   out.reserve(m + 4);
+  // Each vertex's side is computed once and carried to the next edge (the same values as
+  // computing it for both edges it belongs to: the controller clips 360-vertex polygons
+  // several times a step, issue 14).
+  const double s0 = (polygon[0] - a).dot(n);
+  double sp = s0;
   for (std::size_t i = 0; i < m; ++i) {
     const Vec2& p = polygon[i];
     const Vec2& q = polygon[(i + 1) % m];
-    const double sp = (p - a).dot(n);
-    const double sq = (q - a).dot(n);
+    const double sq = i + 1 < m ? (q - a).dot(n) : s0;
     if (sp >= 0.0) out.push_back(p);
     if ((sp >= 0.0) != (sq >= 0.0)) out.push_back(p + (sp / (sp - sq)) * (q - p));
+    sp = sq;
   }
   return out;
 }
