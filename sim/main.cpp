@@ -195,15 +195,18 @@ class SimProcess {
   }
 
   /// One sim step with the command already set: physics, timing, collision log, the
-  /// checkpoint of each sim second.
-  void stepOnce(std::uint64_t steps_per_checkpoint) {
+  /// checkpoint of each sim second (unless `checkpoint` is false: returns whether one is due,
+  /// for the caller to write).
+  bool stepOnce(std::uint64_t steps_per_checkpoint, bool checkpoint = true) {
     const auto step_start = Clock::now();
     const auto report = sim_.step();
     timing.compute += secondsBetween(step_start, Clock::now());
     timing.last_step_unix = unixNow();
     if (timing.steps++ == 0) timing.first_step_unix = timing.last_step_unix;
     if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
-    if (sim_.robotState().step % steps_per_checkpoint == 0) writeCheckpoint();  // each sim second
+    const bool due = sim_.robotState().step % steps_per_checkpoint == 0;  // each sim second
+    if (due && checkpoint) writeCheckpoint();
+    return due;
   }
 
   /// Lockstep until stopped: publish step k's sensors, wait (bounded) for the VelocityCommand
@@ -407,8 +410,12 @@ class SimProcess {
       timing.wait += secondsBetween(lockstep_->wait_start, Clock::now());  // not the start-up wait
     }
     logCommand(node_, k, sim_.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0));
-    stepOnce(lockstep_->steps_per_checkpoint);
+    const bool checkpoint = stepOnce(lockstep_->steps_per_checkpoint, false);
     beginStep();
+    // The sim second's checkpoint once the next sensors are out: the same state (publishing
+    // changes none), written while the controller computes instead of before it can start
+    // (half a million instructions and a file write and rename: issue 14).
+    if (checkpoint) writeCheckpoint();
   }
 
   // Lockstep: publishes the sensors of the step now due and starts waiting for its command; at
