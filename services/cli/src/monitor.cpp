@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <set>
@@ -158,9 +159,20 @@ int monitor(double time_limit, bool quiet, const std::string& scenario_file) {
   return exit_code;
 }
 
+// Ends the process once its node is gone (wait() and monitor() return after its destructor):
+// Fast DDS's participant factory, destroyed at exit, sleeps 100 ms in RTPSDomain::stopAll even
+// with no participant left, which run.sh waited out after each of its five readiness checks
+// and at the end of every run (issue 14). Output is flushed first; nothing else is left.
+[[noreturn]] void exitNow(int code) {
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  std::_Exit(code);
+}
+
 }  // namespace
 
-void addWait(CLI::App& rimp, int& exit_code) {
+void addWait(CLI::App& rimp, int& /*exit_code: exitNow() ends the process*/) {
   auto* sub = rimp.add_subcommand("wait", "until each named process reports ready (exit 1 on time-out or error)");
   struct WaitArgs {
     std::vector<std::string> nodes;
@@ -169,12 +181,10 @@ void addWait(CLI::App& rimp, int& exit_code) {
   auto a = std::make_shared<WaitArgs>();
   sub->add_option("NODE", a->nodes, "process names, e.g. rimp-sim")->required()->option_text("NODE");
   sub->add_option("--timeout", a->timeout, "seconds")->transform(app::seconds())->option_text("S")->capture_default_str();
-  sub->callback([a, &exit_code] {
-    exit_code = wait(std::set<std::string>(a->nodes.begin(), a->nodes.end()), a->timeout);
-  });
+  sub->callback([a] { exitNow(wait(std::set<std::string>(a->nodes.begin(), a->nodes.end()), a->timeout)); });
 }
 
-void addMonitor(CLI::App& rimp, int& exit_code) {
+void addMonitor(CLI::App& rimp, int& /*exit_code: exitNow() ends the process*/) {
   auto* sub = rimp.add_subcommand(
       "monitor", "live progress line until the task ends; exit 0 accomplished, 1 infeasible, 3 time limit, 4 stopped, "
       "8 world reset (rimp-sim restarted without --resume)");
@@ -190,7 +200,7 @@ void addMonitor(CLI::App& rimp, int& exit_code) {
   sub->add_option("--scenario", a->scenario, "take the time limit from this scenario's sim.time_limit")
       ->option_text("FILE");
   sub->add_flag("--quiet", a->quiet, "no progress line, only the outcome");
-  sub->callback([a, &exit_code] { exit_code = monitor(a->time_limit, a->quiet, a->scenario); });
+  sub->callback([a] { exitNow(monitor(a->time_limit, a->quiet, a->scenario)); });
 }
 
 }  // namespace rimp::cli
