@@ -155,7 +155,10 @@ class SimProcess {
       placement_.onAction(a.action_id(), a.kind() == msg::ACTION_RELEASE_OBJECT, a.object_id(), a.region());
     }));
     node_.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>([this](const msg::ActionResult& r) {
-      placement_.onResult(r.action_id(), r.outcome() == msg::OUTCOME_SUCCEEDED, sim_.robotState().time);
+      // Stamped with the result's own sim time (that of the controller's step that reported it):
+      // this process's clock when the sample is taken depends on whether the next step's
+      // command came in first, and the same seed gave release times a step apart.
+      placement_.onResult(r.action_id(), r.outcome() == msg::OUTCOME_SUCCEEDED, r.header().stamp());
     }));
   }
 
