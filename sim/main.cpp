@@ -97,7 +97,15 @@ struct StepTiming {
   double compute{0.0};
   double publish{0.0};
   double wait{0.0};
+  // Wall-clock (Unix) seconds of the first and the last step: the run's time in the loop, for
+  // bench_system's in-loop factor, and what lies before and after it (start-up, shutdown).
+  double first_step_unix{0.0};
+  double last_step_unix{0.0};
 };
+
+double unixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 double secondsBetween(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
@@ -147,7 +155,10 @@ class SimProcess {
       placement_.onAction(a.action_id(), a.kind() == msg::ACTION_RELEASE_OBJECT, a.object_id(), a.region());
     }));
     node_.subscribe(rd::topics::kResult, std::function<void(const msg::ActionResult&)>([this](const msg::ActionResult& r) {
-      placement_.onResult(r.action_id(), r.outcome() == msg::OUTCOME_SUCCEEDED, sim_.robotState().time);
+      // Stamped with the result's own sim time (that of the controller's step that reported it):
+      // this process's clock when the sample is taken depends on whether the next step's
+      // command came in first, and the same seed gave release times a step apart.
+      placement_.onResult(r.action_id(), r.outcome() == msg::OUTCOME_SUCCEEDED, r.header().stamp());
     }));
   }
 
@@ -187,14 +198,18 @@ class SimProcess {
   }
 
   /// One sim step with the command already set: physics, timing, collision log, the
-  /// checkpoint of each sim second.
-  void stepOnce(std::uint64_t steps_per_checkpoint) {
+  /// checkpoint of each sim second (unless `checkpoint` is false: returns whether one is due,
+  /// for the caller to write).
+  bool stepOnce(std::uint64_t steps_per_checkpoint, bool checkpoint = true) {
     const auto step_start = Clock::now();
     const auto report = sim_.step();
     timing.compute += secondsBetween(step_start, Clock::now());
-    ++timing.steps;
+    timing.last_step_unix = unixNow();
+    if (timing.steps++ == 0) timing.first_step_unix = timing.last_step_unix;
     if (report.collision) spdlog::error("rimp-sim: collision of {} with {}", report.body, report.with);
-    if (sim_.robotState().step % steps_per_checkpoint == 0) writeCheckpoint();  // each sim second
+    const bool due = sim_.robotState().step % steps_per_checkpoint == 0;  // each sim second
+    if (due && checkpoint) writeCheckpoint();
+    return due;
   }
 
   /// Lockstep until stopped: publish step k's sensors, wait (bounded) for the VelocityCommand
@@ -400,8 +415,12 @@ class SimProcess {
       timing.wait += secondsBetween(lockstep_->wait_start, Clock::now());  // not the start-up wait
     }
     logCommand(node_, k, sim_.setCommand(command ? command->v() : 0.0, command ? command->omega() : 0.0));
-    stepOnce(lockstep_->steps_per_checkpoint);
+    const bool checkpoint = stepOnce(lockstep_->steps_per_checkpoint, false);
     beginStep();
+    // The sim second's checkpoint once the next sensors are out: the same state (publishing
+    // changes none), written while the controller computes instead of before it can start
+    // (half a million instructions and a file write and rename: issue 14).
+    if (checkpoint) writeCheckpoint();
   }
 
   // Lockstep: publishes the sensors of the step now due and starts waiting for its command; at
@@ -671,7 +690,9 @@ int main(int argc, char** argv) {
     summary["timing"] = {{"steps", process.timing.steps},
                          {"compute_seconds", process.timing.compute},
                          {"publish_seconds", process.timing.publish},
-                         {"wait_seconds", process.timing.wait}};
+                         {"wait_seconds", process.timing.wait},
+                         {"first_step_unix", process.timing.first_step_unix},
+                         {"last_step_unix", process.timing.last_step_unix}};
     if (options.randomize) summary["randomized_truth_seed"] = *options.randomize;
     // Each object's final true position against the task's last release of it; a run with a
     // mismatch (or a collision) is not accomplished (deploy/judge.py).

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 
 using namespace rimp::geometry;
 
@@ -109,4 +110,66 @@ TEST(Polygon, RemoveCollinearVerticesDropsRepeatsAndStraightOnesAndOptionallyKee
   const auto kept = rimp::geometry::removeCollinearVertices(s, {1e-12, 0.0, 1e-12, true});
   EXPECT_EQ(kept.size(), s.size() - 1);  // (0, 2.5) goes on straight to (0, 0); the spike tip stays
   EXPECT_TRUE(std::any_of(kept.begin(), kept.end(), [](const auto& v) { return v.y() > 2.9; }));
+}
+
+// The disk the ray casts and clearance queries prune with: it holds every vertex, and its
+// bound (distance to the centre less the radius) never exceeds the polygon's true distance,
+// for points inside and outside, on a convex and a non-convex polygon.
+TEST(Polygon, EnclosingDiskBoundsTheDistanceToThePolygonFromBelow) {
+  const std::vector<Polygon> polygons = {{{1, 1}, {4, 1.5}, {3.5, 4}, {1.2, 3}},
+                                         {{0, 0}, {6, 0}, {6, 1}, {1, 1}, {1, 5}, {0, 5}}};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-4.0, 10.0);
+  for (const auto& polygon : polygons) {
+    const Disk d = enclosingDisk(polygon);
+    for (const auto& v : polygon) EXPECT_LT((v - d.center).norm(), d.radius);
+    for (int i = 0; i < 2000; ++i) {
+      const Vec2 p{u(rng), u(rng)};
+      EXPECT_LE((p - d.center).norm() - d.radius, signedDistance(polygon, p)) << p.transpose();
+    }
+  }
+}
+
+// contains() tests the distance to an edge only near its box; the answers must be those of
+// testing every edge's distance (the rule as first written, here), on the boundary too.
+TEST(Polygon, ContainsAnswersAsTheEdgeByEdgeDistanceTestDoes) {
+  const auto reference = [](const Polygon& polygon, const Vec2& point) {
+    const std::size_t n = polygon.size();
+    if (n < 3) return false;
+    bool inside = false;
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+      const Vec2& a = polygon[i];
+      const Vec2& b = polygon[j];
+      if (distanceToSegment(a, b, point) < 1e-12) return true;
+      if ((a.y() > point.y()) != (b.y() > point.y())) {
+        const double x = (b.x() - a.x()) * (point.y() - a.y()) / (b.y() - a.y()) + a.x();
+        if (point.x() < x) inside = !inside;
+      }
+    }
+    return inside;
+  };
+  Polygon ring;  // a scan-like 360-gon
+  for (int k = 0; k < 360; ++k) {
+    const double a = 2.0 * M_PI * k / 360.0;
+    ring.emplace_back((2.0 + std::sin(5.0 * a)) * std::cos(a), (2.0 + std::sin(5.0 * a)) * std::sin(a));
+  }
+  const std::vector<Polygon> polygons = {{{0, 0}, {6, 0}, {6, 1}, {1, 1}, {1, 5}, {0, 5}}, ring};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-4.0, 7.0), t(0.0, 1.0), tiny(-2e-12, 2e-12);
+  int on_boundary = 0;
+  for (const auto& polygon : polygons) {
+    for (int i = 0; i < 3000; ++i) {
+      Vec2 p{u(rng), u(rng)};
+      if (i % 3 == 1) {  // on an edge, or within a hair of it
+        const std::size_t e = rng() % polygon.size();
+        p = polygon[e] + t(rng) * (polygon[(e + 1) % polygon.size()] - polygon[e]) + Vec2(tiny(rng), tiny(rng));
+      } else if (i % 3 == 2) {
+        p = polygon[rng() % polygon.size()];
+      }
+      const bool expected = reference(polygon, p);
+      EXPECT_EQ(contains(polygon, p), expected) << p.transpose();
+      on_boundary += i % 3 != 0 && expected;
+    }
+  }
+  EXPECT_GT(on_boundary, 1000);
 }
