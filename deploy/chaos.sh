@@ -19,7 +19,7 @@
 #   --short   one kill per process, single_object, lockstep (what ctest runs)
 #   --reuse   take an undisturbed run already in OUT (of an earlier chaos.sh into the same folder)
 #   --jobs J  J disturbed runs at a time (default 1; each on a DDS domain of its own); a real-time
-#             rotation run takes about 8 minutes of wall time, so the full real-time half wants J > 1
+#             rotation run takes about 6-7 minutes of wall time, so the full real-time half wants J > 1
 # Prints, per mode and process: runs, accomplished, passed, the extra sim time against the
 # undisturbed run, and (real time) how long the robot moved on after its controller was killed.
 # Exit 0 when every run passed, 1 otherwise, 2 bad usage.
@@ -183,9 +183,12 @@ for mode in $modes; do
     steps=$(json_number "$dir/summary.json" steps)
     echo "chaos: $mode $scenario: undisturbed: ${base_time[$mode-$scenario]} s sim time, ${base_wall[$mode-$scenario]} s wall," \
          "$(wc -l <<<"${base_events[$mode-$scenario]}") gripper events"
-    # Kill times: seeded, uniform over 5%..90% of the undisturbed run (in sim steps).
+    # Kill times: seeded, over 5%..90% of the undisturbed run (in sim steps), the i-th uniform in
+    # the i-th of K equal parts of it, so K kills spread over the task's phases (independent draws
+    # put seed 1's real-time rotation kills at 321 and 323 s, both in the last carry). One kill
+    # (--short) is uniform over the whole span, as before.
     mapfile -t kill_steps < <(awk -v s="$seed" -v n="$kills" -v steps="$steps" -v salt="${#scenario}${#mode}" \
-      'BEGIN { srand(s * 1000 + salt); for (i = 0; i < n; i++) printf "%d\n", steps * (0.05 + 0.85 * rand()) }')
+      'BEGIN { srand(s * 1000 + salt); for (i = 0; i < n; i++) printf "%d\n", steps * (0.05 + 0.85 * (i + rand()) / n) }')
     dt=$(awk -v t="${base_time[$mode-$scenario]}" -v k="$steps" 'BEGIN { printf "%.6f", t / k }')
     runs=()
     for proc in $processes; do
