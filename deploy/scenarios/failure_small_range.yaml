@@ -16,12 +16,11 @@
 # executor.negative_information is false here: the paper's filter, for which not seeing the
 # object is no information (det Sigma stays the prior's 0.25; "cannot localize" after 3 plans,
 # 46 s of sim time, seed 1). With it true (the default elsewhere) each viewpoint that saw nothing
-# removes what it saw from the belief: after four of them (three waypoints and x*) 95 % of the
-# prior's mass is ruled out, the mean walks north-east away from the robot and back, and what is
-# left is a ring around the region seen, whose moment-matched Gaussian (det Sigma 2.3) is centred
-# on that region; the next plan returns to a viewpoint already counted, and the run still fails
-# (cannot localize after 6 plans, 65 s). The truth, 3.8 m to the north-west, never comes within
-# the 1.5 m range: one Gaussian cannot say "anywhere around here but here".
+# removes what it saw from the belief; once what is left is a ring around the regions seen (its
+# moment-matched mean in the ring's hole), the belief is centred on the most probable point left,
+# so each plan looks at another part of the ring (east, north-east, west, north of the mean). The
+# run still fails (cannot localize: still replanning after 11 plans, 110 s, seed 1): the truth,
+# 3.8 m to the north-west, never comes within the 1.5 m range of those viewpoints.
 name: failure_small_range
 description: >-
   Section VI-C: prior mean 3.81 m from the truth; with a 1.5 m sensing range the object is never

@@ -34,6 +34,24 @@ TEST(NegativeInformation, AMissedDiskAroundTheMeanPushesNothingButWidensTheBelie
   EXPECT_NEAR(u.seen_mass, 1.0 - std::exp(-0.5), 0.01);  // chi^2_2 mass inside 1 sigma
 }
 
+TEST(NegativeInformation, TheModeOfARingLiesOnTheRingWhereTheMeanLiesInTheHole) {
+  // A disk view around the mean leaves a ring; the view a little off-centre (towards -x) makes
+  // its most probable point the nearest part of the ring on the far side (+x), just outside the
+  // disk, while the moment-matched mean stays inside it.
+  const Eigen::Matrix2d S = Eigen::Matrix2d::Identity() * 0.25;
+  const Eigen::Vector2d c(-0.2, 0.0);
+  auto disk = [&](const Eigen::Vector2d& p) { return (p - c).norm() < 0.6; };
+  const auto u = missedDetectionUpdate({0.0, 0.0}, S, disk, 1.0, 121);
+  ASSERT_TRUE(u.changed);
+  EXPECT_TRUE(disk(u.mean)) << "the moment-matched mean is in the hole";
+  EXPECT_FALSE(disk(u.mode)) << "the mode is where the object can be";
+  EXPECT_GT(u.mode.x(), 0.3);
+  EXPECT_NEAR((u.mode - c).norm(), 0.6, 0.1);
+  // Nothing changed: the mode is the mean.
+  const auto none = missedDetectionUpdate({1.0, 2.0}, S, [](const Eigen::Vector2d& p) { return p.x() > 100.0; });
+  EXPECT_EQ(none.mode, Eigen::Vector2d(1.0, 2.0));
+}
+
 TEST(NegativeInformation, AnUnreliableDetectorRemovesLessAndNothingSeenChangesNothing) {
   const Eigen::Matrix2d S = Eigen::Matrix2d::Identity();
   auto east = [](const Eigen::Vector2d& p) { return p.x() > 0.0; };

@@ -115,6 +115,29 @@ TEST(BeliefTracker, AMissOfAViewThatHeldAllOfTheBeliefWidensItAndTheSwitchTurnsI
   EXPECT_FALSE(t.missed({{3.0, 5.0}, 0.0}, 1, discView({3.0, 5.0}, 3.0)).applied);
 }
 
+TEST(BeliefTracker, ViewsOverTheMiddleOfTheBeliefLeaveItCentredWhereNoViewLooked) {
+  // Four viewpoints on the way in towards the prior mean (2, 7), each seeing 1.5 m around it,
+  // see nothing: what is left is a ring around what they saw. Its moment-matched mean lies in
+  // the ring's hole, where a plan would look again and a request from there repeat itself; the
+  // belief is centred on the most probable point left instead, outside every view.
+  const auto k = rimp::test::world();
+  BeliefTracker t(k, 1e-6);
+  FreeSpace space;
+  space.boundary = k.workspace.boundary;
+  const std::vector<Vec2> views = {{0.9, 5.9}, {1.3, 6.3}, {1.66, 6.66}, {2.2, 7.19}};
+  MissResult last;
+  for (const auto& v : views) {
+    const MissResult r = t.missed({v, M_PI / 4}, 1, discView(v, 1.5), space);
+    if (r.applied) last = r;
+  }
+  ASSERT_TRUE(last.applied) << last.why;
+  for (const auto& v : views)
+    EXPECT_GT((t.belief(1)->mean - v).norm(), 1.5) << "the mean lies in the view from " << v.transpose();
+  EXPECT_TRUE(last.at_mode);
+  EXPECT_FALSE(t.belief(1)->localized);
+  EXPECT_GT(t.belief(1)->covariance.determinant(), k.thresholds.eps) << "the search goes on around it";
+}
+
 struct MapFixture : ::testing::Test {
   rimp::scenario::Knowledge k = rimp::test::world();
   ExecutorParams params;

@@ -25,6 +25,8 @@ MissUpdate weightedMissUpdate(const Eigen::Vector2d& mean, const Eigen::Matrix2d
   MissUpdate out;
   out.mean = mean;
   out.covariance = covariance;
+  out.mode = mean;
+  double mode_weight = -1.0;
   // p = mean + L z, z at the centres of an even square grid of cells over [-4.5, 4.5]^2 (the
   // midpoint rule; no centre lies on the axes through the mean), weighted by the standard normal.
   const double extent = 4.5;
@@ -41,11 +43,18 @@ MissUpdate weightedMissUpdate(const Eigen::Vector2d& mean, const Eigen::Matrix2d
       const double miss = kept_at(p);
       total += w;
       kept += w * miss;
+      if (w * miss > mode_weight) {
+        mode_weight = w * miss;
+        out.mode = p;
+      }
       m1 += w * miss * p;
       m2 += w * miss * p * p.transpose();
     }
   out.seen_mass = 1.0 - kept / total;
-  if (out.seen_mass < 1e-6 || out.seen_mass > max_mass) return out;
+  if (out.seen_mass < 1e-6 || out.seen_mass > max_mass) {
+    out.mode = mean;
+    return out;
+  }
   const Eigen::Vector2d mu = m1 / kept;
   Eigen::Matrix2d cov = m2 / kept - mu * mu.transpose();
   cov = 0.5 * (cov + cov.transpose());

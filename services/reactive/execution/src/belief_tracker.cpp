@@ -205,7 +205,18 @@ MissResult BeliefTracker::missed(const geometry::Pose2& viewpoint, int object, s
   // Only a reading localizes: a sliver of the prior left outside the view is not a located object.
   const double det = cov.determinant();
   if (det <= eps_) cov *= std::sqrt(eps_ * (1.0 + 1e-6) / std::max(det, 1e-300));
-  b->mean = space.nearestFree(truncated ? u.mean : h.mean, b->radius);
+  // The moment-matched mean of what is left can lie where a view saw nothing (views over the
+  // middle of the belief leave a ring around them, whose mean is its hole): a plan around that
+  // mean looks there again, and a request from x* repeats itself (an object drawn two sigma
+  // from its prior mean, a short range). The belief is then centred
+  // on the most probable point left, where the next plan looks; its covariance stays the
+  // moment-matched one, so the planner still searches around it.
+  Vec2 centre = truncated ? u.mean : h.mean;
+  if (truncated && kept(centre) < 1.0) {
+    centre = u.mode;
+    r.at_mode = true;
+  }
+  b->mean = space.nearestFree(centre, b->radius);
   b->covariance = cov;
   b->localized = false;
   r.applied = true;

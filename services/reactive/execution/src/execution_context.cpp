@@ -224,7 +224,9 @@ MissResult ExecutionContext::lookedAndMissed(const StepInput& in, int object) {
     spdlog::info("reactive: negative information: object {} not seen from {} (psi {:.2f}), where the view held {:.3f} "
                  "of its belief{}: mean {} -> {}, det Sigma {:.4g} -> {:.4g}",
                  object, geometry::toString(in.pose.position), in.pose.psi, r.seen_mass,
-                 r.widenings ? " after " + std::to_string(r.widenings) + " widening(s)" : std::string(),
+                 (r.widenings ? " after " + std::to_string(r.widenings) + " widening(s)" : std::string()) +
+                     (r.at_mode ? " (its moment-matched mean was in view: centred on the most probable point left)"
+                                : std::string()),
                  geometry::toString(r.mean_before), geometry::toString(r.mean_after), r.det_before, r.det_after);
   } else {
     spdlog::debug("reactive: negative information: object {} not seen from {}: belief kept ({})", object,

@@ -17,6 +17,10 @@ namespace rimp::estimation {
 struct MissUpdate {
   Eigen::Vector2d mean{0.0, 0.0};
   Eigen::Matrix2d covariance{Eigen::Matrix2d::Identity()};
+  /// The most probable point left (the grid point where prior x kept is highest; the prior mean
+  /// when nothing changed). A miss that sees the middle of the prior leaves a ring whose
+  /// moment-matched mean lies in the region just seen; the mode lies where the object can be.
+  Eigen::Vector2d mode{0.0, 0.0};
   double seen_mass{0.0};  ///< prior probability that the object lay in V (what the miss removes)
   bool changed{false};    ///< false when V holds (almost) none of the prior's mass, or all of it
 };

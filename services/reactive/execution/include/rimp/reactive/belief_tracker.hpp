@@ -56,6 +56,7 @@ struct MissResult {
   std::string why;         ///< why it was not applied (empty when it was)
   double seen_mass{0.0};   ///< belief mass the view held (after widening), times p_d
   int widenings{0};
+  bool at_mode{false};     ///< the moment-matched mean lay where a view saw nothing: centred on the mode
   Vec2 mean_before{0.0, 0.0}, mean_after{0.0, 0.0};
   double det_before{0.0}, det_after{0.0};
 };
@@ -76,7 +77,10 @@ class BeliefTracker {
   /// that the object becomes localized: only a reading localizes an object.
   /// `space`: where an object can be at all (the workspace less the familiar polygons); what lies
   /// outside it is removed with the miss, and a moment-matched mean that falls outside it (mass
-  /// left on both sides of a wall) is moved to the nearest point where the object fits.
+  /// left on both sides of a wall) is moved to the nearest point where the object fits. A
+  /// moment-matched mean that a counted view saw, or that lies outside `space` (a ring left
+  /// around the views: its mean is in the hole), is replaced by the most probable point left
+  /// (MissUpdate::mode; MissResult::at_mode), so the next plan looks where the object can be.
   /// All misses since the object's last reading are applied together to the belief of then
   /// (`visible` is kept for that: it must own what it needs).
   MissResult missed(const geometry::Pose2& viewpoint, int object, std::function<bool(const Vec2&)> visible,
