@@ -60,6 +60,46 @@ TEST(GraspBehaviour, WithoutInformativePlanningDrivesToAGraspPointAtThePriorMean
   EXPECT_GT(out.v, 0.0) << "moving towards the object";
 }
 
+// Runs a grasp with the robot never moving (something the scan does not show holds it) until
+// it ends; returns its result.
+BehaviourResult graspThatNeverMoves(Parts& p, GraspBehaviour& g, const Pose2& pose) {
+  for (double t = 0.0; t < 300.0; t += 0.1) {
+    StepOutput out;
+    BehaviourState s = g.tick(p.ctx, p.input(pose, 0, t), out);
+    for (int k = 0; k < 8 && s == BehaviourState::Again; ++k) s = g.tick(p.ctx, p.input(pose, 0, t), out);
+    if (s == BehaviourState::Failed || s == BehaviourState::Succeeded) return g.result();
+  }
+  return {FailureReason::None, "still running"};
+}
+
+// A blocked action is retried by the symbolic controller (or Fix mode grasps the same blocker
+// again): the new grasp drove to the same nearest grasp points and failed the same way, over
+// and over until the time limit. The points whose approach failed stay excluded for the object
+// while it stands where they failed.
+TEST(GraspBehaviour, ARetriedGraspDoesNotDriveToTheGraspPointsWhoseApproachFailedBefore) {
+  ExecutorParams params;
+  params.informative = false;  // straight to the approach
+  Parts p(rimp::test::world(), params);
+  const Pose2 pose{{2.0, 5.5}, M_PI / 2};
+  GraspBehaviour first(1);
+  const BehaviourResult a = graspThatNeverMoves(p, first, pose);
+  ASSERT_EQ(a.reason, FailureReason::Unreachable) << a.message;
+  GraspBehaviour again(1);
+  const BehaviourResult b = graspThatNeverMoves(p, again, pose);
+  ASSERT_EQ(b.reason, FailureReason::Unreachable) << b.message;
+  EXPECT_NE(a.message, b.message) << "the retry failed at the same grasp point";
+  const auto failed = p.ctx.failedApproaches(1);
+  ASSERT_EQ(failed.size(), 2u * (params.max_grip_retries + 1));
+  const std::size_t n = failed.size() / 2;
+  for (std::size_t i = n; i < failed.size(); ++i)
+    for (std::size_t j = 0; j < n; ++j)
+      EXPECT_GT((failed[i] - failed[j]).norm(), params.failed_approach_radius) << i << " vs " << j;
+  // Once the object is elsewhere, they lapse.
+  p.tracker.update(pose, 1, {});
+  p.tracker.update({{6.0, 8.0}, 0.0}, 0, {});
+  EXPECT_TRUE(p.ctx.failedApproaches(1).empty());
+}
+
 TEST(GraspBehaviour, FailsWhileHoldingAnotherObjectAndSucceedsOnceHeld) {
   Parts p(rimp::test::world());
   GraspBehaviour g(1);

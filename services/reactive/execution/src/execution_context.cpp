@@ -235,6 +235,22 @@ MissResult ExecutionContext::lookedAndMissed(const StepInput& in, int object) {
   return r;
 }
 
+void ExecutionContext::recordFailedApproach(int object, const Vec2& point) {
+  const ObjectBeliefState* b = belief(object);
+  if (b == nullptr) return;
+  failed_approaches_.push_back({object, point, b->mean});
+}
+
+std::vector<Vec2> ExecutionContext::failedApproaches(int object) const {
+  std::vector<Vec2> points;
+  const ObjectBeliefState* b = belief(object);
+  if (b == nullptr) return points;
+  for (const auto& f : failed_approaches_)
+    if (f.object == object && (f.object_mean - b->mean).norm() <= params.failed_approach_radius)
+      points.push_back(f.point);
+  return points;
+}
+
 std::uint64_t ExecutionContext::gripper(StepOutput& out, bool grasp, int object) {
   GripperRequestOut g{next_gripper_id_++, grasp, object};
   out.gripper = g;

@@ -336,7 +336,9 @@ BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& 
     if (std::isfinite(approach_for_mean_.x()) && (grasp_at - approach_for_mean_).norm() <= P.approach_reselect_shift)
       spdlog::info("reactive: the grasp point {} of object {} no longer fits (sensed since it was chosen): choosing again",
                    geometry::toString(approach_), object_);
-    const auto point = graspPoint(ctx, object_, grasp_at, in.pose.position, failed_approaches_);
+    std::vector<Vec2> failed = failed_approaches_;
+    for (const auto& f : ctx.failedApproaches(object_)) failed.push_back(f);  // of earlier actions
+    const auto point = graspPoint(ctx, object_, grasp_at, in.pose.position, failed);
     if (!point) return fail(FailureReason::Unreachable, "no free grasp point around object " + std::to_string(object_));
     approach_ = *point;
     approach_for_mean_ = grasp_at;
@@ -376,6 +378,7 @@ BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& 
     recovery_.startIfPressed(ctx, in);
     guide_->reset();
     failed_approaches_.push_back(approach_);
+    ctx.recordFailedApproach(object_, approach_);
     spdlog::info("reactive: no progress towards the grasp point {} of object {}", geometry::toString(approach_),
                  object_);
     if (++grip_retries_ > P.max_grip_retries)

@@ -46,6 +46,15 @@ class ExecutionContext {
   };
   std::vector<Avoid> avoid;
 
+  /// Grasp points whose approach failed (no progress), per object, with where the object was
+  /// then. Kept across actions, unlike `avoid`: a blocked release that the symbolic controller
+  /// retries runs Fix mode's grasp of the same blocker again, which drove to the same points
+  /// (the nearest ones that fit) and failed the same way until the time limit. A grasp excludes
+  /// them as it excludes its own failed points; they lapse once the object has moved by more
+  /// than params.failed_approach_radius (it is not where they failed).
+  void recordFailedApproach(int object, const Vec2& point);
+  std::vector<Vec2> failedApproaches(int object) const;
+
   const std::vector<ObjectBeliefState>& beliefs() const { return tracker.beliefs(); }
   const ObjectBeliefState* belief(int id) const { return tracker.belief(id); }
   double robotRadius() const { return knowledge.robot.radius; }
@@ -105,6 +114,12 @@ class ExecutionContext {
 
  private:
   plan::PlanRequest buildRequest(const StepInput& in, int object) const;
+  struct FailedApproach {
+    int object;
+    Vec2 point;
+    Vec2 object_mean;
+  };
+  std::vector<FailedApproach> failed_approaches_;
   std::optional<plan::PlanRequest> last_request_;
   std::uint64_t last_request_id_{0};
   std::uint64_t next_request_id_{1};
