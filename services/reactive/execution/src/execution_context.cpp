@@ -228,13 +228,31 @@ MissResult ExecutionContext::lookedAndMissed(const StepInput& in, int object) {
     spdlog::info("reactive: negative information: object {} not seen from {} (psi {:.2f}), where the view held {:.3f} "
                  "of its belief{}: mean {} -> {}, det Sigma {:.4g} -> {:.4g}",
                  object, geometry::toString(in.pose.position), in.pose.psi, r.seen_mass,
-                 r.widenings ? " after " + std::to_string(r.widenings) + " widening(s)" : std::string(),
+                 (r.widenings ? " after " + std::to_string(r.widenings) + " widening(s)" : std::string()) +
+                     (r.at_mode ? " (its moment-matched mean was in view: centred on the most probable point left)"
+                                : std::string()),
                  geometry::toString(r.mean_before), geometry::toString(r.mean_after), r.det_before, r.det_after);
   } else {
     spdlog::debug("reactive: negative information: object {} not seen from {}: belief kept ({})", object,
                   geometry::toString(in.pose.position), r.why);
   }
   return r;
+}
+
+void ExecutionContext::recordFailedApproach(int object, const Vec2& point) {
+  const ObjectBeliefState* b = belief(object);
+  if (b == nullptr) return;
+  failed_approaches_.push_back({object, point, b->mean});
+}
+
+std::vector<Vec2> ExecutionContext::failedApproaches(int object) const {
+  std::vector<Vec2> points;
+  const ObjectBeliefState* b = belief(object);
+  if (b == nullptr) return points;
+  for (const auto& f : failed_approaches_)
+    if (f.object == object && (f.object_mean - b->mean).norm() <= params.failed_approach_radius)
+      points.push_back(f.point);
+  return points;
 }
 
 std::uint64_t ExecutionContext::gripper(StepOutput& out, bool grasp, int object) {
