@@ -164,6 +164,85 @@ TEST(ReactiveController, TurnDriveTurnsInPlaceTowardsTheTargetWithinTheRateLimit
   EXPECT_LT(object_clearance(pose), 0.05);
 }
 
+// Issue 10 (generated rooms-hard worlds): a pillar 5 cm from a wall, the robot 0.2 m clear of
+// both. The pillar's returns inside the wall's collar are mapped through h, and one landed 0.24 m
+// from the model robot: the model-space local free space was empty and the law stopped for good
+// although nothing touched the robot. Mapped returns never read closer than the physical
+// clearance allows (floor_model_returns).
+TEST(ReactiveController, AReturnMappedThroughACollarDoesNotStopABodyThatIsPhysicallyClear) {
+  const Polygon south{{3.227, 0.0}, {3.427, 0.0}, {3.427, 6.404}, {3.227, 6.404}};
+  const Polygon north{{3.227, 7.211}, {3.427, 7.211}, {3.427, 10.0}, {3.227, 10.0}};
+  const Polygon south2{{6.391, 0.0}, {6.591, 0.0}, {6.591, 1.825}, {6.391, 1.825}};
+  const Polygon north2{{6.391, 2.655}, {6.591, 2.655}, {6.591, 10.0}, {6.391, 10.0}};
+  const std::vector<Polygon> walls{south, north, south2, north2};
+  const Disk pillar{Vec2(2.596, 6.121), 0.577};
+  KinematicWorld w{kWorkspace, walls, {pillar}};
+  const geometry::Pose2 pose{{2.719, 5.097}, 1.93};
+  ASSERT_GT(w.clearance(pose.position), 0.25 + 0.19);  // physically clear by almost 0.2 m
+  // The rays of a 270 deg scanner of 101 rays, and the executor's rays cast over the unseen
+  // quarter at the same spacing (SensedMap::completeScan).
+  std::vector<double> angles;
+  const double fov = 1.5 * M_PI, step = fov / 100.0;
+  for (int k = 0; k <= 100; ++k) angles.push_back(-0.5 * fov + k * step);
+  const int added = static_cast<int>(std::ceil((2.0 * M_PI - fov) / step)) - 1;
+  for (int k = 1; k <= added; ++k) angles.push_back(0.5 * fov + k * (2.0 * M_PI - fov) / (added + 1));
+  Observation o;
+  o.pose = pose;
+  o.target = Vec2(2.471, 5.088);
+  o.scan = w.scan(pose, angles, 3.0);
+  ReactiveParams floored;
+  ReactiveParams unfloored;
+  unfloored.floor_model_returns = false;
+  ReactiveController with(kWorkspace, 0.25, floored), without(kWorkspace, 0.25, unfloored);
+  with.setFamiliarPolygons(walls);
+  without.setFamiliarPolygons(walls);
+  // Poses around the pillar and the wall, physically clear by 5 cm or more: without the floor
+  // some of them stop the law (the distortion this guards against), with it none does.
+  int stopped_without = 0, stopped_with = 0;
+  for (double px = 2.0; px <= 2.95; px += 0.05)
+    for (double py = 4.8; py <= 5.6; py += 0.05) {
+      if (w.clearance(Vec2(px, py)) < 0.25 + 0.05) continue;
+      for (double psi = -3.0; psi < 3.2; psi += 0.5) {
+        o.pose = {{px, py}, psi};
+        o.scan = w.scan(o.pose, angles, 3.0);
+        if (without.step(o).status == CommandStatus::kBlocked) ++stopped_without;
+        if (with.step(o).status == CommandStatus::kBlocked) ++stopped_with;
+      }
+    }
+  EXPECT_GT(stopped_without, 0);
+  EXPECT_EQ(stopped_with, 0);
+  // A body that really penetrates an unknown obstacle still stops.
+  KinematicWorld touching{kWorkspace, walls, {{Vec2(2.5, 2.0), 0.3}}};
+  EXPECT_EQ(with.step(observe(touching, {{2.5, 2.52}, 0.0}, Vec2(2.0, 4.0), 134)).status, CommandStatus::kBlocked);
+}
+
+// Issue 10 (generated rooms-hard): the carried object was pushed into a doorway jamb's corner that
+// lay between two rays. The filter keeps both disks clear of the familiar polygons by their exact
+// geometry, whatever the scan shows of them.
+TEST(ReactiveControllerSafety, TheFilterKeepsTheCarriedObjectOffAFamiliarPolygonTheScanDoesNotShow) {
+  const Polygon wall{{5.0, 0.0}, {5.2, 0.0}, {5.2, 5.0}, {5.0, 5.0}};
+  const double rho = 0.28;
+  ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
+  c.setFamiliarPolygons({wall}, {rho});
+  Observation o;
+  // The object's centre 1.5 cm beyond its radius from the wall's face, the robot behind it
+  // facing the wall; the scan shows nothing of the wall at all.
+  o.pose = {{5.2 + rho + 0.015 + 0.25 + rho, 4.0}, M_PI};
+  o.carried_radius = rho;
+  o.target = Vec2(2.0, 4.0);
+  o.scan.angles = testing::fullTurnAngles(134);
+  o.scan.ranges.assign(o.scan.angles.size(), 3.0);
+  o.scan.range_max = 3.0;
+  const double towards = c.safetyScale(o, 0.3, 0.0);
+  EXPECT_LT(towards, 0.5);  // 0.1 s at 0.3 m/s would leave less than safety_margin
+  EXPECT_EQ(c.safetyScale(o, -0.3, 0.0), 1.0);  // away from it: free
+  ReactiveParams scan_only;
+  scan_only.safety_familiar = false;
+  ReactiveController blind(kWorkspace, 0.25, scan_only);
+  blind.setFamiliarPolygons({wall}, {rho});
+  EXPECT_EQ(blind.safetyScale(o, 0.3, 0.0), 1.0);  // the scan alone sees nothing in the way
+}
+
 TEST(ReactiveController, InsideAFamiliarPolygonItStops) {
   ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
   c.setFamiliarPolygons({kL});

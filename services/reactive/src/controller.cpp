@@ -97,6 +97,21 @@ void addModelObstacles(Scan& virt, const DiffeoMap& map, const Vec2& y, double h
   }
 }
 
+// ReactiveParams::floor_model_returns: no rebased return closer than `floor`.
+void floorReturns(Scan& virt, double floor) {
+  for (double& v : virt.ranges) v = std::max(v, floor);
+}
+
+// Diagnostics: the nearest return of the scan a local free space is built from.
+void noteNearest(Command& cmd, const Scan& virt) {
+  cmd.nearest_return = virt.range_max;
+  for (std::size_t k = 0; k < virt.ranges.size(); ++k)
+    if (virt.ranges[k] < cmd.nearest_return) {
+      cmd.nearest_return = virt.ranges[k];
+      cmd.nearest_bearing = virt.angles[k];
+    }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -368,6 +383,29 @@ double ReactiveController::safetyScale(const Observation& o, double v, double om
     lf_object = LocalFreeSpace::fromScan(geometry::Pose2{object_centre, psi}, at_object, rho + margin, contact);
     if (lf_object->empty()) return 0.0;
   }
+  // (reconstruction) The familiar polygons and the boundary are known exactly: the filter keeps
+  // both disks clear of them by their own geometry too, not only at the returns. A scan samples
+  // a doorway jamb's corner only between two rays (about 4 cm apart at 0.8 m), and the carried
+  // object was pushed into one it never had a return from (issue 10, generated rooms-hard).
+  // Where a disk starts closer than its radius + margin, its clearance may only grow.
+  std::vector<const Polygon*> known;
+  if (params_.safety_familiar) {
+    const auto set = std::atomic_load(&maps_);
+    const double reach = offset + rho + margin + (std::abs(v) + std::abs(omega) * offset) * params_.safety_horizon;
+    if (set)
+      for (const auto& poly : set->familiar)
+        if (geometry::signedDistance(poly, x) <= reach) known.push_back(&poly);
+  }
+  auto knownClearance = [&](const Vec2& p) {
+    double c = -geometry::signedDistance(workspace_, p);
+    for (const Polygon* poly : known) c = std::min(c, geometry::signedDistance(*poly, p));
+    return c;
+  };
+  const double robot_start = params_.safety_familiar ? knownClearance(x) : 0.0;
+  const double object_start = params_.safety_familiar && carrying ? knownClearance(object_centre) : 0.0;
+  auto keepsClear = [&](double start, double now, double need) {
+    return now >= std::min(start, need) - 1e-9;
+  };
   const double horizon = params_.safety_horizon;
   const int samples = params_.safety_samples;
   auto safe = [&](double s) {
@@ -384,9 +422,11 @@ double ReactiveController::safetyScale(const Observation& o, double v, double om
         x_t = x + (vs / ws) * Vec2(std::sin(psi_t) - std::sin(psi), std::cos(psi) - std::cos(psi_t));
       }
       if ((x_t - x).norm() > 1e-12 && !geometry::contains(lf_robot.polygon(), x_t)) return false;
+      if (params_.safety_familiar && !keepsClear(robot_start, knownClearance(x_t), radius_ + margin)) return false;
       if (lf_object) {
         const Vec2 c_t = x_t + offset * unit(psi_t);
         if ((c_t - object_centre).norm() > 1e-12 && !geometry::contains(lf_object->polygon(), c_t)) return false;
+        if (params_.safety_familiar && !keepsClear(object_start, knownClearance(c_t), rho + margin)) return false;
       }
     }
     return true;
@@ -435,6 +475,7 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
   std::vector<Vec2> hits(n, Vec2(std::nan(""), std::nan("")));
   std::vector<double> gaps(n);
   const double dtheta = (scan.angles.back() - scan.angles.front()) / static_cast<double>(n - 1);
+  double physical_nearest = rmax;  // of the unknown returns, from x
   for (std::size_t j = 0; j < n; ++j) {
     const double rj = scan.ranges[j];
     ranges[j] = (std::isnan(rj) || rj < scan.range_cutoff) ? rmax : std::min(rj, rmax);
@@ -447,6 +488,7 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
     }
     hits[j] = p;
     gaps[j] = std::max(params_.rebase_gap, 2.5 * ranges[j] * dtheta);
+    physical_nearest = std::min(physical_nearest, ranges[j]);
   }
   // Unknown returns inside a collar move with h (reconstruction; h is the identity elsewhere).
   bool hits_moved = false;
@@ -485,12 +527,14 @@ Command ReactiveController::stepUnicycle(const Observation& o, const DiffeoMap& 
   virt.ranges = identity_here
                     ? ranges
                     : rebaseReturns(hits, gaps, y, phi, virt.angles, rmax, full_turn);
+  if (params_.floor_model_returns) floorReturns(virt, std::min(radius_, physical_nearest));
   addModelObstacles(virt, map, y, phi, params_.model_disks_are_dilated ? radius_ : 0.0);
 
   // 5. LF in model space, goals, model commands.
   LocalFreeSpaceOptions lf_options;
   lf_options.contact_tolerance = params_.contact_tolerance;
   const auto lf = LocalFreeSpace::fromScan(geometry::Pose2{y, phi}, virt, radius_, lf_options);
+  noteNearest(cmd, virt);
   if (lf.empty()) {
     cmd.status = CommandStatus::kBlocked;
     return cmd;
@@ -550,6 +594,7 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
   // Mask rays that see the carried object or a dilated familiar polygon.
   std::vector<Vec2> hits(n, Vec2(std::nan(""), std::nan("")));
   std::vector<double> gaps(n, params_.rebase_gap);
+  double physical_nearest = rmax;  // of the unknown returns, from x_c
   for (std::size_t j = 0; j < n; ++j) {
     const double rj = scan.ranges[j];
     if (std::isnan(rj) || rj < scan.range_cutoff || rj >= rmax) continue;
@@ -560,6 +605,7 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
     }
     hits[j] = params_.map_unknown_returns ? map.map(p) : p;  // see stepUnicycle
     gaps[j] = std::max(params_.rebase_gap, 2.5 * rj * dtheta);
+    physical_nearest = std::min(physical_nearest, (p - xc).norm());
   }
   const auto ev = map.evaluate(xc, 1);
   cmd.det_Dh = ev.Dh.determinant();
@@ -579,6 +625,7 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
   virt.range_max = rmax;
   virt.range_cutoff = 0.0;
   virt.ranges = rebaseReturns(hits, gaps, y, psi, virt.angles, rmax, full_turn);
+  if (params_.floor_model_returns) floorReturns(virt, std::min(body, physical_nearest));
   addModelObstacles(virt, map, y, psi, params_.model_disks_are_dilated ? body : 0.0);
   if (body >= rmax) {
     throw std::invalid_argument("ReactiveController::step: body radius r + rho exceeds the scan range");
@@ -586,6 +633,7 @@ Command ReactiveController::stepCarrying(const Observation& o, const DiffeoMap& 
   LocalFreeSpaceOptions lf_options;
   lf_options.contact_tolerance = params_.contact_tolerance;
   const auto lf = LocalFreeSpace::fromScan(geometry::Pose2{y, psi}, virt, body, lf_options);
+  noteNearest(cmd, virt);
   if (lf.empty()) {
     cmd.status = CommandStatus::kBlocked;
     return cmd;

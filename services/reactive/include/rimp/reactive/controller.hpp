@@ -8,6 +8,7 @@
 #include "rimp/reactive/local_free_space.hpp"
 #include "rimp/scenario/scenario.hpp"
 
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -34,6 +35,16 @@ struct ReactiveParams {
   /// from every collar) this changes nothing; where an unknown obstacle sits inside a collar,
   /// rebasing its returns unchanged would place it wrongly relative to h(x).
   bool map_unknown_returns{true};
+  /// (reconstruction) A mapped return never reads closer to the model body than the body's
+  /// physical clearance allows: every range of the rebased unknown returns is raised to at least
+  /// min(body radius, the nearest physical unknown return). Near a collar h stretches and
+  /// squeezes (det Dh up to ~10 beside a doorway jamb), so a return the body physically clears,
+  /// or touches within contact_tolerance (an object just released), can land inside the model
+  /// disk; the local free space was then empty and the law stopped for good although nothing
+  /// touched the robot (issue 10: "cannot reach the grasp point" beside jambs and walls). Where
+  /// the body really penetrates something the floor is below contact and the law still stops;
+  /// where h is the identity nothing changes. The safety filter keeps guarding the physical body.
+  bool floor_model_returns{true};
   /// (reconstruction) Safety filter: the command (v, omega) is multiplied by the largest
   /// s in [0, 1] for which the actual body (robot disk r at x; when carrying, also the object
   /// disk rho at x + (r + rho) e_psi) stays, over safety_horizon, inside the physical-space
@@ -41,6 +52,11 @@ struct ReactiveParams {
   /// A positive scalar on the whole field keeps its direction; s = 1 whenever the provable
   /// law already keeps the body in the sensed free space.
   bool safety_filter{true};
+  /// (reconstruction) The safety filter also keeps the robot disk and the carried object's disk
+  /// clear of the familiar polygons and the workspace boundary by their exact geometry (by
+  /// safety_margin; a disk already closer may only get farther), not only at the scan's returns,
+  /// which sample a doorway jamb's corner only between two rays.
+  bool safety_familiar{true};
   /// (reconstruction) Carrying, the robot and the object form a capsule of half-width
   /// max(r, rho) and length 2 (r + rho); the enclosing disk r + rho of reactive.md §4 is too
   /// wide for gaps the capsule passes lengthwise (single_object.yaml: 0.93 m on either side of
@@ -125,6 +141,11 @@ struct Command {
   /// The safety filter's scalar s in [0, 1] applied to (v, omega) (1 when it did not act).
   double safety_scale{1.0};
   bool safety_turn_only{false};  ///< the filter kept only the law's turn (v = 0)
+  /// The nearest return of the scan the law's local free space was built from (model space,
+  /// from h(x) or h(x_c); range_max when none), and its bearing from the heading: what stopped
+  /// the law when the status is kBlocked (a return closer than the body radius).
+  double nearest_return{std::numeric_limits<double>::infinity()};
+  double nearest_bearing{0.0};
 };
 
 class ReactiveController {
