@@ -56,6 +56,11 @@ const std::vector<ExecutorParameter>& executorParameters() {
               "new routes or legs to the same goal that restart the stall check, between two gains on the best "
               "remaining distance",
               &S::progress_reroutes, 0),
+      real("law_stop_time", "s",
+           "the control law stopped (empty local free space, or inside a familiar polygon) this long without a "
+           "break is a stall (0: at once); a stop of a step or two (a return at the contact tolerance, a sensed "
+           "point the next scan carves) is not",
+           &S::law_stop_time, 0.0, false),
       real("sensed_cell", "m", "grid of sensed unknown-obstacle points", &S::sensed_cell),
       real("sensed_point_radius", "m", "half-width a sensed return is widened by on the planning map",
            &S::sensed_point_radius),

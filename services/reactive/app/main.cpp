@@ -23,6 +23,7 @@
 #include "rimp/reactive/reconcile.hpp"
 #include "rimp/scenario/scenario.hpp"
 
+#include <spdlog/cfg/env.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -584,6 +585,9 @@ int main(int argc, char** argv) {
         ->option_text("FILE");
     if (const int rc = rimp::app::parse(app, argc, argv); rc >= 0) return rc;
   }
+  // SPDLOG_LEVEL=debug (or trace) in the environment shows the executor's debug lines: every
+  // stop of the control law with its status, every guide path (run.sh and batch pass it on).
+  spdlog::cfg::load_env_levels();
   rimp::scenario::Knowledge knowledge;
   try {
     knowledge = rimp::scenario::loadKnowledge(scenario_file);  // no truth: the controller never sees it

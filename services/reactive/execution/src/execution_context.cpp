@@ -2,6 +2,7 @@
 
 #include "rimp/plan/sensor_model.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -116,12 +117,25 @@ bool ExecutionContext::drive(const StepInput& in, StepOutput& out, const Vec2& t
                 in.time, geometry::toString(in.pose.position), in.pose.psi, geometry::toString(target), c.v,
                 c.omega, static_cast<int>(c.status), c.safety_scale, c.safety_turn_only ? " (turn only)" : "",
                 geometry::toString(c.model_position), geometry::toString(c.model_target), c.det_Dh, c.masked_rays);
-  if (c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle) {
-    spdlog::debug("reactive: control law stopped ({}) at {} towards {}",
-                  c.status == CommandStatus::kBlocked ? "empty local free space" : "inside a familiar obstacle",
-                  geometry::toString(in.pose.position), geometry::toString(target));
+  const bool law_stop = c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle;
+  const bool first_step = law_stop && !progress.lawIsStopped();
+  const bool stopped_long = progress.lawStopped(law_stop, in.time);
+  if (first_step || stopped_long) {
+    // What stopped the law, in its own terms: the nearest return of the scan its local free space
+    // was built from (model space) against the body radius, and how far h distorts here.
+    const auto level = stopped_long ? spdlog::level::info : spdlog::level::debug;
+    spdlog::log(level,
+                "reactive: control law stopped{} ({}) at {} psi {:.2f} towards {}: nearest return {:.3f} m at "
+                "bearing {:.2f} (body radius {:.3f} m), det Dh {:.3f}, model position {}",
+                stopped_long ? fmt::format(" for {:.2f} s (law_stop_time {:.2f} s)", progress.stoppedFor(in.time),
+                                           params.law_stop_time)
+                             : std::string(),
+                c.status == CommandStatus::kBlocked ? "empty local free space" : "inside a familiar obstacle",
+                geometry::toString(in.pose.position), in.pose.psi, geometry::toString(target), c.nearest_return,
+                c.nearest_bearing, carried_radius ? controller.carriedBodyRadius(*carried_radius) : robotRadius(),
+                c.det_Dh, geometry::toString(c.model_position));
   }
-  return c.status == CommandStatus::kBlocked || c.status == CommandStatus::kInsideObstacle || no_progress;
+  return stopped_long || no_progress;
 }
 
 plan::PlanRequest ExecutionContext::buildRequest(const StepInput& in, int object) const {

@@ -84,12 +84,17 @@ GuideAnswer GridGuide::next(const GuideRequest& q) {
         break;
       }
     }
+    // The straight way needs the body's own clearance at least: a narrow path's lethal
+    // clearance lies below the law's radius (half a cell less, so that no gap is lost to where
+    // the grid falls), and a chord with that clearance passes a pillar beside a doorway closer
+    // than the body fits; the law pressed the robot against it there and stayed (issue 10).
+    const double sight = std::max(path_radius_, q.law_radius);
     const std::size_t next = std::min(nearest + 1, path_.size() - 1);
     std::optional<std::size_t> seen, near_usable;
     for (std::size_t k = last; k > next; --k) {
       if (!usable(path_[k])) continue;
       near_usable = k;
-      if (!seen && reach_(q.body, path_[k], path_radius_, q.ignore_object)) seen = k;
+      if (!seen && reach_(q.body, path_[k], sight, q.ignore_object)) seen = k;
     }
     // None in sight: the next path point, or the nearest usable one after it (never a target
     // inside the law's dilated polygons where a usable one exists: the law stops dead on it).

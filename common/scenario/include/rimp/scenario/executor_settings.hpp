@@ -28,6 +28,7 @@ struct ExecutorSettings {
   // Stall (progress checker).
   double stall_progress{0.05};         ///< less progress than this over controller.stall_time is a stall [m]
   int progress_reroutes{4};            ///< new routes or legs to the same goal that restart the stall check, between two gains on the best remaining distance
+  double law_stop_time{1.0};           ///< the control law stopped (empty local free space, inside a familiar polygon) this long without a break is a stall [s]
   // Sensed map.
   double sensed_cell{0.1};             ///< grid of sensed unknown-obstacle points [m]
   double sensed_point_radius{0.04};    ///< half-width a sensed return is widened by on the planning map [m]

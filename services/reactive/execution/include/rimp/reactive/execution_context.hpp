@@ -70,7 +70,8 @@ class ExecutionContext {
   /// ladder's other route follows its path closely).
   std::unique_ptr<GlobalGuide> makeGuide(std::optional<double> lookahead = std::nullopt) const;
   ProgressChecker makeProgressChecker() const {
-    return ProgressChecker(params.stall_progress, knowledge.controller.stall_time, params.progress_reroutes);
+    return ProgressChecker(params.stall_progress, knowledge.controller.stall_time, params.progress_reroutes,
+                           params.law_stop_time);
   }
   /// Asks the guide for the law's target. A new leg towards another goal restarts the progress
   /// check; a new leg or a new route towards the same goal is a reroute (ProgressChecker: a
@@ -84,8 +85,8 @@ class ExecutionContext {
                   std::optional<double> carried_radius = std::nullopt) const;
   /// The forward law towards target (carried_radius: carrying an object of that radius), with
   /// `remaining` as the progress measure. True when stalled: the law stopped (blocked, inside a
-  /// familiar obstacle) or no progress for controller.stall_time. Without a scan: zero velocity,
-  /// not stalled.
+  /// familiar obstacle) for params.law_stop_time without a break, or no progress for
+  /// controller.stall_time. Without a scan: zero velocity, not stalled.
   bool drive(const StepInput& in, StepOutput& out, const Vec2& target, std::optional<double> carried_radius,
              double remaining, ProgressChecker& progress) const;
 

@@ -20,8 +20,10 @@ namespace rimp::reactive {
 class ProgressChecker {
  public:
   /// Stalled when the measure has not decreased by min_progress [m] for stall_time [s].
-  ProgressChecker(double min_progress, double stall_time, int max_reroutes = 0)
-      : min_progress_(min_progress), stall_time_(stall_time), max_reroutes_(max_reroutes) {}
+  /// law_stop_time [s]: lawStopped() reports a stall once the law has been stopped this long.
+  ProgressChecker(double min_progress, double stall_time, int max_reroutes = 0, double law_stop_time = 0.0)
+      : min_progress_(min_progress), stall_time_(stall_time), max_reroutes_(max_reroutes),
+        law_stop_time_(law_stop_time) {}
 
   /// A new goal from `now`: the clock restarts, nothing is measured yet, every reroute is free.
   void reset(double now, std::optional<geometry::Vec2> goal = std::nullopt) {
@@ -29,6 +31,7 @@ class ProgressChecker {
     since_ = now;
     reroutes_ = 0;
     goal_ = goal;
+    stopped_since_.reset();
   }
   /// The goal moved while the leg goes on (the grasp point chosen anew on the way): measured
   /// anew against `measure` with every reroute free, the clock kept so a body that is stuck
@@ -74,6 +77,22 @@ class ProgressChecker {
     }
     return now - since_ > stall_time_;
   }
+  /// The law's own stop (CommandStatus kBlocked or kInsideObstacle) this step, or not: true once
+  /// it has been stopped without a break for law_stop_time. A law that stops for a step and then
+  /// moves on (a return at the contact tolerance, a sensed point carved by the next scan) is not
+  /// stalled; one that stays stopped is, well before stall_time.
+  bool lawStopped(bool stopped, double now) {
+    if (!stopped) {
+      stopped_since_.reset();
+      return false;
+    }
+    if (!stopped_since_) stopped_since_ = now;
+    return now - *stopped_since_ >= law_stop_time_;
+  }
+  /// Seconds the law has been stopped without a break (0 when it is moving).
+  double stoppedFor(double now) const { return stopped_since_ ? now - *stopped_since_ : 0.0; }
+  /// Whether the law was stopped at the last lawStopped().
+  bool lawIsStopped() const { return stopped_since_.has_value(); }
   double stallTime() const { return stall_time_; }
   /// Seconds since the last progress (or the reset).
   double idle(double now) const { return now - since_; }
@@ -94,6 +113,8 @@ class ProgressChecker {
   double goal_best_{kNone};  // best remaining distance to the goal since reset()
   double since_{0.0};
   int reroutes_{0};
+  double law_stop_time_;
+  std::optional<double> stopped_since_;
   std::optional<geometry::Vec2> goal_;
 };
 
