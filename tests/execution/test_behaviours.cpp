@@ -202,6 +202,60 @@ TEST(GraspBehaviour, ARequestIdenticalToThePreviousOneIsNeverSent) {
   EXPECT_NE(g.result().message.find("would repeat request"), std::string::npos) << g.result().message;
 }
 
+// Issue 10 (generated rooms-hard): x* reached facing away from the mean with a partial field of
+// view; the request from there would repeat the last one, and the action failed "cannot
+// localize" without the camera ever having looked at the mean. It turns to face the mean first;
+// that view's miss changes the belief, and the next request carries it.
+TEST(GraspBehaviour, AtXStarARepeatedRequestFirstTurnsTheCameraTowardsTheMean) {
+  std::string yaml = rimp::test::worldYaml();
+  const std::string sensor = "sensor: {range: 3.0, rays: 101}";
+  yaml.replace(yaml.find(sensor), sensor.size(), "sensor: {range: 3.0, rays: 101, fov: 3.14159}");
+  Parts p(rimp::scenario::parseKnowledge(yaml, "fov180.yaml"));
+  // The view with its back to the object has been taken already (its miss applied): the
+  // belief is what a request from here would carry again.
+  auto backTo = [&](const Vec2& from) {
+    const Vec2 d = p.tracker.belief(1)->mean - from;
+    return Pose2{from, std::atan2(d.y(), d.x()) + M_PI};
+  };
+  const auto first = graspPoint(p.ctx, 1, p.tracker.belief(1)->mean, Vec2(1.0, 1.0));
+  ASSERT_TRUE(first);
+  p.ctx.lookedAndMissed(p.input(backTo(*first)), 1);
+  const auto at = graspPoint(p.ctx, 1, p.tracker.belief(1)->mean, Vec2(1.0, 1.0));
+  ASSERT_TRUE(at);
+  ASSERT_LT((*at - *first).norm(), 0.5);  // the same viewpoint: no second miss from here
+  Pose2 pose = backTo(*at);
+  GraspBehaviour g(1);
+  StepOutput out;
+  g.tick(p.ctx, p.input(pose), out);
+  ASSERT_TRUE(out.plan_request);
+  rimp::plan::PlanResult plan;
+  plan.outcome = rimp::plan::PlanOutcome::found;
+  rimp::plan::PlannedWaypoint w0, xs;
+  w0.position = xs.position = *at;
+  w0.mu_offline = xs.mu_offline = p.tracker.belief(1)->mean;
+  w0.det_sigma_offline = xs.det_sigma_offline = 1e-4;
+  xs.is_grasp_point = true;
+  plan.waypoints = {w0, xs};
+  g.onPlan(p.ctx, out.plan_request->request_id, plan);
+  const double det_before = p.tracker.belief(1)->covariance.determinant();
+  bool turned = false;
+  int requests = 1;
+  BehaviourState s = BehaviourState::Running;
+  for (int k = 0; k < 400 && s != BehaviourState::Failed && requests == 1; ++k) {
+    StepOutput o;
+    const double t = 0.05 * (k + 1);
+    s = g.tick(p.ctx, p.input(pose, 0, t), o);
+    while (s == BehaviourState::Again) s = g.tick(p.ctx, p.input(pose, 0, t), o);
+    if (o.v == 0.0 && o.omega != 0.0) turned = true;
+    pose.psi = rimp::geometry::wrapAngle(pose.psi + o.omega * 0.05);  // turning in place
+    if (o.plan_request) ++requests;
+  }
+  EXPECT_TRUE(turned);
+  EXPECT_NE(s, BehaviourState::Failed) << g.result().message;
+  EXPECT_EQ(requests, 2) << "no new request after looking towards the mean";
+  EXPECT_LT(p.tracker.belief(1)->covariance.determinant(), det_before);  // the view facing the mean missed
+}
+
 }  // namespace
 
 namespace {

@@ -155,6 +155,8 @@ void GraspBehaviour::onGripper(std::uint64_t command_id, bool accepted, const st
 BehaviourState GraspBehaviour::requestPlan(ExecutionContext& ctx, const StepInput& in, StepOutput& out,
                                            PlanReason reason) {
   request_id_ = ctx.requestPlan(in, out, object_, reason);
+  looked_at_mean_ = false;
+  look_since_ = -1.0;
   plan_map_ = out.plan_request->request.map;
   phase_ = Phase::WaitPlan;
   plan_failure_.reset();
@@ -354,10 +356,34 @@ BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& 
                                      " > eps = " + std::to_string(firing->threshold) + " after " +
                                      std::to_string(ctx.plans) + " plans";
         if (ctx.plans > P.max_replans || !P.replan) return fail(FailureReason::CannotLocalize, evidence);
-        // At x* already: a repeated request would bring the robot back here; report it with the
-        // evidence instead of asking again.
-        if (const auto same = ctx.wouldRepeat(in, object_))
+        // At x* already: a repeated request would bring the robot back here. First the camera
+        // looks where the belief is (issue 10, rooms-hard: x* reached facing away from the mean,
+        // a 270 deg view holding 40 % of the belief, the truth in the next room): turning to
+        // face the mean is a new viewpoint, and its miss changes the belief the next request
+        // carries. Only when that changes nothing is it reported with the evidence.
+        if (const auto same = ctx.wouldRepeat(in, object_)) {
+          if (!looked_at_mean_) {
+            const Vec2 d = b.mean - in.pose.position;
+            const double bearing = geometry::wrapAngle(std::atan2(d.y(), d.x()) - in.pose.psi);
+            if (look_since_ < 0.0) {
+              look_since_ = in.time;
+              spdlog::info("reactive: at x* {} a new request would repeat the last; turning {:.2f} rad to face the "
+                           "mean {} of object {} first",
+                           geometry::toString(in.pose.position), bearing, geometry::toString(b.mean), object_);
+            }
+            if (std::abs(bearing) > P.face_tolerance &&
+                in.time - look_since_ <= ctx.knowledge.controller.stall_time) {
+              ctx.status.phase = "grasp " + std::to_string(object_) + ": looking towards the mean at x*";
+              ctx.lawStep(in, out, b.mean, DriveMode::kTurn);  // a disk turning sweeps no new area
+              return BehaviourState::Running;
+            }
+            looked_at_mean_ = true;  // the next step's view is taken facing the mean
+            out.v = 0.0;
+            out.omega = 0.0;
+            return BehaviourState::Running;
+          }
           return fail(FailureReason::CannotLocalize, evidence + " at x* " + geometry::toString(approach_) + "; " + *same);
+        }
         return requestPlan(ctx, in, out, firing->reason);
       }
     }

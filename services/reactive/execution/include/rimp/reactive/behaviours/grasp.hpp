@@ -78,6 +78,8 @@ class GraspBehaviour final : public Behaviour {
   plan::PlanningMap plan_map_;           // the map of the request the plan answers (what its predictions used)
   bool driving_on_{false};               // within the tolerance of w(k), driving on to its measurement
   double turn_since_{-1.0};              // turning at w(k) towards mu since then (-1: not turning)
+  bool looked_at_mean_{false};           // at x*, a repeated request: turned to face the mean once
+  double look_since_{-1.0};              // ... since then (-1: not turning)
   Vec2 approach_{0.0, 0.0};
   Vec2 approach_for_mean_{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // the mean approach_ was chosen for
   int grip_retries_{0};
