@@ -35,6 +35,38 @@ TEST(BeliefTracker, AReadingPullsTheMeanAndShrinksTheCovariance) {
   EXPECT_FALSE(t.update(Pose2{{1.0, 7.5}, 0.0}, 0, {}));  // nothing new
 }
 
+// A restarted rimp-reactive whose state file says "held" while the gripper is empty: the release
+// came after the last save, somewhere within held_drift of the kept mean. The widened belief lets
+// the first reading move the mean to the object (chaos.sh, rotation, rimp-reactive killed as the
+// simulator applied a Fix-mode release: the grasp at the stale mean was refused five times).
+TEST(BeliefTracker, ARestoredHeldBeliefIsWidenedByTheDriftSinceItWasSaved) {
+  const auto k = rimp::test::world();
+  const Vec2 kept(4.0, 3.0), truth(4.2, 3.0);
+  for (const double drift : {0.0, 0.22}) {
+    BeliefTracker t(k, 1e-6);
+    ObjectBeliefState b = *t.belief(1);
+    b.mean = kept;
+    b.covariance = Eigen::Matrix2d::Identity() * 1e-6;
+    b.held = true;
+    b.localized = true;
+    t.restoreBeliefs({b}, drift);
+    const Pose2 pose{{3.0, 3.0}, 0.0};
+    CameraReading r;
+    r.object_id = 1;
+    r.y = truth - pose.position;  // psi = 0: robot frame = world frame
+    r.R = Eigen::Matrix2d::Identity() * 1e-3;
+    t.update(pose, 0, {r});  // gripper empty: released since the save
+    const auto& after = *t.belief(1);
+    EXPECT_FALSE(after.held);
+    EXPECT_TRUE(after.placed);
+    if (drift == 0.0) {
+      EXPECT_LT((after.mean - kept).norm(), 0.01) << "the pinned covariance ignores the reading";
+    } else {
+      EXPECT_LT((after.mean - truth).norm(), 0.01) << "the widened belief follows the reading";
+    }
+  }
+}
+
 TEST(BeliefTracker, TheHeldObjectRidesInTheGripperAndIsRememberedWhereReleased) {
   const auto k = rimp::test::world();
   BeliefTracker t(k, 1e-6);

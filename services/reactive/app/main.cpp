@@ -346,7 +346,11 @@ class ReactiveProcess {
         if (!b.mean.allFinite() || !b.covariance.allFinite()) throw std::invalid_argument("non-finite belief");
         saved.push_back(b);
       }
-      executor_.restoreBeliefs(saved);
+      // A held object's mean is saved every kBeliefEvery steps while carrying (runStep) and at
+      // each grasp and release this process saw: a release applied after the last save leaves
+      // the object up to this far from its kept mean.
+      const double held_drift = knowledge_.robot.v_max * static_cast<double>(kBeliefEvery + 1) * knowledge_.sim.dt;
+      executor_.restoreBeliefs(saved, held_drift);
       // The put-backs owed (objects the task had placed that Fix mode moved): after the beliefs,
       // which say whether each is still away from its place.
       std::vector<std::pair<int, rimp::geometry::Vec2>> owed;
@@ -501,6 +505,14 @@ class ReactiveProcess {
     beliefs_dirty_ = beliefs_dirty_ || out.beliefs_changed;
     map_dirty_ = map_dirty_ || out.map_changed;
     if (beliefs_dirty_ && state.step() >= last_belief_step_ + kBeliefEvery) publishBeliefs();
+    // The held object's mean moves with the gripper every step without counting as a belief
+    // change: it goes to the state file every kBeliefEvery steps all the same, so a restart knows
+    // where a release it did not see left the object to within held_drift (loadStateFile).
+    if (state.held_object() != 0 && state.step() >= last_belief_step_ + kBeliefEvery &&
+        state.step() >= last_held_save_step_ + kBeliefEvery) {
+      saveStateFile();
+      last_held_save_step_ = state.step();
+    }
     if (map_dirty_ && state.step() >= last_map_step_ + kMapEvery) {
       auto m = rimp::reactive_app::toMsg(executor_.planningMap(0), ++map_revision_);
       map_->publish(m);
@@ -594,6 +606,7 @@ class ReactiveProcess {
   double last_v_{0.0}, last_omega_{0.0};
   bool beliefs_dirty_{false}, map_dirty_{false};
   std::uint64_t last_belief_step_{0}, last_map_step_{0}, map_revision_{0};
+  std::uint64_t last_held_save_step_{0};
   std::string last_phase_;
 };
 

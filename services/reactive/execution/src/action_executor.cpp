@@ -60,7 +60,9 @@ ActionExecutor::~ActionExecutor() = default;
 
 const std::vector<ObjectBeliefState>& ActionExecutor::beliefs() const { return tracker_->beliefs(); }
 const ObjectBeliefState* ActionExecutor::belief(int id) const { return tracker_->belief(id); }
-void ActionExecutor::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs) { tracker_->restoreBeliefs(beliefs); }
+void ActionExecutor::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs, double held_drift) {
+  tracker_->restoreBeliefs(beliefs, held_drift);
+}
 void ActionExecutor::recordTaskRelease(int object, const std::string& region) {
   tracker_->setTaskRegion(object, region);
 }

@@ -3,6 +3,7 @@
 #include "rimp/estimation/kalman.hpp"
 #include "rimp/estimation/negative_information.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -53,14 +54,22 @@ void BeliefTracker::setTaskRegion(int id, const std::string& region) {
     if (b.id == id) b.task_region = region;
 }
 
-void BeliefTracker::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs) {
+void BeliefTracker::restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs, double held_drift) {
   history_.clear();  // the restored beliefs hold whatever misses were applied before
+  const double drift2 = held_drift * held_drift;
   for (const auto& r : beliefs)
     for (auto& b : beliefs_) {
       if (b.id != r.id) continue;
       const double radius = b.radius;  // the scenario's, not the state file's
       b = r;
       b.radius = radius;
+      if (b.held && held_drift > 0.0) {
+        // Still in the gripper (the next update pins it again) or set down since the save,
+        // anywhere within held_drift of the mean: readings then pull it to where it is. (A held
+        // belief's covariance is the gripper's isotropic pin; the widened one is isotropic too.)
+        b.covariance = Eigen::Matrix2d::Identity() * std::max(drift2, b.covariance.diagonal().maxCoeff());
+        b.localized = b.covariance.determinant() <= eps_;
+      }
     }
 }
 

@@ -60,8 +60,9 @@ class ActionExecutor {
 
   const std::vector<ObjectBeliefState>& beliefs() const;
   const ObjectBeliefState* belief(int id) const;
-  /// Replaces the beliefs of the objects listed (a restarted rimp-reactive resuming its run).
-  void restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs);
+  /// Replaces the beliefs of the objects listed (a restarted rimp-reactive resuming its run);
+  /// held_drift as BeliefTracker::restoreBeliefs.
+  void restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs, double held_drift = 0.0);
   /// Objects the task had placed that Fix mode moved out of their region, each with where the
   /// task had released it: the running release puts them back once it is done. With the beliefs,
   /// what a restarted rimp-reactive must keep (its state file).

@@ -91,7 +91,12 @@ class BeliefTracker {
   /// Records the task's release of `id` in `region` (empty: a task grasp took it out again).
   void setTaskRegion(int id, const std::string& region);
   /// Replaces the beliefs (a restarted process resuming); objects not listed keep theirs.
-  void restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs);
+  /// held_drift [m]: how far the gripper can have carried a held object between the save and
+  /// the kill. A belief saved "held" keeps its last carried mean, but its covariance is widened
+  /// to at least held_drift^2 I: if the release was applied after the save, the object stands up
+  /// to that far from the mean, and with the gripper's pinned covariance no reading could move
+  /// it there (a restarted controller grasped at a stale mean and was refused for good).
+  void restoreBeliefs(const std::vector<ObjectBeliefState>& beliefs, double held_drift = 0.0);
 
  private:
   double robot_radius_;
