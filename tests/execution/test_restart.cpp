@@ -183,6 +183,35 @@ TEST(TakeAgain, AnObjectOnTheTargetIsMovedBeforeTheObjectIsGraspedAgain) {
   EXPECT_EQ(ex.status().fix_episodes, 1);
 }
 
+// The occupant's belief counts by its mean even when it is not localized (a prior never
+// measured: rotation's blocker in the chaos run killed at t = 162 s), except for one the robot
+// set down whose belief is not localized: a release applied while the controller was down
+// (restoreBeliefs widened it), so the object may stand elsewhere.
+TEST(TakeAgain, AnUnmeasuredOccupantCountsAndAnUnseenSetDownDoesNot) {
+  for (const bool unseen_release : {false, true}) {
+    const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
+    const Pose2 start{{4.0, 4.0}, 0.0};
+    Action a = release(1, k, "r1");
+    a.take_again = true;
+    ActionExecutor ex(k);
+    auto kept = ex.beliefs();
+    for (auto& b : kept)
+      if (b.id == 2) {
+        b.covariance = Eigen::Matrix2d::Identity() * 0.04;  // det 1.6e-3: not localized
+        b.localized = false;
+        b.held = unseen_release;
+        b.placed = unseen_release;
+      }
+    ex.restoreBeliefs(kept, unseen_release ? 0.2 : 0.0);
+    ex.step(rimp::test::inputAt(start, 0, 0.0));
+    ex.startAction(a);
+    const StepOutput out = ex.step(rimp::test::inputAt(start, 0, 0.05));
+    ASSERT_TRUE(out.plan_request) << (unseen_release ? "unseen release" : "unmeasured");
+    EXPECT_EQ(out.plan_request->request.object_id, unseen_release ? 1 : 2)
+        << (unseen_release ? "an unseen set-down is settled by readings on the way" : "the blocker first");
+  }
+}
+
 TEST(TakeAgain, WithTheTargetFreeOrItsOccupantPlacedByTheTaskTheObjectIsGraspedFirst) {
   for (const bool placed : {false, true}) {
     // Free: r2 has nothing on it. Placed: object 2 stands in r1 where the task put it; the

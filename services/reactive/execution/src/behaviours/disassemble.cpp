@@ -281,13 +281,15 @@ BehaviourState TakeAgainBehaviour::step(ExecutionContext& ctx, const StepInput& 
     if (in.held_object != 0)
       return fail(FailureReason::Gripper, "taking object " + std::to_string(object_) + " again needs an empty gripper (" +
                                               std::to_string(in.held_object) + " is in it)");
-    // Only a localized occupant the task has not placed: a settled() one is the release's own
-    // decision (another spot of the region, or Blocked), made once the object is carried there,
-    // and so is one whose belief is not sure where it stands (restored after a release the
-    // controller did not see, say): readings on the way settle that.
+    // Only an occupant the task has not placed: a settled() one is the release's own decision
+    // (another spot of the region, or Blocked), made once the object is carried there. So is
+    // one the robot set down that is not localized: only a release applied while the
+    // controller was down leaves such a belief (restoreBeliefs widens it), and the object may
+    // well stand elsewhere; readings on the way settle that. (Any other belief counts by its
+    // mean, as in the release's own Fix-mode check.)
     std::optional<int> occupant;
     for (const auto& b : ctx.beliefs())
-      if (!settled(b) && b.localized && occupiesTarget(ctx, object_, b.id, target_)) {
+      if (!settled(b) && (b.localized || !b.placed) && occupiesTarget(ctx, object_, b.id, target_)) {
         occupant = b.id;
         break;
       }
