@@ -315,20 +315,6 @@ BehaviourState TakeAgainBehaviour::step(ExecutionContext& ctx, const StepInput& 
   return s;
 }
 
-void TakeAgainBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) {
-  if (inner_) inner_->onPlan(ctx, request_id, plan);
-}
-
-void TakeAgainBehaviour::onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {
-  if (inner_) inner_->onGripper(command_id, accepted, reason);
-}
-
-bool TakeAgainBehaviour::waitingForPeer() const { return inner_ && inner_->waitingForPeer(); }
-
-const std::vector<plan::PlannedWaypoint>& TakeAgainBehaviour::waypoints() const {
-  return inner_ ? inner_->waypoints() : Behaviour::waypoints();
-}
-
 std::string SetAsideBehaviour::name() const {
   return inner_ ? inner_->name() : "set " + std::to_string(object_) + " aside";
 }
@@ -359,15 +345,5 @@ BehaviourState SetAsideBehaviour::step(ExecutionContext& ctx, const StepInput& i
   out.omega = 0.0;
   return BehaviourState::Running;
 }
-
-void SetAsideBehaviour::onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) {
-  if (inner_) inner_->onPlan(ctx, request_id, plan);
-}
-
-void SetAsideBehaviour::onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) {
-  if (inner_) inner_->onGripper(command_id, accepted, reason);
-}
-
-bool SetAsideBehaviour::waitingForPeer() const { return inner_ && inner_->waitingForPeer(); }
 
 }  // namespace rimp::reactive

@@ -74,6 +74,25 @@ class DisassembleBehaviour final : public Behaviour {
   std::optional<std::pair<FailureReason, std::string>> restoring_;
 };
 
+/// A behaviour that chooses on its first step which behaviour does the work (inner_) and then
+/// hands everything on to it: the restart behaviours below.
+class DelegatingBehaviour : public Behaviour {
+ public:
+  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) override {
+    if (inner_) inner_->onPlan(ctx, request_id, plan);
+  }
+  void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override {
+    if (inner_) inner_->onGripper(command_id, accepted, reason);
+  }
+  bool waitingForPeer() const override { return inner_ && inner_->waitingForPeer(); }
+  const std::vector<plan::PlannedWaypoint>& waypoints() const override {
+    return inner_ ? inner_->waypoints() : Behaviour::waypoints();
+  }
+
+ protected:
+  std::unique_ptr<Behaviour> inner_;
+};
+
 /// A release whose object is not in the gripper (Action::take_again: rimp-reactive restarted
 /// while the object was set down, inside Fix mode or before a regrasp): takes the object again
 /// so the release can go on. When an object that the task has not placed stands on the release
@@ -81,21 +100,16 @@ class DisassembleBehaviour final : public Behaviour {
 /// only carry it to the blocked target, set it down there and grasp it once more (issue 11: a
 /// grasp and a release the undisturbed run does not make). With the object already held it
 /// succeeds at once.
-class TakeAgainBehaviour final : public Behaviour {
+class TakeAgainBehaviour final : public DelegatingBehaviour {
  public:
   TakeAgainBehaviour(int object, const Vec2& target) : object_(object), target_(target) {}
   std::string name() const override;
   int object() const override { return object_; }
   BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
-  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) override;
-  void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
-  bool waitingForPeer() const override;
-  const std::vector<plan::PlannedWaypoint>& waypoints() const override;
 
  private:
   int object_;
-  Vec2 target_;
-  std::unique_ptr<Behaviour> inner_;  // Fix mode then the grasp, or the grasp alone
+  Vec2 target_;  // inner_: Fix mode then the grasp, or the grasp alone
 };
 
 /// Sets down a held object that is not the release's (Action::set_aside: rimp-reactive restarted
@@ -103,20 +117,16 @@ class TakeAgainBehaviour final : public Behaviour {
 /// the place Fix mode would have taken it to) and releases it there. Set down where the robot
 /// stands, j may stand in that release's way and be taken once more. Without an x**, or when the
 /// carry there fails, it sets the object down where the robot is.
-class SetAsideBehaviour final : public Behaviour {
+class SetAsideBehaviour final : public DelegatingBehaviour {
  public:
   SetAsideBehaviour(int object, const Vec2& away_from) : object_(object), away_from_(away_from) {}
   std::string name() const override;
   int object() const override { return object_; }
   BehaviourState step(ExecutionContext& ctx, const StepInput& in, StepOutput& out) override;
-  void onPlan(ExecutionContext& ctx, std::uint64_t request_id, const plan::PlanResult& plan) override;
-  void onGripper(std::uint64_t command_id, bool accepted, const std::string& reason) override;
-  bool waitingForPeer() const override;
 
  private:
   int object_;
   Vec2 away_from_;
-  std::unique_ptr<Behaviour> inner_;
   bool here_{false};  // inner_ sets down where the robot is
 };
 
