@@ -198,6 +198,19 @@ TEST(BackUp, StartsOnlyWhenPressedAgainstSomethingAndReverses) {
 
 namespace {
 
+// The planner's answer from a grasp point: measure where you stand, then x* right here.
+rimp::plan::PlanResult measureThenXStarHere(const Vec2& at, const Vec2& mean) {
+  rimp::plan::PlanResult plan;
+  plan.outcome = rimp::plan::PlanOutcome::found;
+  rimp::plan::PlannedWaypoint w0, xs;
+  w0.position = xs.position = at;
+  w0.mu_offline = xs.mu_offline = mean;
+  w0.det_sigma_offline = xs.det_sigma_offline = 1e-4;
+  xs.is_grasp_point = true;
+  plan.waypoints = {w0, xs};
+  return plan;
+}
+
 // Issue 10, problem 1: at x* with the object not localized, a new request from the same start
 // with the same priors and map would only bring back the same plan. It is never sent: the grasp
 // reports the evidence instead (today's executor sent 10 such requests).
@@ -215,15 +228,7 @@ TEST(GraspBehaviour, ARequestIdenticalToThePreviousOneIsNeverSent) {
   StepOutput out;
   g.tick(p.ctx, p.input(pose), out);
   ASSERT_TRUE(out.plan_request);
-  // The planner's answer: measure where you stand, then x* right here.
-  rimp::plan::PlanResult plan;
-  plan.outcome = rimp::plan::PlanOutcome::found;
-  rimp::plan::PlannedWaypoint w0, xs;
-  w0.position = xs.position = *at;
-  w0.mu_offline = xs.mu_offline = p.tracker.belief(1)->mean;
-  w0.det_sigma_offline = xs.det_sigma_offline = 1e-4;
-  xs.is_grasp_point = true;
-  plan.waypoints = {w0, xs};
+  const rimp::plan::PlanResult plan = measureThenXStarHere(*at, p.tracker.belief(1)->mean);
   g.onPlan(p.ctx, out.plan_request->request_id, plan);
   int requests = 1;
   BehaviourState s = BehaviourState::Running;
@@ -268,14 +273,7 @@ TEST(GraspBehaviour, AtXStarARepeatedRequestFirstTurnsTheCameraTowardsTheMean) {
   StepOutput out;
   g.tick(p.ctx, p.input(pose), out);
   ASSERT_TRUE(out.plan_request);
-  rimp::plan::PlanResult plan;
-  plan.outcome = rimp::plan::PlanOutcome::found;
-  rimp::plan::PlannedWaypoint w0, xs;
-  w0.position = xs.position = *at;
-  w0.mu_offline = xs.mu_offline = p.tracker.belief(1)->mean;
-  w0.det_sigma_offline = xs.det_sigma_offline = 1e-4;
-  xs.is_grasp_point = true;
-  plan.waypoints = {w0, xs};
+  const rimp::plan::PlanResult plan = measureThenXStarHere(*at, p.tracker.belief(1)->mean);
   g.onPlan(p.ctx, out.plan_request->request_id, plan);
   const double det_before = p.tracker.belief(1)->covariance.determinant();
   bool turned = false;

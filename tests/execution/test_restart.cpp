@@ -163,6 +163,18 @@ TEST(Reconcile, APriorMeanInTheTargetIsNotEvidenceOfARelease) {
 
 // --- a release taken up again with its object set down (TakeAgainBehaviour) -----------------
 
+// The first step of a restarted ReleaseObject(1, region) sent with take_again, object `held` in
+// the gripper, from (4, 4) in fixModeWorld (set `ex` up before: beliefs, task releases).
+StepOutput firstTakeAgainStep(ActionExecutor& ex, const rimp::scenario::Knowledge& k, const std::string& region,
+                              int held = 0) {
+  const Pose2 start{{4.0, 4.0}, 0.0};
+  Action a = release(1, k, region);
+  a.take_again = true;
+  ex.step(rimp::test::inputAt(start, held, 0.0));
+  ex.startAction(a);
+  return ex.step(rimp::test::inputAt(start, held, 0.05));
+}
+
 // rimp-reactive killed inside Fix mode, after setting object 1 down and before moving the
 // object that stands on the target: the restarted release moves that object first, while the
 // gripper is empty, and only then grasps 1 (chaos.sh, rotation, rimp-reactive killed at
@@ -170,13 +182,8 @@ TEST(Reconcile, APriorMeanInTheTargetIsNotEvidenceOfARelease) {
 // In fixModeWorld object 2 stands on r1's centroid, the release target.
 TEST(TakeAgain, AnObjectOnTheTargetIsMovedBeforeTheObjectIsGraspedAgain) {
   const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
-  const Pose2 start{{4.0, 4.0}, 0.0};
-  Action a = release(1, k, "r1");
-  a.take_again = true;
   ActionExecutor ex(k);
-  ex.step(rimp::test::inputAt(start, 0, 0.0));
-  ex.startAction(a);
-  const StepOutput out = ex.step(rimp::test::inputAt(start, 0, 0.05));
+  const StepOutput out = firstTakeAgainStep(ex, k, "r1");
   ASSERT_TRUE(out.plan_request);
   EXPECT_EQ(out.plan_request->request.object_id, 2) << "the blocker first";
   EXPECT_EQ(out.plan_request->reason, PlanReason::FixMode);
@@ -190,9 +197,6 @@ TEST(TakeAgain, AnObjectOnTheTargetIsMovedBeforeTheObjectIsGraspedAgain) {
 TEST(TakeAgain, AnUnmeasuredOccupantCountsAndAnUnseenSetDownDoesNot) {
   for (const bool unseen_release : {false, true}) {
     const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
-    const Pose2 start{{4.0, 4.0}, 0.0};
-    Action a = release(1, k, "r1");
-    a.take_again = true;
     ActionExecutor ex(k);
     auto kept = ex.beliefs();
     for (auto& b : kept)
@@ -203,9 +207,7 @@ TEST(TakeAgain, AnUnmeasuredOccupantCountsAndAnUnseenSetDownDoesNot) {
         b.placed = unseen_release;
       }
     ex.restoreBeliefs(kept, unseen_release ? 0.2 : 0.0);
-    ex.step(rimp::test::inputAt(start, 0, 0.0));
-    ex.startAction(a);
-    const StepOutput out = ex.step(rimp::test::inputAt(start, 0, 0.05));
+    const StepOutput out = firstTakeAgainStep(ex, k, "r1");
     ASSERT_TRUE(out.plan_request) << (unseen_release ? "unseen release" : "unmeasured");
     EXPECT_EQ(out.plan_request->request.object_id, unseen_release ? 1 : 2)
         << (unseen_release ? "an unseen set-down is settled by readings on the way" : "the blocker first");
@@ -217,14 +219,9 @@ TEST(TakeAgain, WithTheTargetFreeOrItsOccupantPlacedByTheTaskTheObjectIsGraspedF
     // Free: r2 has nothing on it. Placed: object 2 stands in r1 where the task put it; the
     // release decides about it once object 1 is carried there (another spot, or Blocked).
     const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
-    const Pose2 start{{4.0, 4.0}, 0.0};
-    Action a = release(1, k, placed ? "r1" : "r2");
-    a.take_again = true;
     ActionExecutor ex(k);
     if (placed) ex.recordTaskRelease(2, "r1");
-    ex.step(rimp::test::inputAt(start, 0, 0.0));
-    ex.startAction(a);
-    const StepOutput out = ex.step(rimp::test::inputAt(start, 0, 0.05));
+    const StepOutput out = firstTakeAgainStep(ex, k, placed ? "r1" : "r2");
     ASSERT_TRUE(out.plan_request) << (placed ? "placed" : "free");
     EXPECT_EQ(out.plan_request->request.object_id, 1) << (placed ? "placed" : "free");
     EXPECT_EQ(ex.status().fix_episodes, 0);
@@ -263,13 +260,8 @@ TEST(SetAside, AHeldBlockerIsCarriedToXStarStarClearOfTheRelease) {
 
 TEST(TakeAgain, WithTheObjectAlreadyInTheGripperTheReleaseGoesOnAtOnce) {
   const auto k = rimp::test::fixModeWorld("[6.0, 3.0]");
-  const Pose2 start{{4.0, 4.0}, 0.0};
-  Action a = release(1, k, "r2");
-  a.take_again = true;
   ActionExecutor ex(k);
-  ex.step(rimp::test::inputAt(start, 1, 0.0));
-  ex.startAction(a);
-  const StepOutput out = ex.step(rimp::test::inputAt(start, 1, 0.05));
+  const StepOutput out = firstTakeAgainStep(ex, k, "r2", 1);
   EXPECT_FALSE(out.plan_request) << "no grasp: object 1 is held";
   EXPECT_FALSE(out.outcome);
   EXPECT_NE(ex.status().phase.find("carry 1"), std::string::npos) << ex.status().phase;
