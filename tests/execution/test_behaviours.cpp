@@ -123,6 +123,90 @@ TEST(GraspPoint, IsOnTheRingClearOfTheWallAndNearestTheRobot) {
   EXPECT_GT((*d - *c).norm(), p.params.failed_approach_radius);
 }
 
+// Two rooms: a wall at x = 5..5.4 with a 0.76 m doorway (y 4.42..5.18); object 1 west, object 2
+// just past the doorway; `known` adds familiar polygons.
+rimp::scenario::Knowledge doorwayWorld(const std::string& known = "") {
+  return rimp::scenario::parseKnowledge(R"(
+robot: {radius: 0.25, v_max: 0.4, omega_max: 1.0, initial_pose: [1.0, 1.0, 0.0]}
+sensor: {range: 3.0, rays: 101}
+workspace:
+  boundary: [[0, 0], [10, 0], [10, 10], [0, 10]]
+  known:
+    - {name: south, vertices: [[5, 0], [5.4, 0], [5.4, 4.42], [5, 4.42]]}
+    - {name: north, vertices: [[5, 5.18], [5.4, 5.18], [5.4, 10], [5, 10]]}
+)" + known + R"(
+regions:
+  - {name: r1, polygon: [[7.5, 1], [9, 1], [9, 2.5], [7.5, 2.5]]}
+objects:
+  - {id: 1, radius: 0.2, prior: {mean: [3.5, 4.8], covariance: [[1e-6, 0], [0, 1e-6]]}}
+  - {id: 2, radius: 0.2, prior: {mean: [6.0, 4.8], covariance: [[1e-6, 0], [0, 1e-6]]}}
+task: F(grasp_1 && F release_1_r1)
+truth:
+  objects: [{id: 1, position: [3.5, 4.8]}, {id: 2, position: [6.0, 4.8]}]
+)",
+                                        "doorway.yaml");
+}
+
+// Issue 10 (rooms): the grasp point nearest in a straight line lay where the robot could not
+// get (past an object in a doorway, behind a wall), and every approach to it stalled. In a pen
+// open to the north, with the robot south of it, the nearest points inside the pen's south end
+// are the farthest by the way in; the point chosen is on the north side.
+TEST(GraspPoint, TakesTheShortestWayInNotTheNearestPointBehindAWall) {
+  Parts p(rimp::scenario::parseKnowledge(R"(
+robot: {radius: 0.25, v_max: 0.4, omega_max: 1.0, initial_pose: [4.0, 1.5, 1.57]}
+sensor: {range: 3.0, rays: 101}
+workspace:
+  boundary: [[0, 0], [10, 0], [10, 10], [0, 10]]
+  known:
+    - {name: pen_w, vertices: [[3, 3], [3.2, 3], [3.2, 6], [3, 6]]}
+    - {name: pen_e, vertices: [[4.8, 3], [5, 3], [5, 6], [4.8, 6]]}
+    - {name: pen_s, vertices: [[3.2, 3], [4.8, 3], [4.8, 3.2], [3.2, 3.2]]}
+regions:
+  - {name: r1, polygon: [[7.5, 1], [9, 1], [9, 2.5], [7.5, 2.5]]}
+objects:
+  - {id: 1, radius: 0.2, prior: {mean: [4.0, 3.9], covariance: [[1e-6, 0], [0, 1e-6]]}}
+task: F(grasp_1 && F release_1_r1)
+truth:
+  objects: [{id: 1, position: [4.0, 3.9]}]
+)",
+                                         "pen.yaml"));
+  const Vec2 object(4.0, 3.9), robot(4.0, 1.5);
+  const auto c = graspPoint(p.ctx, 1, object, robot);
+  ASSERT_TRUE(c);
+  EXPECT_GT(c->y(), object.y()) << "chose " << rimp::geometry::toString(*c) << ", the far end of the way in";
+  EXPECT_TRUE(graspPoseFits(p.ctx, 1, object, *c, p.params.grasp_clearance));
+}
+
+// Fix mode's question before setting the carried object down (issue 10, rooms): with object 1
+// in the doorway, no grasp point of object 2 past it can be reached from the west room; with
+// object 1 elsewhere, one can.
+TEST(GraspPoint, AnObjectSetDownInADoorwayCutsOffTheGraspPointsPastIt) {
+  Parts p(doorwayWorld());
+  const Vec2 robot(3.5, 4.0);
+  auto beliefs = p.tracker.beliefs();
+  EXPECT_TRUE(graspReachable(p.ctx, 2, robot, beliefs));
+  for (auto& b : beliefs)
+    if (b.id == 1) b.mean = Vec2(5.2, 4.8);  // in the doorway
+  EXPECT_FALSE(graspReachable(p.ctx, 2, robot, beliefs));
+}
+
+// x** for an object held in a doorway: the cells there do not clear the carried pair with the
+// path margin, so a search with it reached nothing and there was no x** at all (issue 10,
+// rooms: Fix mode then set the object down in the doorway); the carry's narrow clearance, the
+// one that got the pair there, finds a spot, off the way to the goal.
+TEST(DropPoint, AnObjectHeldInADoorwayStillHasAPlaceToGo) {
+  Parts p(doorwayWorld());
+  const Pose2 pose{{4.75, 4.8}, 0.0};  // the robot in the doorway's west mouth, object 1 in it
+  p.tracker.update(pose, 1, {});
+  const Vec2 held = p.tracker.belief(1)->mean;
+  ASSERT_GT(held.x(), 5.0);
+  const Vec2 goal(6.0, 4.8);
+  const auto drop = dropPoint(p.ctx, 1, pose.position, goal);
+  ASSERT_TRUE(drop) << "no x** for the object held at " << rimp::geometry::toString(held);
+  EXPECT_TRUE(p.map.freeForDisk(*drop, 0.2 + p.params.fix_clearance, 1, p.tracker.beliefs()));
+  EXPECT_GT((*drop - goal).norm(), 2.0 * (0.25 + 0.2) + 0.2);
+}
+
 TEST(CarryRelease, SetDownCommandsTheGripperBacksOffAndSucceeds) {
   Parts p(rimp::test::world());
   auto b = CarryReleaseBehaviour::setDown(1);

@@ -372,7 +372,29 @@ BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInp
                      bj.task_region, geometry::toString(bj.mean));
         displaced_.emplace_back(*j, bj.mean);
       }
-      fix_ = std::make_unique<DisassembleBehaviour>(object_, *j, *drop);
+      // i is set down where it is, unless that leaves no way to any grasp point of j while
+      // there is one with i out of the way (issue 10, rooms: i set down in a doorway with j
+      // just past it, every side of j cut off): then i is first carried to a spot of its own,
+      // chosen as x** is, off the way to j.
+      std::optional<Vec2> aside;
+      auto what_if = ctx.beliefs();
+      for (auto& o : what_if)
+        if (o.id == object_) o.held = false;
+      auto without_i = what_if;
+      without_i.erase(std::remove_if(without_i.begin(), without_i.end(),
+                                     [&](const ObjectBeliefState& o) { return o.id == object_; }),
+                      without_i.end());
+      for (auto& o : what_if)
+        if (o.id == object_) o.mean = centre;
+      if (!graspReachable(ctx, *j, in.pose.position, what_if) &&
+          graspReachable(ctx, *j, in.pose.position, without_i)) {
+        aside = dropPoint(ctx, object_, in.pose.position, bj.mean);
+        spdlog::info("reactive: object {} set down at {} would cut off every grasp point of object {}: {}", object_,
+                     geometry::toString(centre), *j,
+                     aside ? "carrying it to " + geometry::toString(*aside) + " first"
+                           : std::string("no spot off the way to it, setting it down here"));
+      }
+      fix_ = std::make_unique<DisassembleBehaviour>(object_, *j, *drop, aside);
       guide_->reset();  // resumed later from elsewhere
       out.v = 0.0;
       out.omega = 0.0;

@@ -120,46 +120,55 @@ std::optional<Vec2> dropPoint(const ExecutionContext& ctx, int object, const Vec
                                  found, /*prefer_clearance=*/false);
   const double keep_off = 2.0 * (r + rho_max) + b->radius;
   // How far the carried j has to go (on the grid, around walls): the cost, and reachability.
-  const auto carry = ctx.map.search(b->mean, ctx.controller.carriedBodyRadius(b->radius) + P.carry_path_margin,
-                                    object, ctx.beliefs());
-  std::optional<Vec2> best;
-  double best_cost = kInf;
-  for (double ring = P.drop_ring_min; ring <= P.drop_ring_max + 1e-9; ring += P.drop_ring_step) {
-    for (int a = 0; a < P.drop_ring_samples; ++a) {
-      const Vec2 c = b->mean + ring * heading(2.0 * M_PI * a / P.drop_ring_samples);
-      // Room for the object, and for the robot on at least one side to set it down from.
-      if (!ctx.freeForDisk(c, b->radius + P.fix_clearance, object)) continue;
-      bool approachable = false;
-      for (int k = 0; k < P.drop_approach_sides && !approachable; ++k)
-        approachable = ctx.freeForDisk(c + (r + b->radius + P.drop_approach_gap) *
-                                               heading(2.0 * M_PI * k / P.drop_approach_sides),
-                                       r + P.drop_approach_clearance, object);
-      if (!approachable) continue;
-      if ((c - goal).norm() < keep_off) continue;
-      double to_path = kInf;
-      for (std::size_t k = 0; k + 1 < path.size(); ++k)
-        to_path = std::min(to_path, geometry::distanceToSegment(path[k], path[k + 1], c));
-      if (path.size() == 1) to_path = (path[0] - c).norm();
-      if (to_path < keep_off) continue;
-      bool in_region = false;
-      for (const auto& region : ctx.knowledge.regions)
-        if (geometry::signedDistance(region.polygon, c) < b->radius + P.drop_region_margin) in_region = true;
-      if (in_region) continue;
-      const double carried = carry.distanceAt(c);
-      if (!std::isfinite(carried)) continue;  // j could not be carried there
-      const double cost = carried + P.drop_robot_weight * (c - robot).norm();
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = c;
+  // With room to spare first; failing that, with the lethal clearance of the carry's narrow
+  // guide path, which is how the pair got where it stands (issue 10, rooms: an object held in a
+  // doorway, whose cells do not clear the wider disk, had no x** at all).
+  const double carried = ctx.controller.carriedBodyRadius(b->radius);
+  for (const double radius : {carried + P.carry_path_margin, ctx.narrowPathRadius(carried + P.carry_narrow_margin)}) {
+    const auto carry = ctx.map.search(b->mean, radius, object, ctx.beliefs());
+    std::optional<Vec2> best;
+    double best_cost = kInf;
+    for (double ring = P.drop_ring_min; ring <= P.drop_ring_max + 1e-9; ring += P.drop_ring_step) {
+      for (int a = 0; a < P.drop_ring_samples; ++a) {
+        const Vec2 c = b->mean + ring * heading(2.0 * M_PI * a / P.drop_ring_samples);
+        // Room for the object, and for the robot on at least one side to set it down from.
+        if (!ctx.freeForDisk(c, b->radius + P.fix_clearance, object)) continue;
+        bool approachable = false;
+        for (int k = 0; k < P.drop_approach_sides && !approachable; ++k)
+          approachable = ctx.freeForDisk(c + (r + b->radius + P.drop_approach_gap) *
+                                                 heading(2.0 * M_PI * k / P.drop_approach_sides),
+                                         r + P.drop_approach_clearance, object);
+        if (!approachable) continue;
+        if ((c - goal).norm() < keep_off) continue;
+        double to_path = kInf;
+        for (std::size_t k = 0; k + 1 < path.size(); ++k)
+          to_path = std::min(to_path, geometry::distanceToSegment(path[k], path[k + 1], c));
+        if (path.size() == 1) to_path = (path[0] - c).norm();
+        if (to_path < keep_off) continue;
+        bool in_region = false;
+        for (const auto& region : ctx.knowledge.regions)
+          if (geometry::signedDistance(region.polygon, c) < b->radius + P.drop_region_margin) in_region = true;
+        if (in_region) continue;
+        const double way = carry.distanceAt(c);
+        if (!std::isfinite(way)) continue;  // j could not be carried there
+        const double cost = way + P.drop_robot_weight * (c - robot).norm();
+        if (cost < best_cost) {
+          best_cost = cost;
+          best = c;
+        }
       }
     }
+    if (best) return best;
   }
-  return best;
+  return std::nullopt;
 }
 
-DisassembleBehaviour::DisassembleBehaviour(int carried, int blocker, const Vec2& drop)
+DisassembleBehaviour::DisassembleBehaviour(int carried, int blocker, const Vec2& drop, const std::optional<Vec2>& aside)
     : carried_(carried), blocker_(blocker), drop_(drop) {
-  agenda_.push_back(CarryReleaseBehaviour::setDown(carried));
+  if (aside)
+    agenda_.push_back(std::make_unique<CarryReleaseBehaviour>(carried, *aside, false));
+  else
+    agenda_.push_back(CarryReleaseBehaviour::setDown(carried));
   agenda_.push_back(std::make_unique<GraspBehaviour>(blocker, PlanReason::FixMode));
   agenda_.push_back(std::make_unique<CarryReleaseBehaviour>(blocker, drop, false));
   agenda_.push_back(std::make_unique<GraspBehaviour>(carried, PlanReason::FixMode));

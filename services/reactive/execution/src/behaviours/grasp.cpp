@@ -5,6 +5,7 @@
 #include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -17,49 +18,136 @@ Vec2 heading(double psi) { return {std::cos(psi), std::sin(psi)}; }
 }  // namespace
 
 bool graspPoseFits(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& point, double clearance) {
-  const ObjectBeliefState* b = ctx.belief(object);
+  return graspPoseFits(ctx, object, centre, point, clearance, ctx.beliefs());
+}
+
+bool graspPoseFits(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& point, double clearance,
+                   const std::vector<ObjectBeliefState>& beliefs) {
+  const ObjectBeliefState* b = nullptr;
+  for (const auto& o : beliefs)
+    if (o.id == object) b = &o;
   if (b == nullptr) return false;
   const Vec2 d = centre - point;
   if (!(d.norm() > 0.0)) return false;
   // The robot disk where it grips.
-  if (!ctx.freeForDisk(point, ctx.robotRadius() + clearance, object)) return false;
+  if (!ctx.map.freeForDisk(point, ctx.robotRadius() + clearance, object, beliefs)) return false;
   // The carried pair right after the grip: the body the carrying law moves, a disk of
   // carriedBodyRadius(rho) at x_c = x + rho e_psi facing the object (wider sideways than the
   // robot disk). Where it does not fit, the law's local free space is empty from the first step
   // and the pair can only be pushed out by the filter's turns (issue 10, problem 6: a grasp
   // pose 0.05 m from a pillar, left by reversing into it).
   const Vec2 xc = point + b->radius * d.normalized();
-  return ctx.freeForDisk(xc, ctx.controller.carriedBodyRadius(b->radius) + ctx.params.grasp_pair_clearance, object);
+  return ctx.map.freeForDisk(xc, ctx.controller.carriedBodyRadius(b->radius) + ctx.params.grasp_pair_clearance, object,
+                             beliefs);
 }
+
+namespace {
+
+// The grid distance from the search's start to p: the cheapest of the cell holding p and its
+// eight neighbours, plus the way from that cell's centre. A grasp point lies a few centimetres
+// from the object and may clear other obstacles by only grasp_min_clearance, so the centre of
+// its own cell can be too close to one for the search's disk while the robot still gets there.
+double reachDistance(const geometry::GridSearchResult& reach, const Vec2& p) {
+  const double cell = reach.grid.cell;
+  double best = kInf;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy) {
+      const Vec2 q = p + cell * Vec2(dx, dy);
+      const auto [ix, iy] = reach.grid.index(q);
+      const Vec2 c = reach.grid.centre(ix, iy);
+      if ((c - p).norm() > 1.5 * cell) continue;
+      best = std::min(best, reach.distanceAt(q) + (c - p).norm());
+    }
+  return best;
+}
+
+struct Candidate {
+  Vec2 point;
+  double way;  // grid distance from `from`; infinity where the grid finds no way
+};
+
+// Every ring point that fits with `clearance` and is not near a failed one, with its grid way.
+std::vector<Candidate> candidates(const ExecutionContext& ctx, int object, const Vec2& centre, double clearance,
+                                  const std::vector<Vec2>& failed, const std::vector<ObjectBeliefState>& beliefs,
+                                  const geometry::GridSearchResult& reach) {
+  const auto& P = ctx.params;
+  double rho = 0.0;
+  for (const auto& o : beliefs)
+    if (o.id == object) rho = o.radius;
+  const double ring = ctx.robotRadius() + rho + P.approach_margin;
+  std::vector<Candidate> out;
+  for (int a = 0; a < P.grasp_ring_samples; ++a) {
+    const Vec2 c = centre + ring * heading(2.0 * M_PI * a / P.grasp_ring_samples);
+    bool tried = false;
+    for (const auto& f : failed) tried = tried || (f - c).norm() < P.failed_approach_radius;
+    if (tried || !graspPoseFits(ctx, object, centre, c, clearance, beliefs)) continue;
+    out.push_back({c, reachDistance(reach, c)});
+  }
+  return out;
+}
+
+// The robot disk's reach from `from` as the approach's guide searches it: the narrow path
+// radius of a waypoint leg, the object itself ignored (the grasp point touches it).
+geometry::GridSearchResult approachReach(const ExecutionContext& ctx, int object, const Vec2& from,
+                                         const std::vector<ObjectBeliefState>& beliefs) {
+  return ctx.map.search(from, ctx.narrowPathRadius(ctx.robotRadius() + ctx.params.waypoint_path_margin), object,
+                        beliefs);
+}
+
+}  // namespace
 
 std::optional<Vec2> graspPoint(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& from,
                                const std::vector<Vec2>& failed) {
-  const ObjectBeliefState* b = ctx.belief(object);
-  if (b == nullptr) return std::nullopt;
+  if (ctx.belief(object) == nullptr) return std::nullopt;
   const auto& P = ctx.params;
-  const double r = ctx.robotRadius();
-  const double ring = r + b->radius + P.approach_margin;
+  const auto reach = approachReach(ctx, object, from, ctx.beliefs());
   // (reconstruction) A grasp point with room around the body first: one that clears a wall by a
   // centimetre is where the law slows to a crawl and stalls. Points whose approach already
-  // failed are not chosen again.
+  // failed are not chosen again. Of those, one the robot disk can reach on the corridor grid:
+  // the nearest in a straight line may lie behind a wall or past an object set down in a
+  // doorway (issue 10, rooms: every approach to it stalled at once). They rank by the straight
+  // line, or by the grid's way where that is a detour: a 4-connected way is at most sqrt(2)
+  // times the line in the open (less a cell at either end), so there the rank is the line's, and
+  // a point round the end of a wall counts the way round. Where the grid reaches none (the
+  // robot pressed into a corner its cells do not clear), the nearest in a straight line, as
+  // the law may still get there.
+  // A reachable point of the smaller clearance goes before an unreachable one of the larger.
+  const double slack = 2.0 * reach.grid.cell;
+  std::optional<Vec2> unreached;
   for (double clearance : {P.grasp_clearance, P.grasp_min_clearance}) {
-    std::optional<Vec2> best;
-    double best_distance = kInf;
-    for (int a = 0; a < P.grasp_ring_samples; ++a) {
-      const double angle = 2.0 * M_PI * a / P.grasp_ring_samples;
-      const Vec2 c = centre + ring * heading(angle);
-      bool tried = false;
-      for (const auto& f : failed) tried = tried || (f - c).norm() < P.failed_approach_radius;
-      if (tried || !graspPoseFits(ctx, object, centre, c, clearance)) continue;
-      const double d = (c - from).norm();
-      if (d < best_distance) {
-        best_distance = d;
-        best = c;
+    std::optional<Vec2> best, best_unreached;
+    double best_cost = kInf, best_line = kInf;
+    for (const auto& c : candidates(ctx, object, centre, clearance, failed, ctx.beliefs(), reach)) {
+      const double line = (c.point - from).norm();
+      if (!std::isfinite(c.way)) {
+        if (line < best_line) {
+          best_line = line;
+          best_unreached = c.point;
+        }
+        continue;
+      }
+      const double cost = std::max(line, (c.way - slack) / std::sqrt(2.0));
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = c.point;
       }
     }
     if (best) return best;
+    if (!unreached) unreached = best_unreached;
   }
-  return std::nullopt;
+  return unreached;
+}
+
+bool graspReachable(const ExecutionContext& ctx, int object, const Vec2& from,
+                    const std::vector<ObjectBeliefState>& beliefs) {
+  const ObjectBeliefState* b = nullptr;
+  for (const auto& o : beliefs)
+    if (o.id == object) b = &o;
+  if (b == nullptr) return false;
+  const auto reach = approachReach(ctx, object, from, beliefs);
+  for (const auto& c : candidates(ctx, object, b->mean, ctx.params.grasp_min_clearance, {}, beliefs, reach))
+    if (std::isfinite(c.way)) return true;
+  return false;
 }
 
 GraspBehaviour::Visit GraspBehaviour::visitAt(const ExecutionContext& ctx, const StepInput& in,

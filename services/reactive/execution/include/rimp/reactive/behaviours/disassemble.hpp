@@ -43,8 +43,9 @@ std::optional<Vec2> dropPoint(const ExecutionContext& ctx, int object, const Vec
 
 class DisassembleBehaviour final : public Behaviour {
  public:
-  /// carried: i (set down, then grasped again); blocker: j; drop: x**.
-  DisassembleBehaviour(int carried, int blocker, const Vec2& drop);
+  /// carried: i (set down, then grasped again); blocker: j; drop: x**. aside: where i is set
+  /// down (carried there first); none: where it is.
+  DisassembleBehaviour(int carried, int blocker, const Vec2& drop, const std::optional<Vec2>& aside = std::nullopt);
   /// The way back for a settled() blocker Fix mode moved: grasp it where x** left it, carry it to
   /// `home` (where the task had released it) and release it there. Runs with the gripper empty,
   /// after the blocked release is done; a failure sets down what is held before reporting.

@@ -20,12 +20,23 @@ namespace rimp::reactive {
 /// (the carrying law's disk of carriedBodyRadius(rho) at point + rho e, e towards the object)
 /// by params.grasp_pair_clearance.
 bool graspPoseFits(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& point, double clearance);
+/// The same over `beliefs` instead of the tracker's (a what-if: an object set down elsewhere).
+bool graspPoseFits(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& point, double clearance,
+                   const std::vector<ObjectBeliefState>& beliefs);
 
 /// A grasp point for `object` on the ring of radius r + rho + approach_margin around `centre`,
-/// nearest `from`, where graspPoseFits with params.grasp_clearance if any does, else with
-/// params.grasp_min_clearance; never within failed_approach_radius of a `failed` one.
+/// where graspPoseFits with params.grasp_clearance if any does, else with
+/// params.grasp_min_clearance; never within failed_approach_radius of a `failed` one. Of those,
+/// the one with the shortest way from `from` on the corridor grid for the robot disk (the
+/// approach guide's narrow radius); the nearest in a straight line where the grid reaches none.
 std::optional<Vec2> graspPoint(const ExecutionContext& ctx, int object, const Vec2& centre, const Vec2& from,
                                const std::vector<Vec2>& failed = {});
+
+/// Whether, with the objects as in `beliefs`, the robot disk at `from` has a way on the corridor
+/// grid to a grasp point of `object` (at its mean in `beliefs`) that fits with
+/// params.grasp_min_clearance. Fix mode asks it before setting the carried object down.
+bool graspReachable(const ExecutionContext& ctx, int object, const Vec2& from,
+                    const std::vector<ObjectBeliefState>& beliefs);
 
 class GraspBehaviour final : public Behaviour {
  public:
