@@ -128,6 +128,30 @@ TEST(BeliefTracker, AMissNeverLocalizesAndKeepsTheMeanInFreeSpace) {
   EXPECT_NEAR(out.x(), 4.8, 1e-9);
 }
 
+// Issue 10 (clutter-hard): a view does not see into the object standing beside the belief's
+// mean, so after the miss all that is left lies inside that object, and the mean went there:
+// no lattice cell had a line of sight to it, and every plan was infeasible. An object cannot
+// stand where another one stands: those disks are taken, and the mean stays out of them.
+TEST(BeliefTracker, AMissNeverLeavesTheMeanInsideAnotherObject) {
+  const auto k = rimp::test::world();
+  const Vec2 other(2.6, 7.0);  // an object of radius 0.2, 0.6 m east of the prior mean (2, 7)
+  const auto view = [other](const Vec2& p) { return (p - other).norm() > 0.45; };
+  FreeSpace walls;
+  walls.boundary = k.workspace.boundary;
+  for (const auto& w : k.workspace.known) walls.obstacles.push_back(w.vertices);
+  BeliefTracker without(k, 1e-6);
+  ASSERT_TRUE(without.missed({{2.0, 4.5}, M_PI / 2}, 1, view, walls).applied);
+  EXPECT_LT((without.belief(1)->mean - other).norm(), 0.4) << "the control: walls alone leave it inside";
+  FreeSpace space = walls;
+  space.taken.push_back({other, 0.2 + 0.2});
+  BeliefTracker t(k, 1e-6);
+  const auto r = t.missed({{2.0, 4.5}, M_PI / 2}, 1, view, space);
+  ASSERT_TRUE(r.applied) << r.why;
+  EXPECT_GE((t.belief(1)->mean - other).norm(), 0.4) << rimp::geometry::toString(t.belief(1)->mean);
+  EXPECT_TRUE(space.contains(t.belief(1)->mean));
+  EXPECT_FALSE(t.belief(1)->localized);
+}
+
 TEST(BeliefTracker, AMissOfAViewThatHeldAllOfTheBeliefWidensItAndTheSwitchTurnsItOff) {
   const auto k = rimp::test::world();
   BeliefTracker t(k, 1e-6);

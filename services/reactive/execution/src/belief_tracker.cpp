@@ -113,6 +113,8 @@ bool FreeSpace::contains(const Vec2& p) const {
   if (boundary.size() >= 3 && !geometry::contains(boundary, p)) return false;
   for (const auto& o : obstacles)
     if (geometry::contains(o, p)) return false;
+  for (const auto& d : taken)
+    if ((p - d.center).norm() < d.radius) return false;
   return true;
 }
 
@@ -135,6 +137,13 @@ Vec2 FreeSpace::nearestFree(const Vec2& p, double radius) const {
   if (boundary.size() >= 3 && !geometry::contains(boundary, q)) q = out_of(boundary, q);
   for (const auto& o : obstacles)
     if (geometry::contains(o, q)) q = out_of(o, q);
+  for (const auto& d : taken) {
+    const Vec2 away = q - d.center;
+    if (away.norm() >= d.radius) continue;
+    // Radially out, a millimetre past the rim (any way out of the centre itself).
+    const Vec2 e = away.norm() > 0.0 ? Vec2(away.normalized()) : Vec2(1.0, 0.0);
+    q = d.center + (d.radius + 1e-3) * e;
+  }
   return q;
 }
 

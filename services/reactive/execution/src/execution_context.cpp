@@ -234,6 +234,14 @@ MissResult ExecutionContext::lookedAndMissed(const StepInput& in, int object) {
   space.boundary = knowledge.workspace.boundary;
   for (const auto& p : knowledge.workspace.known) space.obstacles.push_back(p.vertices);
   for (const auto& p : map.recognized()) space.obstacles.push_back(p.vertices);
+  // Where another object is known to stand, this one is not: the view does not see behind or
+  // into an object, so without this the mass a miss leaves piles up inside the objects around
+  // the views, and the mean went there (issue 10, clutter-hard: the mean inside a neighbour,
+  // from where no lattice cell has a line of sight to it, and every plan was infeasible).
+  const ObjectBeliefState* self = belief(object);
+  for (const auto& o : beliefs())
+    if (self != nullptr && o.id != object && !o.held && (o.localized || o.placed))
+      space.taken.push_back({o.mean, o.radius + self->radius});
   const geometry::Pose2 pose = in.pose;
   r = tracker.missed(in.pose, object, [model, pose](const Vec2& p) { return model.sees(pose, p); }, space);
   if (r.applied) {

@@ -44,9 +44,13 @@ struct MissPolicy {
 struct FreeSpace {
   Polygon boundary;
   std::vector<Polygon> obstacles;
+  /// Disks the object's centre cannot enter: other objects where they are known to stand, each
+  /// of their radius plus the object's own (two objects do not overlap).
+  std::vector<geometry::Disk> taken;
   bool contains(const Vec2& p) const;
   /// p, or when it lies outside the free space the nearest point a disk of `radius` around it
-  /// clears the wall it was in (one pass over boundary and obstacles).
+  /// clears the wall it was in, or just outside the taken disk it was in (one pass over
+  /// boundary, obstacles and taken disks).
   Vec2 nearestFree(const Vec2& p, double radius) const;
 };
 
