@@ -100,6 +100,37 @@ TEST(GraspBehaviour, ARetriedGraspDoesNotDriveToTheGraspPointsWhoseApproachFaile
   EXPECT_TRUE(p.ctx.failedApproaches(1).empty());
 }
 
+// Issue 10 (rooms-hard): an object 1 cm from a wall, gripped from where the held object would
+// overlap the wall: rimp-sim refused, and every retry drove back to the same grasp point (the
+// nearest) and was refused again. A refused grip counts as a failed approach of that point.
+TEST(GraspBehaviour, ARefusedGripIsTriedAgainFromAnotherSide) {
+  ExecutorParams params;
+  params.informative = false;  // straight to the approach
+  Parts p(rimp::test::world(), params);
+  const Vec2 mu = p.tracker.belief(1)->mean;
+  const auto first = graspPoint(p.ctx, 1, mu, Vec2(1.0, 1.0));
+  ASSERT_TRUE(first);
+  const Vec2 d = mu - *first;
+  const Pose2 pose{*first, std::atan2(d.y(), d.x())};  // there, facing the object
+  GraspBehaviour g(1);
+  StepOutput out;
+  for (int k = 0; k < 10 && !out.gripper; ++k) {
+    out = StepOutput{};
+    g.tick(p.ctx, p.input(pose, 0, 0.1 * k), out);
+  }
+  ASSERT_TRUE(out.gripper) << "no grip at the grasp point";
+  g.onGripper(out.gripper->command_id, false, "held there it would collide with known polygon 'wall'");
+  StepOutput again;
+  EXPECT_EQ(g.tick(p.ctx, p.input(pose, 0, 1.0), again), BehaviourState::Running);
+  EXPECT_EQ(g.phase(), GraspBehaviour::Phase::Approach);
+  const auto failed = p.ctx.failedApproaches(1);
+  ASSERT_EQ(failed.size(), 1u);
+  EXPECT_LT((failed[0] - *first).norm(), 1e-9);
+  const auto next = graspPoint(p.ctx, 1, mu, pose.position, failed);
+  ASSERT_TRUE(next);
+  EXPECT_GT((*next - *first).norm(), params.failed_approach_radius);
+}
+
 TEST(GraspBehaviour, FailsWhileHoldingAnotherObjectAndSucceedsOnceHeld) {
   Parts p(rimp::test::world());
   GraspBehaviour g(1);

@@ -299,7 +299,13 @@ BehaviourState GraspBehaviour::step(ExecutionContext& ctx, const StepInput& in, 
       if (++grip_retries_ > ctx.params.max_grip_retries)
         return fail(FailureReason::Gripper,
                     "grasp of object " + std::to_string(object_) + " refused: " + gripper_answer_->second);
-      spdlog::info("reactive: grasp refused ({}); approaching again", gripper_answer_->second);
+      // From another side: the same grasp point would be chosen again and refused again (issue
+      // 10, rooms-hard: an object 1 cm from a wall, gripped from where the held object would
+      // overlap the wall; every retry of the action drove back to that point).
+      spdlog::info("reactive: grasp refused ({}); approaching again from another side than {}", gripper_answer_->second,
+                   geometry::toString(approach_));
+      failed_approaches_.push_back(approach_);
+      ctx.recordFailedApproach(object_, approach_);
       phase_ = Phase::Approach;
       approach_for_mean_ = Vec2(kInf, kInf);
       return BehaviourState::Running;
