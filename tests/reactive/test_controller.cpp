@@ -243,6 +243,41 @@ TEST(ReactiveControllerSafety, TheFilterKeepsTheCarriedObjectOffAFamiliarPolygon
   EXPECT_EQ(blind.safetyScale(o, 0.3, 0.0), 1.0);  // the scan alone sees nothing in the way
 }
 
+// Issue 10 (the bar's pick-hard 41 under --guide none): turning in place with a carried
+// object beside the corner of an unknown rock, a corner that lies between two rays (no return
+// at it), the filter let each return's clearance grow while the object ran into the corner:
+// 358 steps in contact. The corner the edges through the returns point to is kept clear too.
+TEST(ReactiveController, SafetyFilterKeepsACarriedObjectOffAnUnknownCornerBetweenRays) {
+  const Polygon rock = {{4.627, 4.717}, {5.061, 4.361}, {5.441, 4.525}, {5.458, 5.026}, {4.722, 5.055}};
+  const KinematicWorld w{kWorkspace, {rock}, {}};
+  const double rho = 0.189, r = 0.25;
+  const Vec2 x(6.016, 5.047);
+  // The heading at which the object's disk clears the rock by 2 mm, turned clockwise of the
+  // corner: turning counter-clockwise swings the object into it.
+  double psi = 2.70;
+  while (psi < 3.2 && w.clearance(x + (r + rho) * Vec2(std::cos(psi), std::sin(psi))) - rho > 0.002) psi += 1e-5;
+  ASSERT_LT(psi, 3.2);
+  Observation o;
+  o.pose = {x, psi};
+  o.carried_radius = rho;
+  o.target = Vec2(2.0, 4.0);
+  o.scan = w.scan(o.pose, testing::fullTurnAngles(101), 3.0);
+  const double omega = 1.0, horizon = ReactiveParams{}.safety_horizon;
+  auto objectClearanceAfter = [&](double s) {
+    const double turned = psi + s * omega * horizon;
+    return w.clearance(x + (r + rho) * Vec2(std::cos(turned), std::sin(turned))) - rho;
+  };
+  ReactiveParams without;
+  without.safety_corners = false;
+  ReactiveController blind(kWorkspace, r, without);
+  EXPECT_LT(objectClearanceAfter(blind.safetyScale(o, 0.0, omega)), 0.0)
+      << "the control: the returns alone let the object into the corner";
+  ReactiveController c(kWorkspace, r, ReactiveParams{});
+  const double s = c.safetyScale(o, 0.0, omega);
+  EXPECT_GE(objectClearanceAfter(s), 0.0) << "s = " << s;
+  EXPECT_EQ(c.safetyScale(o, 0.0, -omega), 1.0) << "turning away from the corner stays free";
+}
+
 TEST(ReactiveController, InsideAFamiliarPolygonItStops) {
   ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
   c.setFamiliarPolygons({kL});

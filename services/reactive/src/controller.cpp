@@ -145,6 +145,80 @@ DiffeoParams ReactiveParams::diffeo() const {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Convex corners of unknown obstacles the scan has no return at (see safetyScale):
+// - between adjacent returns p = hits[j] and q = hits[j + 1] on one surface (apart by no more
+//   than their gaps), each with a neighbour on the same surface beyond it: the lines through
+//   (hits[j - 1], p) and (q, hits[j + 2]) meet at the corner when the two edges are straight.
+//   The meeting point counts when it lies on the scanner's side of the chord pq, no farther from
+//   it than the chord is long (an interior angle of about 53 degrees or more), and between the
+//   two rays; a straight wall (parallel lines) or a concave corner gives none.
+// - past the last return of an edge: a return p whose neighbour on one side is on p's surface,
+//   while the neighbour ray o on the other side shows nothing, a depth jump (a silhouette) or a
+//   return off the edge's line (another edge). The edge may go on past p up to ray o, which did
+//   not hit it before: the point where its line meets that ray, at most gaps[j] from p, counts
+//   (the corner lies on the edge between p and it).
+std::vector<Vec2> scanCorners(const std::vector<Vec2>& hits, const std::vector<double>& gaps, const Vec2& scanner,
+                              double heading, const std::vector<double>& angles, bool full_turn) {
+  std::vector<Vec2> out;
+  const std::size_t n = hits.size();
+  if (n < 3) return out;
+  auto valid = [&](std::size_t j) { return j < n && !std::isnan(hits[j].x()); };
+  auto step = [&](std::size_t j, int dir) -> std::size_t {
+    if (dir > 0) return j + 1 < n ? j + 1 : (full_turn ? 0 : n);
+    return j > 0 ? j - 1 : (full_turn ? n - 1 : n);
+  };
+  auto joined = [&](std::size_t a, std::size_t b) {
+    return valid(a) && valid(b) && a != b && (hits[a] - hits[b]).norm() <= std::max(gaps[a], gaps[b]);
+  };
+  auto cross = [](const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); };
+  for (std::size_t j = 0; j < n; ++j) {
+    if (!valid(j)) continue;
+    const Vec2& p = hits[j];
+    // Interior corners, between j and j + 1.
+    const std::size_t j2 = step(j, +1), j0 = step(j, -1), j3 = j2 < n ? step(j2, +1) : n;
+    if (joined(j, j2) && joined(j0, j) && joined(j2, j3) && j3 != j && j0 != j2) {
+      const Vec2 &a = hits[j0], &q = hits[j2], &b = hits[j3];
+      const Vec2 d1 = p - a, d2 = q - b;  // along each edge towards the corner
+      const double den = cross(d1, d2);
+      if (std::abs(den) > 1e-12 * d1.norm() * d2.norm()) {
+        const double t = cross(b - a, d2) / den;
+        const double u = cross(b - a, d1) / den;
+        const Vec2 c = a + t * d1;
+        const Vec2 chord = q - p;
+        const double len = chord.norm();
+        if (t > 1.0 && u > 1.0 && len > 0.0) {  // beyond p along the one edge, beyond q along the other
+          const double side_c = cross(chord, c - p) / len, side_s = cross(chord, scanner - p) / len;
+          const bool between = cross(p - scanner, c - scanner) * cross(c - scanner, q - scanner) > 0.0;
+          if (side_c * side_s > 0.0 && std::abs(side_c) <= len && between) out.push_back(c);
+        }
+      }
+    }
+    // An edge seen up to j (through m and j) may go on past j up to the next ray o: where o
+    // shows nothing, a depth jump (a silhouette), or another edge (a corner with one return on
+    // that edge). Where o's return lies on the edge's line (a straight wall), nothing is added.
+    for (const int dir : {+1, -1}) {
+      const std::size_t o = step(j, dir), m = step(j, -dir);
+      if (o >= n || !joined(m, j)) continue;
+      const Vec2 along = p - hits[m];
+      const double len = along.norm();
+      if (!(len > 0.0)) continue;
+      const Vec2 e = along / len;
+      const Vec2 ray(std::cos(heading + angles[o]), std::sin(heading + angles[o]));
+      // scanner + s ray = p + t e
+      const double den = cross(ray, e);
+      if (std::abs(den) < 1e-12) continue;
+      const Vec2 w = p - scanner;
+      const double t = cross(ray, w) / -den;
+      const double s_ray = cross(w, e) / den;
+      if (!(t > 0.0) || !(s_ray > 0.0)) continue;
+      // That ray hit something nearer, or the edge's line itself (within a millimetre per metre).
+      if (valid(o) && s_ray >= (1.0 - 1e-3) * (hits[o] - scanner).norm()) continue;
+      out.push_back(p + std::min(t, gaps[j]) * e);
+    }
+  }
+  return out;
+}
+
 std::vector<double> rebaseReturns(const std::vector<Vec2>& hits, const std::vector<double>& gaps,
                                   const Vec2& origin, double heading,
                                   const std::vector<double>& angles, double range_max,
@@ -401,6 +475,31 @@ double ReactiveController::safetyScale(const Observation& o, double v, double om
     for (const Polygon* poly : known) c = std::min(c, geometry::signedDistance(*poly, p));
     return c;
   };
+  // (reconstruction) A convex corner of an unknown obstacle that points at the body between two
+  // rays has no return of its own: the chord between the two returns lies inside the obstacle,
+  // and the corner stands out of it by up to half the chord (a right angle), about 1.3 cm at
+  // 0.55 m with 101 rays over 270 degrees. Turning in place with a carried object beside such
+  // a corner, each return's clearance grew while the object ran into the corner (issue 10, the
+  // bar's pick-hard 41 under --guide none: 358 steps in contact with a rock). Where two returns
+  // on either side of the chord continue straight edges, the edges' lines meet at the corner
+  // itself; such corners count like the familiar geometry below (a disk within its radius +
+  // margin of one may only get farther).
+  std::vector<Vec2> corners;
+  if (params_.safety_corners)
+    corners = scanCorners(hits, gaps, x, psi, scan.angles,
+                          scan.angles.back() - scan.angles.front() + 1.5 * dtheta >= 2.0 * M_PI);
+  const double corner_reach =
+      offset + rho + margin + (std::abs(v) + std::abs(omega) * offset) * params_.safety_horizon;
+  corners.erase(std::remove_if(corners.begin(), corners.end(),
+                               [&](const Vec2& c) { return (c - x).norm() > corner_reach; }),
+                corners.end());
+  auto cornerClearance = [&](const Vec2& p, double body) {
+    double c = std::numeric_limits<double>::infinity();
+    for (const auto& k : corners) c = std::min(c, (k - p).norm() - body);
+    return c;
+  };
+  const double robot_corner_start = cornerClearance(x, radius_);
+  const double object_corner_start = carrying ? cornerClearance(object_centre, rho) : 0.0;
   const double robot_start = params_.safety_familiar ? knownClearance(x) : 0.0;
   const double object_start = params_.safety_familiar && carrying ? knownClearance(object_centre) : 0.0;
   auto keepsClear = [&](double start, double now, double need) {
@@ -423,10 +522,12 @@ double ReactiveController::safetyScale(const Observation& o, double v, double om
       }
       if ((x_t - x).norm() > 1e-12 && !geometry::contains(lf_robot.polygon(), x_t)) return false;
       if (params_.safety_familiar && !keepsClear(robot_start, knownClearance(x_t), radius_ + margin)) return false;
+      if (!corners.empty() && !keepsClear(robot_corner_start, cornerClearance(x_t, radius_), margin)) return false;
       if (lf_object) {
         const Vec2 c_t = x_t + offset * unit(psi_t);
         if ((c_t - object_centre).norm() > 1e-12 && !geometry::contains(lf_object->polygon(), c_t)) return false;
         if (params_.safety_familiar && !keepsClear(object_start, knownClearance(c_t), rho + margin)) return false;
+        if (!corners.empty() && !keepsClear(object_corner_start, cornerClearance(c_t, rho), margin)) return false;
       }
     }
     return true;

@@ -57,6 +57,11 @@ struct ReactiveParams {
   /// safety_margin; a disk already closer may only get farther), not only at the scan's returns,
   /// which sample a doorway jamb's corner only between two rays.
   bool safety_familiar{true};
+  /// (reconstruction) The safety filter also keeps both disks clear, by safety_margin, of the
+  /// convex corners of unknown obstacles that lie between two rays (where the edges through
+  /// neighbouring returns meet; a disk already closer may only get farther): the scan has no
+  /// return at such a corner, and the chord between its neighbours lies inside the obstacle.
+  bool safety_corners{true};
   /// (reconstruction) Carrying, the robot and the object form a capsule of half-width
   /// max(r, rho) and length 2 (r + rho); the enclosing disk r + rho of reactive.md §4 is too
   /// wide for gaps the capsule passes lengthwise (single_object.yaml: 0.93 m on either side of
