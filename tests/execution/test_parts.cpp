@@ -401,6 +401,42 @@ TEST(Guide, ARouteStillClearIsKeptAtTheRefreshAndABlockedOneIsReplaced) {
   EXPECT_NE(g.route(), first);
 }
 
+// Issue 10 (the bar's clutter 8): an obstacle sensed beside the route took its room to turn
+// away; the route with room to turn from there was a long detour, from a point of which the
+// short way had room again, and the carried pair went back and forth between the two until the
+// time limit. A route that still passes lengthwise is kept unless the one with room to turn is
+// no longer than detour_factor times what is left of it.
+TEST(Guide, ARouteThatLostItsRoomToTurnIsKeptLengthwiseRatherThanALongDetour) {
+  const std::vector<Vec2> straight{Vec2(0, 0), Vec2(1, 0.2), Vec2(2, 0)};
+  std::vector<Vec2> wide_route{Vec2(0, 0), Vec2(0, -3), Vec2(2, -3), Vec2(2, 0)};  // 8 m
+  int searches = 0;
+  auto search = [&](const Vec2&, const Vec2&, double, int, bool& found) {
+    found = true;
+    return searches++ == 0 ? straight : wide_route;
+  };
+  // Room to turn (0.5) is gone ahead; lengthwise (0.3) it still passes.
+  auto sight = [&](const Vec2&, const Vec2&, double radius, int) { return radius < 0.4; };
+  GridGuide g(search, nullptr, GridGuideParams{1.0, 5.0, 1.5}, sight);
+  GuideRequest q{Vec2(0, 0), Vec2(2, 0), 0.5, 0.3, 0.25, 0, 0.0};
+  EXPECT_TRUE(g.next(q).new_leg);
+  q.now = 6.0;
+  EXPECT_FALSE(g.next(q).refreshed);
+  EXPECT_EQ(g.route(), straight) << "the 8 m detour replaced a 2 m route";
+  EXPECT_EQ(searches, 2);
+  q.now = 12.0;  // kept lengthwise since: still clear at that clearance, no new search
+  EXPECT_FALSE(g.next(q).refreshed);
+  EXPECT_EQ(searches, 2);
+  // A route with room to turn hardly longer than what is left is taken.
+  GridGuide h(search, nullptr, GridGuideParams{1.0, 5.0, 1.5}, sight);
+  searches = 0;
+  wide_route = {Vec2(0, 0), Vec2(1, -0.3), Vec2(2, 0)};
+  q.now = 0.0;
+  h.next(q);
+  q.now = 6.0;
+  EXPECT_TRUE(h.next(q).refreshed);
+  EXPECT_EQ(h.route(), wide_route);
+}
+
 // A room wall at x in [5, 5.2] from the south to the north boundary with one doorway, as the
 // rooms family draws them (written here, not a shipped scenario).
 rimp::scenario::Knowledge doorwayWorld(double door_lo, double door_hi) {

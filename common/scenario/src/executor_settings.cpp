@@ -122,6 +122,10 @@ const std::vector<ExecutorParameter>& executorParameters() {
       real("carry_lookahead", "m", "look-ahead of the law's sub-target on the path", &S::carry_lookahead),
       real("carry_path_refresh", "s", "the path is recomputed this often (new sensed obstacles)",
            &S::carry_path_refresh),
+      real("guide_detour_factor", "",
+           "a route that lost its room to turn ahead (an obstacle sensed beside it) but still passes lengthwise is "
+           "kept, unless the route with room to turn from there is at most this many times its remaining length",
+           &S::guide_detour_factor, 1.0, false),
       real("guide_inflation_weight", "",
            "guide path cost per metre at the lethal clearance (the path's disk touching), beyond the base cost 1: "
            "the path keeps to the middle of gaps and away from walls",

@@ -55,7 +55,8 @@ std::unique_ptr<GlobalGuide> ExecutionContext::makeGuide(std::optional<double> l
     return true;
   };
   return std::make_unique<GridGuide>(search, usable,
-                                     GridGuideParams{lookahead.value_or(params.carry_lookahead), params.carry_path_refresh},
+                                     GridGuideParams{lookahead.value_or(params.carry_lookahead), params.carry_path_refresh,
+                                                                     params.guide_detour_factor},
                                      reach);
 }
 

@@ -1,5 +1,6 @@
 #include "rimp/reactive/guide.hpp"
 
+#include <spdlog/fmt/fmt.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -18,12 +19,27 @@ GuideAnswer NoGuide::next(const GuideRequest& q) {
   return a;
 }
 
-bool GridGuide::stillClear(const GuideRequest& q) const {
+namespace {
+
+double pathLength(const std::vector<Vec2>& path, const Vec2& from) {
+  if (path.empty()) return 0.0;
+  double length = (path.front() - from).norm();
+  for (std::size_t k = 0; k + 1 < path.size(); ++k) length += (path[k + 1] - path[k]).norm();
+  return length;
+}
+
+}  // namespace
+
+std::size_t GridGuide::nearest(const Vec2& body) const {
   std::size_t nearest = 0;
   for (std::size_t k = 0; k < path_.size(); ++k)
-    if ((path_[k] - q.body).norm() < (path_[nearest] - q.body).norm()) nearest = k;
-  for (std::size_t k = nearest; k + 1 < path_.size(); ++k)
-    if (!reach_(path_[k], path_[k + 1], path_radius_, q.ignore_object)) return false;
+    if ((path_[k] - body).norm() < (path_[nearest] - body).norm()) nearest = k;
+  return nearest;
+}
+
+bool GridGuide::stillClear(const GuideRequest& q, double radius) const {
+  for (std::size_t k = nearest(q.body); k + 1 < path_.size(); ++k)
+    if (!reach_(path_[k], path_[k + 1], radius, q.ignore_object)) return false;
   return true;
 }
 
@@ -31,12 +47,40 @@ GuideAnswer GridGuide::next(const GuideRequest& q) {
   GuideAnswer a;
   a.new_leg = path_.empty();
   const bool same_goal = !path_.empty() && (path_.back() - q.goal).norm() <= 1e-9;
-  if (same_goal && q.now - path_time_ > params_.refresh && reach_ && path_radius_ > 0.0 && stillClear(q)) {
-    // A route still clear of everything sensed is kept (hysteresis): with the clearance cost two
-    // routes round an obstacle can cost nearly the same, and replacing one by the other at every
-    // refresh rebased the progress measure each time, so the body went back and forth without
-    // ever stalling (replan_waypoint.yaml).
-    path_time_ = q.now;
+  if (same_goal && q.now - path_time_ > params_.refresh && reach_ && path_radius_ > 0.0) {
+    if (stillClear(q, path_radius_)) {
+      // A route still clear of everything sensed is kept (hysteresis): with the clearance cost
+      // two routes round an obstacle can cost nearly the same, and replacing one by the other at
+      // every refresh rebased the progress measure each time, so the body went back and forth
+      // without ever stalling (replan_waypoint.yaml).
+      path_time_ = q.now;
+    } else if (q.narrow_radius > 0.0 && q.narrow_radius < path_radius_ && stillClear(q, q.narrow_radius)) {
+      // No longer room to turn somewhere ahead (an obstacle sensed beside the route), but the
+      // body still passes lengthwise. The route with room to turn found from here instead can be
+      // a long detour; from a point of that one the short way, seen without the new obstacle's
+      // far side, had room again, and the carried pair went back and forth between the two for
+      // the whole time limit (issue 10, the bar's clutter 8). So the route is kept, lengthwise,
+      // unless the wide one is no longer than params.detour_factor times its remaining length.
+      bool found = false;
+      auto wide = search_(q.body, q.goal, q.radius, q.ignore_object, found);
+      const std::size_t k = nearest(q.body);
+      const double remaining = pathLength(std::vector<Vec2>(path_.begin() + static_cast<long>(k), path_.end()), q.body);
+      const double detour = found ? pathLength(wide, q.body) : 0.0;
+      if (found && detour <= params_.detour_factor * remaining) {
+        path_ = std::move(wide);
+        path_radius_ = q.radius;
+        path_.back() = q.goal;
+        a.refreshed = true;
+      } else {
+        spdlog::info("reactive: the route to {} has no room to turn ahead any more; kept lengthwise (clearance "
+                     "{:.2f} m, {:.1f} m to go){}",
+                     geometry::toString(q.goal), q.narrow_radius, remaining,
+                     found ? fmt::format(" rather than a {:.1f} m detour with room to turn", detour)
+                           : std::string(" (none with room to turn)"));
+        path_radius_ = q.narrow_radius;
+      }
+      path_time_ = q.now;
+    }
   }
   if (path_.empty() || q.now - path_time_ > params_.refresh || !same_goal) {
     a.refreshed = true;
@@ -59,9 +103,7 @@ GuideAnswer GridGuide::next(const GuideRequest& q) {
     spdlog::debug("reactive: path from {} to {}: {} cells", geometry::toString(q.body), geometry::toString(q.goal),
                   path_.size());
   }
-  std::size_t nearest = 0;
-  for (std::size_t k = 0; k < path_.size(); ++k)
-    if ((path_[k] - q.body).norm() < (path_[nearest] - q.body).norm()) nearest = k;
+  const std::size_t nearest = this->nearest(q.body);
   a.remaining = (path_[nearest] - q.body).norm();
   for (std::size_t k = nearest; k + 1 < path_.size(); ++k) a.remaining += (path_[k + 1] - path_[k]).norm();
   // The look-ahead point must lie outside the familiar polygons as the law dilates them (for

@@ -61,6 +61,7 @@ struct ExecutorSettings {
   double waypoint_path_margin{0.02};   ///< waypoint and approach path when no wide one exists: clearance beyond r (less half a corridor cell) [m]
   double carry_lookahead{1.0};         ///< look-ahead of the law's sub-target on the path [m]
   double carry_path_refresh{5.0};      ///< the path is recomputed this often (new sensed obstacles) [s]
+  double guide_detour_factor{1.5};     ///< a route still passable lengthwise is kept unless the one with room to turn is at most this times as long
   double guide_inflation_weight{10.0}; ///< guide path cost per metre at the lethal clearance, beyond the base 1 (prefers clearance)
   double guide_inflation_decay{4.0};   ///< ... decaying exponentially at this rate [1/m]
   double guide_inflation_radius{0.6};  ///< ... to the base cost this far beyond the lethal clearance [m]

@@ -61,6 +61,9 @@ class NoGuide final : public GlobalGuide {
 struct GridGuideParams {
   double lookahead{1.0};  ///< [m]
   double refresh{5.0};    ///< [s]
+  /// A route that lost its room to turn ahead but still passes lengthwise is kept unless the
+  /// route with room to turn from here is no longer than this times its remaining length.
+  double detour_factor{1.5};
 };
 
 class GridGuide final : public GlobalGuide {
@@ -87,8 +90,11 @@ class GridGuide final : public GlobalGuide {
   const std::vector<Vec2>& route() const override { return path_; }
 
  private:
-  /// The route from the point nearest the body on is still clear (reach_ along each step).
-  bool stillClear(const GuideRequest& q) const;
+  /// The route from the point nearest the body on is still clear for a disk of `radius`
+  /// (reach_ along each step).
+  bool stillClear(const GuideRequest& q, double radius) const;
+  /// The path point nearest the body.
+  std::size_t nearest(const Vec2& body) const;
   PathSearch search_;
   Usable usable_;
   Reach reach_;
