@@ -217,6 +217,33 @@ TEST_F(MapFixture, ReturnsOnUnknownObstaclesAreStoredThoseOnKnownThingsAreNot) {
   EXPECT_FALSE(map.nearSensedSince(Vec2(3.1, 3.0), 0.25, 1.5, tracker.beliefs()));
 }
 
+// Issue 10 (the bar's rotation-hard 171): returns on an object recorded while its belief was
+// still elsewhere are explained by the belief once it converges, but once the object is held
+// its belief rides in the gripper and they stand where it was taken from, behind the carried
+// pair and outside the field of view where no ray carves them: the safety filter stopped the
+// robot there for good. The executor forgets them at the grasp (SensedMap::forgetAround).
+TEST_F(MapFixture, ReturnsOnAGraspedObjectWhereItStoodAreForgotten) {
+  const Pose2 pose{{2.0, 5.0}, M_PI / 2};
+  // The face of object 1 (radius 0.2) standing at (2, 6.2), while its belief is at (2, 7).
+  const auto scan = rimp::test::scanOf(pose, {{Vec2(1.85, 6.0), Vec2(2.15, 6.0)}});
+  auto beliefs = tracker.beliefs();
+  map.update(pose, scan, 1.0, beliefs);
+  ASSERT_GT(map.size(), 0u);
+  for (auto& b : beliefs)
+    if (b.id == 1) b.mean = Vec2(2.0, 6.2);  // converged on the object
+  // A disk reaching 5 cm past the face, the object itself not counted (ignore_object).
+  EXPECT_TRUE(map.freeForDisk(Vec2(2.0, 5.8), 0.25, 1, beliefs)) << "explained by the object";
+  for (auto& b : beliefs)
+    if (b.id == 1) {
+      b.held = true;
+      b.mean = Vec2(3.0, 5.0);  // carried away
+    }
+  EXPECT_FALSE(map.freeForDisk(Vec2(2.0, 5.8), 0.25, 1, beliefs)) << "the stale face stands where it was";
+  EXPECT_TRUE(map.forgetAround(Vec2(2.0, 6.2), 0.2 + params.free_object_margin));
+  EXPECT_EQ(map.size(), 0u);
+  EXPECT_TRUE(map.freeForDisk(Vec2(2.0, 5.8), 0.25, 1, beliefs));
+}
+
 TEST_F(MapFixture, AReturnThatLaterRaysPassBeyondIsCarved) {
   const Pose2 pose{{2.0, 2.0}, 0.0};
   EXPECT_TRUE(map.update(pose, rimp::test::scanOf(pose, {{Vec2(3.0, 1.7), Vec2(3.0, 2.3)}}), 0.0, tracker.beliefs()));

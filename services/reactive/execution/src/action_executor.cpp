@@ -171,6 +171,16 @@ StepOutput ActionExecutor::step(const StepInput& in) {
     pending_outcome_.reset();
   }
   updateFamiliar(in);
+  // A grasp moves the object: what the map recorded of its surface where it stood (returns
+  // taken while its belief was still elsewhere, which the belief explained once it converged)
+  // is no obstacle any more. Once the belief rides in the gripper it explains nothing there,
+  // and those returns stood in the way behind the carried pair, outside the field of view where
+  // no ray carves them (issue 10, the bar's rotation-hard 171: the safety filter stopped the
+  // robot for good on the spot the object was taken from).
+  if (in.held_object != 0 && in.held_object != last_held_)
+    if (const ObjectBeliefState* b = tracker_->belief(in.held_object); b != nullptr && !b->held)
+      if (map_->forgetAround(b->mean, b->radius + params_.free_object_margin)) out.map_changed = true;
+  last_held_ = in.held_object;
   if (tracker_->update(in.pose, in.held_object, in.camera)) out.beliefs_changed = true;
   if (in.scan && map_->update(in.pose, *in.scan, in.time, tracker_->beliefs())) out.map_changed = true;
   if (current_) runAgenda(in, out);

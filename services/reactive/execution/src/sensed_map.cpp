@@ -28,6 +28,20 @@ bool mayBeNearer(const geometry::Disk& bound, const Vec2& p, double d) {
 SensedMap::SensedMap(const scenario::Knowledge& knowledge, const ExecutorParams& params)
     : knowledge_(knowledge), params_(params), known_bounds_(enclosingDisks(knowledge.workspace.known)) {}
 
+bool SensedMap::forgetAround(const Vec2& centre, double radius) {
+  bool changed = false;
+  for (auto it = sensed_.begin(); it != sensed_.end();) {
+    if ((it->second.first - centre).norm() < radius) {
+      it = sensed_.erase(it);
+      changed = true;
+    } else {
+      ++it;
+    }
+  }
+  if (changed) ++revision_;
+  return changed;
+}
+
 void SensedMap::setRecognized(const std::vector<scenario::NamedPolygon>& recognized) {
   recognized_ = recognized;
   recognized_bounds_ = enclosingDisks(recognized_);

@@ -112,6 +112,7 @@ class ActionExecutor {
   std::optional<ActionOutcome> pending_outcome_;
   std::vector<std::pair<int, Vec2>> owed_put_backs_;  ///< restored, not yet handed to a behaviour
   geometry::Pose2 last_pose_;
+  int last_held_{0};  ///< the held object of the last step (a new grasp forgets the returns where it stood)
   bool familiar_built_{false};
 };
 

@@ -37,6 +37,10 @@ class SensedMap {
 
   /// Carves and adds the returns of one scan taken at `pose`; returns whether the map changed.
   /// Returns explained by the boundary, a familiar polygon or an object's belief are not stored.
+  /// Forgets the stored returns within `radius` of `centre` (an object grasped there: its
+  /// surface is gone from there). Returns whether any was stored.
+  bool forgetAround(const Vec2& centre, double radius);
+
   bool update(const geometry::Pose2& pose, const Scan& scan, double time,
               const std::vector<ObjectBeliefState>& beliefs);
 
