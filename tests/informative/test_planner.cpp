@@ -356,9 +356,10 @@ TEST(InformativePlanner, ADoorwayBetweenTheLatticeRowsIsFoundOnAFinerLattice) {
     const CollisionMap map(request.map);
     for (std::size_t k = 0; k + 1 < result.waypoints.size(); ++k) {
       EXPECT_TRUE(map.isDiskFree(result.waypoints[k].position, request.robot_radius));
-      if (k + 2 < result.waypoints.size())
+      if (k + 2 < result.waypoints.size()) {
         EXPECT_TRUE(map.isSweptDiskFree(result.waypoints[k].position, result.waypoints[k + 1].position,
                                         request.robot_radius));
+      }
     }
     EXPECT_GT(result.waypoints[result.waypoints.size() - 2].position.x(), 5.1);
     EXPECT_LE(result.waypoints[result.waypoints.size() - 2].det_sigma_offline, request.eps);
