@@ -289,6 +289,20 @@ TEST(ProgressChecker, StallsOnlyAfterTheTimeWithoutProgress) {
   EXPECT_FALSE(p.check(5.99, 30.0));
 }
 
+// The stall's evidence names its cause: a skipped waypoint was logged "no progress for 10 s"
+// when the law had stopped for law_stop_time (1 s).
+TEST(ProgressChecker, TheStallNamesItsCause) {
+  ProgressChecker p(0.05, 10.0, 0, 1.0);
+  p.reset(0.0);
+  EXPECT_FALSE(p.lawStopped(true, 2.0));
+  EXPECT_TRUE(p.lawStopped(true, 3.2));
+  EXPECT_EQ(p.stallCause(3.2), "the control law stopped for 1.2 s");
+  EXPECT_FALSE(p.lawStopped(false, 3.3));
+  p.check(5.0, 4.0);
+  EXPECT_TRUE(p.check(5.0, 14.5));
+  EXPECT_EQ(p.stallCause(14.5), "no progress for 10 s");
+}
+
 TEST(ReplanMonitor, EachConditionFiresWithItsValuesAndThresholds) {
   rimp::scenario::Thresholds th;
   th.eps_mu = 0.3;

@@ -411,8 +411,8 @@ BehaviourState CarryReleaseBehaviour::carry(ExecutionContext& ctx, const StepInp
     // Issue 10, problem 5: one stall is not yet proof that the release cannot be done. The
     // recovery ladder runs first; only when it is used up is the action Blocked.
     stall_ = CarryRecovery::Stall{in.pose.position, centre, target, progress_->idle(in.time)};
-    spdlog::info("reactive: no progress carrying object {} towards {} for {:.0f} s (object at {}, {:.2f} m short)",
-                 object_, geometry::toString(target), progress_->idle(in.time), geometry::toString(centre),
+    spdlog::info("reactive: {} carrying object {} towards {} (object at {}, {:.2f} m short)",
+                 progress_->stallCause(in.time), object_, geometry::toString(target), geometry::toString(centre),
                  (centre - target).norm());
     return recover(ctx, in, out, ladder_.next(ctx, *stall_));
   }

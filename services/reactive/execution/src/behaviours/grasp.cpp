@@ -340,8 +340,7 @@ BehaviourState GraspBehaviour::follow(ExecutionContext& ctx, const StepInput& in
       if (!ctx.drive(in, out, visit->aim, std::nullopt, (in.pose.position - visit->aim).norm(), *progress_))
         return BehaviourState::Running;
       visit->kind = Visit::NotTaken;
-      visit->why = "no progress towards it for " + fmt::format("{:.0f}", ctx.knowledge.controller.stall_time) +
-                   " s, " + visit->why;
+      visit->why = progress_->stallCause(in.time) + " on the way to it, " + visit->why;
     } else if (visit->kind == Visit::TurnOn) {
       if (turn_since_ < 0.0) turn_since_ = in.time;
       ctx.lawStep(in, out, w.mu_offline, DriveMode::kTurn);  // a disk turning sweeps no new area
@@ -400,8 +399,8 @@ BehaviourState GraspBehaviour::follow(ExecutionContext& ctx, const StepInput& in
     recovery_.startIfPressed(ctx, in);
     ++skipped_;
     ++ctx.status.unmeasured_waypoints;
-    spdlog::info("reactive: no progress towards w({}) = {} for {:.0f} s: skipping it and the measurement planned there ({} skipped)", k_,
-                 geometry::toString(w.position), ctx.knowledge.controller.stall_time, skipped_);
+    spdlog::info("reactive: {} towards w({}) = {}: skipping it and the measurement planned there ({} skipped)",
+                 progress_->stallCause(in.time), k_, geometry::toString(w.position), skipped_);
     if (const auto firing = ctx.monitor.afterSkipping(skipped_, P.max_skipped_waypoints,
                                                       ctx.knowledge.controller.stall_time)) {
       if (ctx.plans > P.max_replans || !P.replan)
@@ -499,11 +498,13 @@ BehaviourState GraspBehaviour::approach(ExecutionContext& ctx, const StepInput& 
     guide_->reset();
     failed_approaches_.push_back(approach_);
     ctx.recordFailedApproach(object_, approach_);
-    spdlog::info("reactive: no progress towards the grasp point {} of object {}", geometry::toString(approach_),
+    spdlog::info("reactive: {} towards the grasp point {} of object {}", progress_->stallCause(in.time),
+                 geometry::toString(approach_),
                  object_);
     if (++grip_retries_ > P.max_grip_retries)
       return fail(FailureReason::Unreachable, "cannot reach the grasp point " + geometry::toString(approach_) +
-                                                  " of object " + std::to_string(object_));
+                                                  " of object " + std::to_string(object_) + " (" +
+                                                  progress_->stallCause(in.time) + ")");
     approach_for_mean_ = Vec2(kInf, kInf);  // choose again
   }
   return BehaviourState::Running;

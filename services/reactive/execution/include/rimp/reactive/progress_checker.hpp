@@ -13,7 +13,9 @@
 
 #include "rimp/geometry/polygon.hpp"
 
+#include <cstdio>
 #include <optional>
+#include <string>
 
 namespace rimp::reactive {
 
@@ -96,6 +98,16 @@ class ProgressChecker {
   double stallTime() const { return stall_time_; }
   /// Seconds since the last progress (or the reset).
   double idle(double now) const { return now - since_; }
+  /// What made the last stall, for the logs and the failure's evidence: the law's own stop
+  /// (law_stop_time, long before stall_time) or no progress.
+  std::string stallCause(double now) const {
+    char why[96];
+    if (stopped_since_ && now - *stopped_since_ >= law_stop_time_)
+      std::snprintf(why, sizeof why, "the control law stopped for %.1f s", now - *stopped_since_);
+    else
+      std::snprintf(why, sizeof why, "no progress for %.0f s", idle(now));
+    return why;
+  }
   /// Fresh baselines taken since the last gain on the best remaining distance.
   int reroutes() const { return reroutes_; }
 
