@@ -278,6 +278,27 @@ TEST(ReactiveController, SafetyFilterKeepsACarriedObjectOffAnUnknownCornerBetwee
   EXPECT_EQ(c.safetyScale(o, 0.0, -omega), 1.0) << "turning away from the corner stays free";
 }
 
+// The corners of a familiar wall are the familiar check's, by their exact geometry: corners
+// reconstructed from its returns stood up to a ray spacing off its end in free space, and the
+// carried pair, rounding the end of a room wall, stalled there (the bar's rooms-hard 44).
+TEST(ReactiveController, SafetyFilterLeavesTheCornersOfFamiliarWallsToTheirGeometry) {
+  const Polygon wall = {{2.838, 0.0}, {3.038, 0.0}, {3.038, 2.391}, {2.838, 2.391}};
+  const KinematicWorld w{kWorkspace, {wall}, {}};
+  Observation o;
+  o.pose = {{2.20, 2.40}, 0.5};  // west of the wall, the object (0.28) beside its end
+  o.carried_radius = 0.28;
+  o.target = Vec2(6.0, 4.0);
+  o.scan = w.scan(o.pose, testing::fullTurnAngles(101), 3.0);
+  ReactiveParams without;
+  without.safety_corners = false;
+  ReactiveController blind(kWorkspace, 0.25, without), c(kWorkspace, 0.25, ReactiveParams{});
+  blind.setFamiliarPolygons({wall}, {0.28});
+  c.setFamiliarPolygons({wall}, {0.28});
+  for (const double omega : {-1.0, -0.5, 0.0, 0.5, 1.0})
+    for (const double v : {0.0, 0.2, 0.4})
+      EXPECT_EQ(c.safetyScale(o, v, omega), blind.safetyScale(o, v, omega)) << "v " << v << " omega " << omega;
+}
+
 TEST(ReactiveController, InsideAFamiliarPolygonItStops) {
   ReactiveController c(kWorkspace, 0.25, ReactiveParams{});
   c.setFamiliarPolygons({kL});

@@ -155,10 +155,10 @@ DiffeoParams ReactiveParams::diffeo() const {
 // - past the last return of an edge: a return p whose neighbour on one side is on p's surface,
 //   while the neighbour ray o on the other side shows nothing, a depth jump (a silhouette) or a
 //   return off the edge's line (another edge). The edge may go on past p up to ray o, which did
-//   not hit it before: the point where its line meets that ray, at most gaps[j] from p, counts
-//   (the corner lies on the edge between p and it).
+//   not hit it before: the point where its line meets that ray, at most 1.5 ray spacings (at p's
+//   range) from p, counts (the corner lies on the edge between p and it).
 std::vector<Vec2> scanCorners(const std::vector<Vec2>& hits, const std::vector<double>& gaps, const Vec2& scanner,
-                              double heading, const std::vector<double>& angles, bool full_turn) {
+                              double heading, const std::vector<double>& angles, double dtheta, bool full_turn) {
   std::vector<Vec2> out;
   const std::size_t n = hits.size();
   if (n < 3) return out;
@@ -213,7 +213,10 @@ std::vector<Vec2> scanCorners(const std::vector<Vec2>& hits, const std::vector<d
       if (!(t > 0.0) || !(s_ray > 0.0)) continue;
       // That ray hit something nearer, or the edge's line itself (within a millimetre per metre).
       if (valid(o) && s_ray >= (1.0 - 1e-3) * (hits[o] - scanner).norm()) continue;
-      out.push_back(p + std::min(t, gaps[j]) * e);
+      // No farther than one and a half ray spacings at p's range: an edge that grazes the next
+      // ray would otherwise reach far into free space (round a wall's end the pair could not
+      // turn and stalled, the bar's rooms-hard 44), and a corner lies within a ray spacing.
+      out.push_back(p + std::min(t, 1.5 * w.norm() * dtheta) * e);
     }
   }
   return out;
@@ -486,12 +489,18 @@ double ReactiveController::safetyScale(const Observation& o, double v, double om
   // margin of one may only get farther).
   std::vector<Vec2> corners;
   if (params_.safety_corners)
-    corners = scanCorners(hits, gaps, x, psi, scan.angles,
+    corners = scanCorners(hits, gaps, x, psi, scan.angles, dtheta,
                           scan.angles.back() - scan.angles.front() + 1.5 * dtheta >= 2.0 * M_PI);
   const double corner_reach =
       offset + rho + margin + (std::abs(v) + std::abs(omega) * offset) * params_.safety_horizon;
+  // Corners of the familiar polygons and the boundary are checked by their exact geometry
+  // below: one reconstructed within its own error (a ray spacing and a half) of them is theirs.
   corners.erase(std::remove_if(corners.begin(), corners.end(),
-                               [&](const Vec2& c) { return (c - x).norm() > corner_reach; }),
+                               [&](const Vec2& c) {
+                                 return (c - x).norm() > corner_reach ||
+                                        (params_.safety_familiar &&
+                                         knownClearance(c) < margin + 1.5 * (c - x).norm() * dtheta);
+                               }),
                 corners.end());
   auto cornerClearance = [&](const Vec2& p, double body) {
     double c = std::numeric_limits<double>::infinity();
