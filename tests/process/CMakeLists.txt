@@ -56,7 +56,9 @@ target_compile_definitions(test_bridge PRIVATE
   RIMP_NODE="${RIMP_NODE}"
   RIMP_BRIDGE_CHECK="${CMAKE_SOURCE_DIR}/tools/bridge-check/check.mjs")
 add_dependencies(test_bridge rimp-sim rimp)
-gtest_discover_tests(test_bridge DISCOVERY_TIMEOUT 60 PROPERTIES LABELS process TIMEOUT 120)
+# Both tests use domain 76 (ctest runs discovered tests in parallel): one lock.
+gtest_discover_tests(test_bridge DISCOVERY_TIMEOUT 60 PROPERTIES LABELS process TIMEOUT 120
+                     RESOURCE_LOCK rimp_dds_domain_76)
 
 # The secure profile (DDS Security) with the real processes; the run.sh cases need all four.
 add_executable(test_security test_security_process.cpp)

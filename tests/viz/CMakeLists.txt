@@ -21,7 +21,10 @@ if(TARGET rimp)
   target_compile_definitions(test_record PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RIMP_CLI_EXE="$<TARGET_FILE:rimp>"
                              RIMP_NODE="${RIMP_NODE}" RIMP_MCAP_CHECK="${CMAKE_SOURCE_DIR}/tools/mcap-check/check.mjs")
   add_dependencies(test_record rimp)
-  gtest_discover_tests(test_record DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "viz;process" TIMEOUT 60)
+  # Both tests record domain 71: ctest runs discovered tests in parallel, and two recorders on one
+  # domain each see the other's five clocks, so they hold one lock.
+  gtest_discover_tests(test_record DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "viz;process" TIMEOUT 60
+                       RESOURCE_LOCK rimp_dds_domain_71)
 endif()
 
 # Peak memory of `rimp render` on a long (6000 s) CDR recording, against the 100 MB target.
