@@ -1,7 +1,7 @@
 add_executable(test_dds test_dds.cpp test_security_files.cpp)
 target_link_libraries(test_dds PRIVATE rimp::dds GTest::gtest_main rimp_warnings)
 target_compile_definitions(test_dds PRIVATE RIMP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-# Each test process uses its own domain (220 + an offset per test, see settingsFor in test_dds.cpp).
+# Each test process uses its own domain (213 + an offset per test, see settingsFor in test_dds.cpp).
 gtest_discover_tests(test_dds DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dds)
 
 add_executable(test_validate test_validate.cpp)

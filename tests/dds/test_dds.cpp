@@ -20,12 +20,13 @@ using namespace std::chrono_literals;
 
 namespace {
 
-// A domain per test (offsets 0-12: domains 220-232), away from the process-level tests' fixed
+// A domain per test (offsets 0-12: domains 213-225), away from the process-level tests' fixed
 // domains (up to 198) and run.sh's free ones (100-149): ctest runs tests in parallel, and on 150 +
 // offset three of them shared 151, 152 and 156 with the security and simulator process tests.
+// Not up to 232: on Fast DDS's last domain a participant's unicast port is already out of range.
 rd::DdsSettings settingsFor(int offset, bool lockstep = true) {
   rd::DdsSettings s;
-  s.domain_id = 220 + offset;
+  s.domain_id = 213 + offset;
   s.profile = "loopback";
   s.profile_dir = RIMP_SOURCE_DIR "/deploy/dds";
   s.lockstep = lockstep;

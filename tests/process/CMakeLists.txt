@@ -84,7 +84,9 @@ if(TARGET rimp-symbolic AND TARGET rimp-informative AND TARGET rimp-reactive)
 else()
   set(rimp_secure_timeout 300)
 endif()
-gtest_discover_tests(test_security DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "process;security" TIMEOUT ${rimp_secure_timeout})
+# One label (see tests/viz: gtest_discover_tests flattens a list value, and with "process;security"
+# the timeout was never set).
+gtest_discover_tests(test_security DISCOVERY_TIMEOUT 60 PROPERTIES LABELS security TIMEOUT ${rimp_secure_timeout})
 
 # Issue 11: each process killed once with SIGKILL mid-run of single_object and respawned by
 # deploy/run.sh --respawn (the short variant of deploy/chaos.sh; lockstep).

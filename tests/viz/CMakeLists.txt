@@ -22,8 +22,10 @@ if(TARGET rimp)
                              RIMP_NODE="${RIMP_NODE}" RIMP_MCAP_CHECK="${CMAKE_SOURCE_DIR}/tools/mcap-check/check.mjs")
   add_dependencies(test_record rimp)
   # Both tests record domain 71: ctest runs discovered tests in parallel, and two recorders on one
-  # domain each see the other's five clocks, so they hold one lock.
-  gtest_discover_tests(test_record DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "viz;process" TIMEOUT 60
+  # domain each see the other's five clocks, so they hold one lock. One label: CMake 3.25's
+  # gtest_discover_tests flattens a list value ("viz;process" became LABELS viz, a property named
+  # process set to TIMEOUT, and so on: no timeout and no lock were set).
+  gtest_discover_tests(test_record DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viz TIMEOUT 60
                        RESOURCE_LOCK rimp_dds_domain_71)
 endif()
 
