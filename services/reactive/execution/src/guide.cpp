@@ -21,10 +21,11 @@ GuideAnswer NoGuide::next(const GuideRequest& q) {
 
 namespace {
 
-double pathLength(const std::vector<Vec2>& path, const Vec2& from) {
-  if (path.empty()) return 0.0;
-  double length = (path.front() - from).norm();
-  for (std::size_t k = 0; k + 1 < path.size(); ++k) length += (path[k + 1] - path[k]).norm();
+/// Length of the way from `from` to path[first], then along the path to its end.
+double pathLength(const std::vector<Vec2>& path, const Vec2& from, std::size_t first = 0) {
+  if (first >= path.size()) return 0.0;
+  double length = (path[first] - from).norm();
+  for (std::size_t k = first; k + 1 < path.size(); ++k) length += (path[k + 1] - path[k]).norm();
   return length;
 }
 
@@ -63,8 +64,7 @@ GuideAnswer GridGuide::next(const GuideRequest& q) {
       // unless the wide one is no longer than params.detour_factor times its remaining length.
       bool found = false;
       auto wide = search_(q.body, q.goal, q.radius, q.ignore_object, found);
-      const std::size_t k = nearest(q.body);
-      const double remaining = pathLength(std::vector<Vec2>(path_.begin() + static_cast<long>(k), path_.end()), q.body);
+      const double remaining = pathLength(path_, q.body, nearest(q.body));
       const double detour = found ? pathLength(wide, q.body) : 0.0;
       if (found && detour <= params_.detour_factor * remaining) {
         path_ = std::move(wide);
@@ -104,8 +104,7 @@ GuideAnswer GridGuide::next(const GuideRequest& q) {
                   path_.size());
   }
   const std::size_t nearest = this->nearest(q.body);
-  a.remaining = (path_[nearest] - q.body).norm();
-  for (std::size_t k = nearest; k + 1 < path_.size(); ++k) a.remaining += (path_[k + 1] - path_[k]).norm();
+  a.remaining = pathLength(path_, q.body, nearest);
   // The look-ahead point must lie outside the familiar polygons as the law dilates them (for
   // its body radius): a grid cell centre that clears the polygon by the grid's disk can still
   // be inside the law's dilated, simplified polygon near a corner, and the law stops dead on
